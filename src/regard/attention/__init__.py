@@ -1,0 +1,1 @@
+"""001's attention engine: skeleton features, curiosity score, habituation, the guestbase."""

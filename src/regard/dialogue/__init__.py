@@ -1,0 +1,1 @@
+"""002's HRI model: engagement-timed turn taking and speech in and out."""

@@ -1,0 +1,1 @@
+"""Sources of PersonObservations: cameras, recorded files."""

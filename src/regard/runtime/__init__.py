@@ -1,0 +1,1 @@
+"""The real-time loop that wires the stages at their rates, clocks, recording and replay."""

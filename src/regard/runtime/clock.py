@@ -1,0 +1,72 @@
+"""Clocks: where session time comes from.
+
+Stages never read the wall themselves (DESIGN.md): they are handed a :class:`regard.types.Clock`.
+:class:`SimulatedClock` jumps straight to the time asked for, so a session runs as fast as the
+CPU allows and is deterministic; :class:`WallClock` follows ``time.monotonic`` and sleeps.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+from regard.errors import ConfigError
+
+__all__ = ["SimulatedClock", "WallClock"]
+
+
+class SimulatedClock:
+    """Session time that advances only when asked: ``sleep_until`` jumps, never waits.
+
+    Parameters
+    ----------
+    start
+        Initial session time, seconds.
+    """
+
+    def __init__(self, start: float = 0.0) -> None:
+        self._t = float(start)
+
+    def now(self) -> float:
+        """Current session time, seconds."""
+        return self._t
+
+    def sleep_until(self, t: float) -> None:
+        """Jump to ``t`` (a time in the past leaves the clock where it is: time is monotonic)."""
+        if t > self._t:
+            self._t = float(t)
+
+    def advance(self, dt: float) -> None:
+        """Move time forward by ``dt`` >= 0 seconds."""
+        if dt < 0:
+            raise ConfigError(f"SimulatedClock.advance needs dt >= 0, got {dt}")
+        self._t += dt
+
+
+class WallClock:
+    """Real time: seconds since construction on ``time.monotonic``, sleeping in ``sleep_until``.
+
+    Parameters
+    ----------
+    monotonic, sleep
+        Injected for tests; default to :func:`time.monotonic` and :func:`time.sleep`.
+    """
+
+    def __init__(
+        self,
+        monotonic: Callable[[], float] = time.monotonic,
+        sleep: Callable[[float], None] = time.sleep,
+    ) -> None:
+        self._monotonic = monotonic
+        self._sleep = sleep
+        self._origin = monotonic()
+
+    def now(self) -> float:
+        """Seconds since this clock was created."""
+        return self._monotonic() - self._origin
+
+    def sleep_until(self, t: float) -> None:
+        """Sleep until session time ``t``; returns at once when ``t`` has passed."""
+        remaining = t - self.now()
+        if remaining > 0:
+            self._sleep(remaining)

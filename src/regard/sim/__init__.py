@@ -1,0 +1,1 @@
+"""The built-in simulated world: participants and people who react to the robot."""

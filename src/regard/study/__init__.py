@@ -1,0 +1,1 @@
+"""Experiment protocols, evaluations, statistics, reports and plots."""

@@ -1,0 +1,22 @@
+"""Shared fixtures. ``seed`` prints its value and honours REGARD_TEST_SEED (as hmmlearn does)."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+
+@pytest.fixture
+def seed() -> int:
+    """A test seed: REGARD_TEST_SEED if set, else 0; printed so a failure can be replayed."""
+    value = int(os.environ.get("REGARD_TEST_SEED", "0"))
+    print(f"seed = {value} (set REGARD_TEST_SEED to change it)")
+    return value
+
+
+@pytest.fixture
+def rng(seed: int) -> np.random.Generator:
+    """A numpy Generator seeded by :func:`seed`."""
+    return np.random.default_rng(seed)
