@@ -175,7 +175,8 @@ class Skeleton:
 
     def joint(self, name: str) -> FloatArray:
         """The (x, y, z) position of joint ``name``, metres (NaN if not detected)."""
-        return self.positions[self.index(name)]
+        row: FloatArray = self.positions[self.index(name)]
+        return row
 
     @classmethod
     def from_joints(cls, joints: Mapping[str, tuple[float, float, float]]) -> Skeleton:
