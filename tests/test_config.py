@@ -64,7 +64,7 @@ def test_ints_become_floats_lists_become_tuples_and_enums_parse() -> None:
         pytest.param({"inner": {"gian": 1}}, "unknown field.s. gian for Inner", id="nested"),
     ],
 )
-def test_bad_values_raise_config_errors_naming_the_field(data: dict[str, object], message: str) -> None:
+def test_bad_values_raise_errors_naming_the_field(data: dict[str, object], message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         from_mapping(Outer, data, source="cfg.toml")
 
