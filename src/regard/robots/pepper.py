@@ -1,0 +1,414 @@
+"""Pepper over NAOqi (``qi``): head, base, gestures and voice for regard's stages.
+
+The adapter implements :class:`regard.types.Robot` on NAOqi's services (REFERENCE.md §1):
+
+- head: ``ALMotion.setAngles`` on ``HeadYaw``/``HeadPitch`` at a fraction of their maximum speed,
+  clamped to the limits ``ALMotion.getLimits`` reports, with the head behaviour level of 000
+  §III-B-1 ("0 = downward, 1 = intermediate, 2 = direct") added as a pitch offset;
+- navigation: ``ALMotion.moveTo`` by the change of the base offset, kept inside 000's
+  -0.15..+0.15 m band;
+- gestures: ``ALAnimationPlayer.run`` of the level's animation (:mod:`.pepper_gestures`);
+- voice: ``ALAudioDevice.setOutputVolume`` and ``ALTextToSpeech.say`` of the level's utterance;
+- ``ALAutonomousLife`` and ``ALBasicAwareness`` are switched off while regard drives the head
+  (they fight for it otherwise) and restored by :meth:`PepperRobot.rest`.
+
+Motion and speech calls are sent asynchronously so that a slow network never blocks the
+animation loop; a lost connection makes commands return a failed :class:`CommandResult` while
+the adapter retries with exponential backoff, so the session carries on with its other stages.
+``qi`` is imported lazily: ``import regard.robots.pepper`` works without it.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from regard.errors import ConfigError, DependencyNotInstalled
+from regard.robots.pepper_gestures import (
+    gesture_for_level,
+    head_pitch_for_level,
+    output_volume_percent,
+    utterance_for_level,
+)
+from regard.types import BehaviorLevels, CommandResult, MotorFrame, RobotState
+
+__all__ = ["PEPPER_HEAD_LIMITS", "PepperConfig", "PepperRobot"]
+
+logger = logging.getLogger(__name__)
+
+PEPPER_HEAD_LIMITS: dict[str, tuple[float, float, float]] = {
+    "HeadYaw": (-2.08567, 2.08567, 7.33998),
+    "HeadPitch": (-0.706858, 0.637045, 9.22756),
+}
+"""(min rad, max rad, max velocity rad/s) of Pepper's head (REFERENCE.md §1, pepper_head.xacro);
+used until ``getLimits`` answers, and as a hard bound on whatever it answers."""
+
+
+@dataclass(frozen=True, slots=True)
+class PepperConfig:
+    """How regard drives a Pepper.
+
+    Attributes
+    ----------
+    url
+        NAOqi endpoint, ``tcp://IP:9559`` (NAOqi 2.5) or ``tcps://IP:9503`` (2.9).
+    head_speed_fraction
+        ``fractionMaxSpeed`` of ``setAngles`` for the head, in (0, 1].
+    head_pitch_by_level_rad
+        ``HeadPitch`` offset (rad, positive down) for head levels 0, 1, 2 of 000 §III-B-1
+        ("downward, intermediate, direct"); the paper gives no angles: 25°, 12.5° and 0°.
+    navigation_band_m
+        Largest base offset from the start position either way, metres (000: ±0.15 m).
+    max_output_volume_percent
+        ``ALAudioDevice`` output volume at volume level 10, 0-100 %.
+    joints
+        ``(regard DOF, NAOqi joint, sign)`` triples; regard's pitch is positive up, NAOqi's
+        ``HeadPitch`` positive down, hence -1.
+    retry_initial_s, retry_max_s
+        Reconnection backoff: first wait and cap, seconds (doubling in between).
+    pending_limit
+        Most asynchronous calls kept for error checking before the oldest are forgotten.
+    """
+
+    url: str = "tcp://127.0.0.1:9559"
+    head_speed_fraction: float = 0.2
+    head_pitch_by_level_rad: tuple[float, float, float] = (0.436, 0.218, 0.0)
+    navigation_band_m: float = 0.15
+    max_output_volume_percent: int = 90
+    joints: tuple[tuple[str, str, float], ...] = (
+        ("head_yaw", "HeadYaw", 1.0),
+        ("head_pitch", "HeadPitch", -1.0),
+    )
+    retry_initial_s: float = 0.5
+    retry_max_s: float = 8.0
+    pending_limit: int = 64
+
+    def __post_init__(self) -> None:
+        if not self.url.startswith(("tcp://", "tcps://")):
+            raise ConfigError(
+                f"PepperConfig.url must start with tcp:// or tcps://, got {self.url!r}"
+            )
+        if not 0.0 < self.head_speed_fraction <= 1.0:
+            raise ConfigError(
+                f"PepperConfig.head_speed_fraction={self.head_speed_fraction} is outside (0, 1]"
+            )
+        if not 0.0 <= self.navigation_band_m <= 0.5:
+            raise ConfigError(
+                f"PepperConfig.navigation_band_m={self.navigation_band_m} is outside 0..0.5 m"
+            )
+        if not 0 <= self.max_output_volume_percent <= 100:
+            raise ConfigError(
+                "PepperConfig.max_output_volume_percent="
+                f"{self.max_output_volume_percent} is outside 0..100"
+            )
+        if not 0.0 < self.retry_initial_s <= self.retry_max_s:
+            raise ConfigError(
+                f"PepperConfig needs 0 < retry_initial_s <= retry_max_s, got "
+                f"{self.retry_initial_s} and {self.retry_max_s}"
+            )
+        if self.pending_limit < 1:
+            raise ConfigError(f"PepperConfig.pending_limit={self.pending_limit} must be >= 1")
+        for _dof, joint, _sign in self.joints:
+            if joint not in PEPPER_HEAD_LIMITS:
+                raise ConfigError(
+                    f"PepperConfig.joints names {joint!r}; known: {', '.join(PEPPER_HEAD_LIMITS)}"
+                )
+
+
+def _default_session() -> Any:
+    try:
+        import qi
+    except ImportError as exc:
+        raise DependencyNotInstalled("qi", "pepper", "the Pepper robot adapter") from exc
+    return qi.Session()
+
+
+class PepperRobot:
+    """A Pepper driven through NAOqi; implements :class:`regard.types.Robot`.
+
+    Parameters
+    ----------
+    config
+        Endpoint, limits and tables; defaults to :class:`PepperConfig`.
+    session_factory
+        Makes a fresh ``qi.Session`` (injected for tests); defaults to ``qi.Session``.
+    monotonic
+        Wall clock for the reconnection backoff, seconds.
+    """
+
+    def __init__(
+        self,
+        config: PepperConfig | None = None,
+        *,
+        session_factory: Callable[[], Any] = _default_session,
+        monotonic: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.config = config or PepperConfig()
+        self._session_factory = session_factory
+        self._monotonic = monotonic
+        self._session: Any = None
+        self._motion: Any = None
+        self._tts: Any = None
+        self._audio: Any = None
+        self._animation: Any = None
+        self._life: Any = None
+        self._awareness: Any = None
+        self._saved: dict[str, Any] | None = None
+        self._limits = dict(PEPPER_HEAD_LIMITS)
+        self._behavior = BehaviorLevels()
+        self._base_offset_m = 0.0
+        self._positions: dict[str, float] = {}
+        self._frame_pitch = 0.0
+        self._pending: deque[Any] = deque(maxlen=self.config.pending_limit)
+        self._gesture_future: Any = None
+        self._speech_future: Any = None
+        self._speaking: str | None = None
+        self._next_retry = 0.0
+        self._backoff = self.config.retry_initial_s
+        self._message = "not connected"
+        self.errors = 0
+        """Commands that failed (lost connection, refused call) since construction."""
+
+    # ---------------------------------------------------------------------------------------
+    # Connection
+    # ---------------------------------------------------------------------------------------
+
+    @property
+    def connected(self) -> bool:
+        """Whether the NAOqi session is up."""
+        return self._session is not None and bool(self._session.isConnected())
+
+    def connect(self) -> CommandResult:
+        """Connect, take the head from autonomous life and awareness, wake up, stiffen the head."""
+        try:
+            session = self._session_factory()
+            session.connect(self.config.url)
+            self._motion = session.service("ALMotion")
+            self._tts = session.service("ALTextToSpeech")
+            self._audio = session.service("ALAudioDevice")
+            self._animation = session.service("ALAnimationPlayer")
+            self._life = self._optional(session, "ALAutonomousLife")
+            self._awareness = self._optional(session, "ALBasicAwareness")
+        except RuntimeError as exc:
+            self._session = None
+            self._schedule_retry()
+            self._message = f"cannot connect to {self.config.url}: {exc}"
+            logger.warning(self._message)
+            return CommandResult(False, self._message)
+        self._session = session
+        try:
+            if self._saved is None:
+                self._saved = {
+                    "life": None if self._life is None else self._life.getState(),
+                    "awareness": None if self._awareness is None else self._awareness.isEnabled(),
+                    "volume": self._audio.getOutputVolume(),
+                }
+            if self._life is not None:
+                self._life.setState("disabled")
+            if self._awareness is not None:
+                self._awareness.setEnabled(False)
+            self._motion.wakeUp()
+            self._motion.setStiffnesses("Head", 1.0)
+            for joint, (low, high, vmax) in PEPPER_HEAD_LIMITS.items():
+                got = self._motion.getLimits(joint)[0]
+                self._limits[joint] = (max(low, got[0]), min(high, got[1]), min(vmax, got[2]))
+        except RuntimeError as exc:
+            return self._failed("taking over the robot", exc)
+        self._backoff = self.config.retry_initial_s
+        self._message = f"connected to {self.config.url}"
+        logger.info(self._message)
+        return CommandResult(True, self._message)
+
+    @staticmethod
+    def _optional(session: Any, name: str) -> Any:
+        try:
+            return session.service(name)
+        except RuntimeError:
+            logger.info("%s is not available; leaving it alone", name)
+            return None
+
+    def _schedule_retry(self) -> None:
+        self._next_retry = self._monotonic() + self._backoff
+        self._backoff = min(2.0 * self._backoff, self.config.retry_max_s)
+
+    def _ready(self) -> bool:
+        """Connected, or reconnected now if the backoff allows; never raises."""
+        if self.connected:
+            return True
+        if self._session is not None:
+            self._message = "connection lost"
+            logger.warning("NAOqi connection to %s lost; retrying", self.config.url)
+            self._session = None
+            self._schedule_retry()
+            return False
+        if self._saved is None or self._monotonic() < self._next_retry:
+            return False
+        return self.connect().ok
+
+    def _failed(self, what: str, exc: Exception) -> CommandResult:
+        self.errors += 1
+        self._message = f"{what} failed: {exc}"
+        logger.warning(self._message)
+        if self._session is not None and not self._session.isConnected():
+            self._session = None
+            self._schedule_retry()
+        return CommandResult(False, self._message)
+
+    def _send(self, future: Any) -> Any:
+        self._reap()
+        self._pending.append(future)
+        return future
+
+    def _reap(self) -> None:
+        while self._pending and self._pending[0].isFinished():
+            future = self._pending.popleft()
+            if future.hasError():
+                self.errors += 1
+                self._message = f"NAOqi call failed: {future.error().splitlines()[0]}"
+                logger.warning(self._message)
+
+    def wait(self, timeout_s: float = 2.0) -> None:
+        """Block until the asynchronous calls sent so far have finished (for tests and rest)."""
+        for future in list(self._pending):
+            future.wait(int(timeout_s * 1000))
+        self._reap()
+
+    # ---------------------------------------------------------------------------------------
+    # Commands
+    # ---------------------------------------------------------------------------------------
+
+    def _clamp(self, joint: str, angle: float) -> float:
+        low, high, _ = self._limits[joint]
+        return min(max(angle, low), high)
+
+    def _head_command(self, yaw: float | None, pitch: float) -> tuple[list[str], list[float]]:
+        offset = head_pitch_for_level(self._behavior.head, self.config.head_pitch_by_level_rad)
+        names = ["HeadPitch"]
+        angles = [self._clamp("HeadPitch", pitch + offset)]
+        if yaw is not None:
+            names.insert(0, "HeadYaw")
+            angles.insert(0, self._clamp("HeadYaw", yaw))
+        return names, angles
+
+    def apply_motor_frame(self, frame: MotorFrame) -> CommandResult:
+        """Send the head DOFs of ``frame`` (NaN and unknown DOFs are skipped)."""
+        if not self._ready():
+            return CommandResult(False, self._message)
+        targets: dict[str, float] = {}
+        for dof, joint, sign in self.config.joints:
+            value = frame.positions.get(dof)
+            if value is not None and math.isfinite(value):
+                targets[joint] = sign * float(value)
+        if not targets:
+            return CommandResult(True, "no Pepper DOF in frame")
+        yaw = targets.get("HeadYaw")
+        if "HeadPitch" in targets:
+            self._frame_pitch = targets["HeadPitch"]
+        names, angles = self._head_command(yaw, self._frame_pitch)
+        try:
+            self._send(
+                self._motion.setAngles(names, angles, self.config.head_speed_fraction, _async=True)
+            )
+        except RuntimeError as exc:
+            return self._failed("setAngles", exc)
+        self._positions.update(zip(names, angles, strict=True))
+        return CommandResult(True)
+
+    def apply_behavior(self, levels: BehaviorLevels) -> CommandResult:
+        """Realise 000's four levels: head pitch, base offset, gesture and voice."""
+        if not self._ready():
+            self._behavior = levels
+            return CommandResult(False, self._message)
+        previous, self._behavior = self._behavior, levels
+        band = self.config.navigation_band_m
+        target = min(max(levels.navigation_m, -band), band)
+        try:
+            if levels.head != previous.head:
+                names, angles = self._head_command(None, self._frame_pitch)
+                self._send(
+                    self._motion.setAngles(
+                        names, angles, self.config.head_speed_fraction, _async=True
+                    )
+                )
+                self._positions.update(zip(names, angles, strict=True))
+            if not math.isclose(target, self._base_offset_m, abs_tol=1e-9):
+                self._send(self._motion.moveTo(target - self._base_offset_m, 0.0, 0.0, _async=True))
+                self._base_offset_m = target
+            if levels.volume != previous.volume:
+                percent = output_volume_percent(
+                    levels.volume, self.config.max_output_volume_percent
+                )
+                self._send(self._audio.setOutputVolume(percent, _async=True))
+            gesture = gesture_for_level(levels.gesture)
+            if gesture.animation is not None and _idle(self._gesture_future):
+                self._gesture_future = self._send(
+                    self._animation.run(gesture.animation, _async=True)
+                )
+            utterance = utterance_for_level(levels.volume)
+            if utterance is not None and _idle(self._speech_future):
+                self._speaking = utterance
+                self._speech_future = self._send(self._tts.say(utterance, _async=True))
+        except RuntimeError as exc:
+            return self._failed("apply_behavior", exc)
+        return CommandResult(True)
+
+    def say(self, text: str, volume: float) -> CommandResult:
+        """Say ``text`` at text-to-speech volume ``volume`` in [0, 1] (clamped)."""
+        if not self._ready():
+            return CommandResult(False, self._message)
+        try:
+            self._send(self._tts.setVolume(min(max(float(volume), 0.0), 1.0), _async=True))
+            self._speaking = text
+            self._speech_future = self._send(self._tts.say(text, _async=True))
+        except RuntimeError as exc:
+            return self._failed("say", exc)
+        return CommandResult(True)
+
+    def rest(self) -> CommandResult:
+        """Return to the start position, rest, and restore life, awareness and volume."""
+        if not self.connected:
+            return CommandResult(False, "not connected: nothing to restore")
+        try:
+            self.wait()
+            self._tts.stopAll()
+            if not math.isclose(self._base_offset_m, 0.0, abs_tol=1e-9):
+                self._motion.moveTo(-self._base_offset_m, 0.0, 0.0)
+                self._base_offset_m = 0.0
+            self._motion.rest()
+            saved = self._saved or {}
+            if saved.get("volume") is not None:
+                self._audio.setOutputVolume(int(saved["volume"]))
+            if self._awareness is not None and saved.get("awareness") is not None:
+                self._awareness.setEnabled(bool(saved["awareness"]))
+            if self._life is not None and saved.get("life") is not None:
+                self._life.setState(str(saved["life"]))
+        except RuntimeError as exc:
+            return self._failed("rest", exc)
+        finally:
+            self._speaking = None
+        session, self._session = self._session, None
+        self._saved = None
+        session.close()
+        self._message = "rested and restored"
+        return CommandResult(True, self._message)
+
+    def state(self) -> RobotState:
+        """Connection, current levels, last commanded head angles and health message."""
+        self._reap()
+        speaking = self._speaking if not _idle(self._speech_future) else None
+        return RobotState(
+            connected=self.connected,
+            behavior=self._behavior,
+            positions=dict(self._positions),
+            speaking=speaking,
+            message=f"{self._message}; {self.errors} failed command(s)",
+        )
+
+
+def _idle(future: Any) -> bool:
+    return future is None or bool(future.isFinished())
