@@ -1,0 +1,288 @@
+"""``GazeModulationEnv``: 000 §III-B's goal-conditioned MDP as a Gymnasium environment.
+
+Each step applies one of the 81 delta actions to the behaviour levels, holds them for
+``step_s`` seconds, feeds the participant's gaze through DGEI 2.0 and rewards the new score
+with eq. (4). The observation is a ``Dict`` with ``observation``, ``achieved_goal`` and
+``desired_goal`` (see :mod:`regard.behavior.modulation.reward` for the goal vectors), so
+Stable-Baselines3's ``HerReplayBuffer`` can relabel goals. Episodes never end by themselves;
+wrap the env in ``gymnasium.wrappers.TimeLimit`` (:func:`make_env` does) as Gymnasium does.
+
+Observation modes
+-----------------
+``"paper"``
+    000 §III-B-1's state: the engagement category (one-hot of low/medium/high), shape (3,).
+``"rich"``
+    The category, the four behaviour levels scaled to [0, 1], the current and the previous
+    score / 100, shape (9,). With delta actions the category alone is not Markov (the same
+    category at different levels needs different deltas), so this mode adds what the robot
+    knows anyway.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, Literal
+
+import gymnasium as gym
+import numpy as np
+import numpy.typing as npt
+from gymnasium import spaces
+
+from regard.behavior.modulation.actions import (
+    LEVEL_HIGH,
+    LEVEL_LOW,
+    N_ACTIONS,
+    apply_action,
+)
+from regard.behavior.modulation.goals import Goal, GoalBands, one_hot, parse_goal
+from regard.behavior.modulation.loop import GazeLoop, ScoreEstimator
+from regard.behavior.modulation.reward import (
+    GOAL_DIM,
+    achieved_goal_vector,
+    desired_goal_vector,
+    goal_reward,
+)
+from regard.behavior.modulation.schedules import GoalSchedule, as_schedule
+from regard.errors import ConfigError
+from regard.types import BehaviorLevels, Clock, Participant, Robot
+
+__all__ = [
+    "OBSERVATION_MODES",
+    "GazeModulationEnv",
+    "ObservationMode",
+    "build_observation",
+    "make_env",
+    "observation_size",
+]
+
+ObservationMode = Literal["paper", "rich"]
+OBSERVATION_MODES: tuple[str, ...] = ("paper", "rich")
+
+F32 = npt.NDArray[np.float32]
+
+
+def observation_size(mode: str) -> int:
+    """Length of the ``observation`` entry in ``mode``."""
+    if mode == "paper":
+        return len(Goal)
+    if mode == "rich":
+        return len(Goal) + 4 + 2
+    raise ConfigError(f"unknown observation mode {mode!r}; use one of {OBSERVATION_MODES}")
+
+
+def build_observation(
+    mode: str,
+    *,
+    score: float,
+    previous_score: float,
+    levels: BehaviorLevels,
+    goal: Goal,
+    bands: GoalBands,
+) -> dict[str, F32]:
+    """The env's Dict observation from the loop's state (used by the runtime too)."""
+    category = one_hot(bands.category(score))
+    if mode == "paper":
+        observation = category
+    elif mode == "rich":
+        scaled = (np.asarray(levels.as_tuple()) - LEVEL_LOW) / (LEVEL_HIGH - LEVEL_LOW)
+        observation = np.concatenate(
+            [category, scaled, [score / 100.0, previous_score / 100.0]]
+        ).astype(np.float32)
+    else:
+        raise ConfigError(f"unknown observation mode {mode!r}; use one of {OBSERVATION_MODES}")
+    return {
+        "observation": np.clip(observation, 0.0, 1.0).astype(np.float32),
+        "achieved_goal": achieved_goal_vector(previous_score, score, bands),
+        "desired_goal": desired_goal_vector(goal, bands),
+    }
+
+
+class GazeModulationEnv(gym.Env[dict[str, F32], np.int64]):
+    """Drive a participant's DGEI 2.0 score into a goal band (000 §III-B).
+
+    Parameters
+    ----------
+    participant
+        Whose gaze responds to the robot (:class:`regard.types.Participant`).
+    goal_schedule
+        The goal of each step: a schedule, one goal, or ``None`` for one random goal per
+        episode (HER assumes the goal stays fixed within an episode).
+    observation
+        ``"paper"`` or ``"rich"`` (see the module docstring).
+    step_s
+        Seconds each action's levels are held, default 3 s (the DGEI window W of 000 §III-A).
+    bands
+        The goal bands; default the engagement categories.
+    initial_levels
+        Levels at reset: given levels, ``"random"`` (uniform over all levels, for training),
+        or ``None`` for the inactive levels ``BehaviorLevels()``.
+    estimator
+        The engagement estimator; default a fresh DGEI 2.0 per env.
+    clock, robot
+        For online use: a wall clock makes every step last ``step_s`` of real time, a robot
+        receives the levels (see :class:`regard.behavior.modulation.loop.GazeLoop`).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+
+    def __init__(
+        self,
+        participant: Participant,
+        goal_schedule: GoalSchedule | Goal | str | None = None,
+        observation: str = "rich",
+        step_s: float = 3.0,
+        *,
+        bands: GoalBands | None = None,
+        initial_levels: BehaviorLevels | str | None = None,
+        estimator: ScoreEstimator | None = None,
+        clock: Clock | None = None,
+        robot: Robot | None = None,
+    ) -> None:
+        super().__init__()
+        observation_size(observation)  # validates the mode
+        if not step_s > 0:
+            raise ConfigError(f"GazeModulationEnv.step_s must be > 0 s, got {step_s}")
+        if isinstance(initial_levels, str) and initial_levels != "random":
+            raise ConfigError(
+                f"initial_levels must be BehaviorLevels, 'random' or None, got {initial_levels!r}"
+            )
+        self.observation_mode = observation
+        self.step_s = float(step_s)
+        self.bands = GoalBands() if bands is None else bands
+        self.schedule = as_schedule(goal_schedule)
+        self.initial_levels = initial_levels
+        self.loop = GazeLoop(participant, estimator=estimator, clock=clock, robot=robot)
+        self.action_space = spaces.Discrete(N_ACTIONS)
+        self.observation_space = spaces.Dict(
+            {
+                "observation": spaces.Box(
+                    0.0, 1.0, (observation_size(observation),), dtype=np.float32
+                ),
+                "achieved_goal": spaces.Box(0.0, 1.0, (GOAL_DIM,), dtype=np.float32),
+                "desired_goal": spaces.Box(0.0, 1.0, (GOAL_DIM,), dtype=np.float32),
+            }
+        )
+        self.steps = 0
+        self.goal = Goal.MEDIUM
+        self._goal_override: Goal | None = None
+
+    # -- Gymnasium API -------------------------------------------------------------------
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, F32], dict[str, Any]]:
+        """Start a session: a new participant session, the initial levels, a DGEI warm-up.
+
+        ``options`` may hold ``"goal"`` (fixes the goal for the episode) and ``"levels"``
+        (a :class:`BehaviorLevels` to start from).
+        """
+        super().reset(seed=seed)
+        options = options or {}
+        self._goal_override = parse_goal(options["goal"]) if "goal" in options else None
+        self.schedule.reset(self.np_random)
+        levels = options.get("levels", self.initial_levels)
+        if levels == "random":
+            levels = BehaviorLevels(
+                *(
+                    int(self.np_random.integers(lo, hi + 1))
+                    for lo, hi in zip(LEVEL_LOW, LEVEL_HIGH, strict=True)
+                )
+            )
+        self.loop.reset(self.np_random, levels)
+        self.steps = 0
+        self.goal = self._current_goal()
+        return self._observation(), self._info()
+
+    def step(
+        self, action: np.int64 | int
+    ) -> tuple[dict[str, F32], float, bool, bool, dict[str, Any]]:
+        """Apply ``action``, hold the levels for ``step_s``, score and reward (000 eq. (4))."""
+        levels = apply_action(self.loop.levels, _action_index(action))
+        self.loop.hold(levels, self.step_s)
+        observation = self._observation()
+        # Eq. (4) for the goal in force during the step; when the schedule moves to a new
+        # goal, the returned observation already asks for the next one.
+        reward = float(
+            goal_reward(observation["achieved_goal"], observation["desired_goal"], self.bands)
+        )
+        self.steps += 1
+        info = self._info()
+        next_goal = self._current_goal()
+        if next_goal != self.goal:
+            self.goal = next_goal
+            observation = self._observation()
+        return observation, reward, False, False, info
+
+    def compute_reward(
+        self,
+        achieved_goal: npt.ArrayLike,
+        desired_goal: npt.ArrayLike,
+        info: Any,
+    ) -> npt.NDArray[np.float64]:
+        """Eq. (4) for (batches of) goal vectors, as SB3's HER calls it."""
+        return goal_reward(achieved_goal, desired_goal, self.bands)
+
+    # -- runtime helpers -----------------------------------------------------------------
+
+    def set_goal(self, goal: Goal | str | int | None) -> None:
+        """Override the schedule's goal from now on (``None`` returns to the schedule)."""
+        self._goal_override = None if goal is None else parse_goal(goal)
+        self.goal = self._current_goal()
+
+    @property
+    def levels(self) -> BehaviorLevels:
+        """The levels the robot holds now."""
+        return self.loop.levels
+
+    @property
+    def score(self) -> float:
+        """The latest DGEI 2.0 score, 0-100."""
+        return self.loop.score
+
+    # -- internals -----------------------------------------------------------------------
+
+    def _current_goal(self) -> Goal:
+        if self._goal_override is not None:
+            return self._goal_override
+        return self.schedule.goal(self.steps)
+
+    def _observation(self) -> dict[str, F32]:
+        return build_observation(
+            self.observation_mode,
+            score=self.loop.score,
+            previous_score=self.loop.previous_score,
+            levels=self.loop.levels,
+            goal=self.goal,
+            bands=self.bands,
+        )
+
+    def _info(self) -> dict[str, Any]:
+        return {
+            "score": self.loop.score,
+            "levels": self.loop.levels,
+            "goal": self.goal,
+            "in_band": self.bands.contains(self.goal, self.loop.score),
+            "t": self.loop.t,
+        }
+
+
+def make_env(
+    participant: Participant,
+    *,
+    max_episode_steps: int = 60,
+    **kwargs: Any,
+) -> gym.Env[dict[str, F32], np.int64]:
+    """A :class:`GazeModulationEnv` in a ``TimeLimit`` of ``max_episode_steps`` (default 3 min)."""
+    if max_episode_steps < 1:
+        raise ConfigError(f"max_episode_steps must be >= 1, got {max_episode_steps}")
+    env = GazeModulationEnv(participant, **kwargs)
+    return gym.wrappers.TimeLimit(env, max_episode_steps=max_episode_steps)
+
+
+def _action_index(action: Any) -> int:
+    try:
+        index = int(action)
+    except (TypeError, ValueError):
+        raise ConfigError(f"action must be an integer 0..{N_ACTIONS - 1}, got {action!r}") from None
+    if index != action or not 0 <= index < N_ACTIONS or isinstance(action, bool):
+        raise ConfigError(f"action must be an integer 0..{N_ACTIONS - 1}, got {action!r}")
+    return index

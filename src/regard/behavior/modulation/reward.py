@@ -1,0 +1,126 @@
+"""The unified reward of 000 §III-B-2, eq. (2)-(4), vectorised for hindsight relabelling.
+
+Goal vectors
+------------
+Hindsight experience replay (HER) relabels a transition's desired goal with an achieved goal
+of a later step, so both live in one space. Eq. (4) needs the previous distance as well as the
+current one, so the achieved goal carries both scores::
+
+    achieved_goal = [one_hot(category(G_t)) (3), G_{t-1} / 100, G_t / 100]      shape (5,)
+    desired_goal  = [one_hot(g) (3),             G*_g / 100,    G*_g / 100]
+
+The reward reads the goal from the desired vector's one-hot part (argmax) and the two scores
+from the achieved vector; the trailing entries of a desired goal say "the ideal outcome of this
+goal" (resting at its midpoint), so a relabelled goal (an outcome that was reached) and a real
+goal mean the same kind of thing to the network.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from regard.behavior.modulation.goals import Goal, GoalBands, one_hot
+
+__all__ = [
+    "GOAL_DIM",
+    "IN_BAND_REWARD",
+    "STAGNATION_REWARD",
+    "achieved_goal_vector",
+    "desired_goal_vector",
+    "gcrl_reward",
+    "goal_reward",
+]
+
+GOAL_DIM = len(Goal) + 2
+"""Length of the achieved and desired goal vectors."""
+
+IN_BAND_REWARD = 50.0
+"""000 eq. (4): the reward while the engagement lies in the target band."""
+
+STAGNATION_REWARD = -2.0
+"""000 eq. (4): the reward when the distance to the goal does not change."""
+
+FloatArray = npt.NDArray[np.float64]
+
+
+def gcrl_reward(
+    previous: npt.ArrayLike,
+    current: npt.ArrayLike,
+    t_min: npt.ArrayLike,
+    t_max: npt.ArrayLike,
+) -> FloatArray:
+    """Eq. (4) of 000 §III-B-2, elementwise over arrays that broadcast together.
+
+    With ``G* = (t_min + t_max) / 2`` (eq. 2) and ``D_t = |G_t - G*|`` (eq. 3)::
+
+        R_t = 50                     if G_t in [t_min, t_max]
+              |D_{t-1} - D_t| / 2    if D_t < D_{t-1}
+              -|D_{t-1} - D_t|       if D_t > D_{t-1}
+              -2                     otherwise
+
+    Parameters
+    ----------
+    previous, current
+        G_{t-1} and G_t, DGEI points (0-100).
+    t_min, t_max
+        The goal's band, DGEI points.
+
+    Returns
+    -------
+    numpy.ndarray
+        The rewards, float64, of the broadcast shape.
+    """
+    prev = np.asarray(previous, dtype=np.float64)
+    cur = np.asarray(current, dtype=np.float64)
+    low = np.asarray(t_min, dtype=np.float64)
+    high = np.asarray(t_max, dtype=np.float64)
+    target = (low + high) / 2.0
+    d_prev = np.abs(prev - target)
+    d_cur = np.abs(cur - target)
+    change = np.abs(d_prev - d_cur)
+    in_band = (cur >= low) & (cur <= high)
+    reward = np.select(
+        [in_band, d_cur < d_prev, d_cur > d_prev],
+        [np.full_like(change, IN_BAND_REWARD), change / 2.0, -change],
+        default=STAGNATION_REWARD,
+    )
+    return np.asarray(reward, dtype=np.float64)
+
+
+def achieved_goal_vector(
+    previous: float, current: float, bands: GoalBands
+) -> npt.NDArray[np.float32]:
+    """The achieved goal after a step: the category of ``current`` and both scores / 100."""
+    vector = np.zeros(GOAL_DIM, dtype=np.float32)
+    vector[: len(Goal)] = one_hot(bands.category(current))
+    vector[len(Goal)] = previous / 100.0
+    vector[len(Goal) + 1] = current / 100.0
+    return vector
+
+
+def desired_goal_vector(goal: Goal | int, bands: GoalBands) -> npt.NDArray[np.float32]:
+    """The desired goal of ``goal``: its one-hot and its midpoint G* / 100 twice."""
+    vector = np.zeros(GOAL_DIM, dtype=np.float32)
+    vector[: len(Goal)] = one_hot(goal)
+    vector[len(Goal) :] = bands.midpoint(goal) / 100.0
+    return vector
+
+
+def goal_reward(
+    achieved_goal: npt.ArrayLike, desired_goal: npt.ArrayLike, bands: GoalBands
+) -> FloatArray:
+    """Eq. (4) from goal vectors, for one transition (shape (5,)) or a batch (shape (n, 5)).
+
+    Returns a float64 scalar array for one transition and shape (n,) for a batch, as
+    Gymnasium's ``compute_reward`` contract and SB3's HER expect.
+    """
+    achieved = np.asarray(achieved_goal, dtype=np.float64)
+    desired = np.asarray(desired_goal, dtype=np.float64)
+    goal = np.argmax(desired[..., : len(Goal)], axis=-1)
+    t_min, t_max = bands.as_arrays()
+    # Scores went through float32: round to 1e-4 points so that the tie "otherwise" branch
+    # of eq. (4) sees the same values the step saw.
+    previous = np.round(achieved[..., len(Goal)] * 100.0, 4)
+    current = np.round(achieved[..., len(Goal) + 1] * 100.0, 4)
+    return gcrl_reward(previous, current, t_min[goal], t_max[goal])

@@ -1,0 +1,160 @@
+"""GazeModulationEnv: the Gymnasium contract, SB3's check_env, determinism and eq. (4) rewards."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+
+from regard.behavior.modulation.actions import KEEP, delta_to_action
+from regard.behavior.modulation.env import GazeModulationEnv, make_env
+from regard.behavior.modulation.goals import Goal
+from regard.behavior.modulation.schedules import GoalSequence, RandomGoals
+from regard.errors import ConfigError
+from regard.types import BehaviorLevels
+from tests.behavior.modulation.doubles import FractionEstimator, ScriptedParticipant
+
+
+def _env(**kwargs: object) -> GazeModulationEnv:
+    kwargs.setdefault("estimator", FractionEstimator())
+    return GazeModulationEnv(ScriptedParticipant(), **kwargs)  # type: ignore[arg-type]
+
+
+MODES = [pytest.param("paper", id="paper"), pytest.param("rich", id="rich")]
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_gymnasium_env_checker_passes(mode: str) -> None:
+    gym_check_env(_env(observation=mode), skip_render_check=True)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_sb3_check_env_passes(mode: str) -> None:
+    sb3_env_checker = pytest.importorskip("stable_baselines3.common.env_checker")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        sb3_env_checker.check_env(_env(observation=mode), warn=True, skip_render_check=True)
+
+
+def test_observation_shapes() -> None:
+    obs, _ = _env(observation="paper").reset(seed=1)
+    assert obs["observation"].shape == (3,)
+    obs, _ = _env(observation="rich").reset(seed=1)
+    assert obs["observation"].shape == (9,)
+    assert obs["achieved_goal"].shape == (5,)
+    assert obs["desired_goal"].shape == (5,)
+
+
+def test_same_seed_same_rollout() -> None:
+    def rollout(seed: int) -> list[float]:
+        env = _env(initial_levels="random")
+        env.reset(seed=seed)
+        rng = np.random.default_rng(3)
+        return [env.step(int(rng.integers(81)))[1] for _ in range(15)] + [env.score]
+
+    assert rollout(7) == rollout(7)
+    assert rollout(7) != rollout(8)
+
+
+def test_step_applies_the_delta_holds_step_s_and_rewards_eq_4() -> None:
+    env = _env(goal_schedule=Goal.HIGH, step_s=2.0)
+    _, info = env.reset(seed=0)
+    assert info["levels"] == BehaviorLevels()
+    assert info["t"] == pytest.approx(3.0)  # the DGEI warm-up window
+    previous = env.score
+    _obs, reward, terminated, truncated, info = env.step(80)
+    assert env.levels == BehaviorLevels(1, 3, 1, 1)
+    assert info["t"] == pytest.approx(5.0)
+    assert not terminated and not truncated
+    t_min, t_max = 67.0, 100.0
+    target = (t_min + t_max) / 2
+    d_prev, d_cur = abs(previous - target), abs(env.score - target)
+    if t_min <= env.score <= t_max:
+        expected = 50.0
+    elif d_cur < d_prev:
+        expected = (d_prev - d_cur) / 2
+    elif d_cur > d_prev:
+        expected = -(d_cur - d_prev)
+    else:
+        expected = -2.0
+    assert reward == pytest.approx(expected, abs=1e-3)
+
+
+def test_high_intensity_raises_the_score_of_a_responsive_participant() -> None:
+    env = _env(goal_schedule=Goal.HIGH)
+    env.reset(seed=0)
+    for _ in range(12):
+        env.step(80)
+    assert env.score > 80.0
+    for _ in range(12):
+        env.step(0)
+    assert env.score < 10.0
+
+
+def test_goal_schedule_changes_the_desired_goal() -> None:
+    env = _env(goal_schedule=GoalSequence([Goal.LOW, Goal.HIGH], steps_each=2))
+    obs, _ = env.reset(seed=0)
+    goals = [int(np.argmax(obs["desired_goal"][:3]))]
+    for _ in range(4):
+        obs, *_ = env.step(KEEP)
+        goals.append(int(np.argmax(obs["desired_goal"][:3])))
+    assert goals == [0, 0, 2, 2, 0]
+
+
+def test_random_goals_drawn_per_episode_and_reset_option() -> None:
+    env = _env(goal_schedule=RandomGoals())
+    seen = {env.reset(seed=s)[1]["goal"] for s in range(20)}
+    assert seen == set(Goal)
+    _, info = env.reset(seed=0, options={"goal": "medium", "levels": BehaviorLevels(2, 2, 2, 2)})
+    assert info["goal"] is Goal.MEDIUM
+    assert info["levels"] == BehaviorLevels(2, 2, 2, 2)
+
+
+def test_time_limit_wrapper_truncates() -> None:
+    env = make_env(ScriptedParticipant(), max_episode_steps=3, estimator=FractionEstimator())
+    env.reset(seed=0)
+    flags = [env.step(KEEP)[3] for _ in range(3)]
+    assert flags == [False, False, True]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        pytest.param({"observation": "full"}, "unknown observation mode 'full'", id="mode"),
+        pytest.param({"step_s": 0.0}, r"step_s must be > 0 s, got 0.0", id="step"),
+        pytest.param({"initial_levels": "max"}, "initial_levels must be", id="levels"),
+    ],
+)
+def test_bad_arguments_raise(kwargs: dict[str, object], message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        _env(**kwargs)
+
+
+def test_bad_action_raises() -> None:
+    env = _env()
+    env.reset(seed=0)
+    with pytest.raises(ConfigError, match="action must be an integer 0..80, got 81"):
+        env.step(81)
+    with pytest.raises(ConfigError, match="action must be an integer 0..80, got 2.5"):
+        env.step(2.5)  # type: ignore[arg-type]
+
+
+def test_exploration_moves_each_level_by_at_most_one_unit() -> None:
+    env = _env(initial_levels="random")
+    env.reset(seed=4)
+    rng = np.random.default_rng(0)
+    before = np.array(env.levels.as_tuple())
+    for _ in range(50):
+        env.step(int(rng.integers(81)))
+        after = np.array(env.levels.as_tuple())
+        assert np.abs(after - before).max() <= 1
+        before = after
+
+
+def test_one_dimension_delta_changes_only_that_level() -> None:
+    env = _env(initial_levels=BehaviorLevels(1, 2, 5, 5))
+    env.reset(seed=0)
+    env.step(delta_to_action((0, 0, 1, 0)))
+    assert env.levels == BehaviorLevels(1, 2, 6, 5)
