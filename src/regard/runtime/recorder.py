@@ -1,0 +1,247 @@
+"""Session recordings in MCAP with JSON-Schema channels: written safely, read even after a crash.
+
+:class:`Recorder` writes one channel per topic, each with the JSON Schema of its message type
+(:mod:`.encoding`), so Foxglove opens a recording as it is. Log times are session times in
+nanoseconds. The writer closes its chunk and flushes the file at least every
+``flush_interval_s`` of wall time, so a process killed with SIGKILL loses at most that much
+(REFERENCE.md §8: only the chunk still in memory is lost). Flushing is an I/O concern, so it runs
+on the wall clock even when the session itself runs on simulated time.
+
+:func:`read_recording` reads a complete file or the readable prefix of a crashed one: it streams
+the records (a crashed file has no summary to seek by) and stops cleanly at the truncation.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import TracebackType
+from typing import IO, Any
+
+from mcap.exceptions import InvalidMagic
+from mcap.records import Channel, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
+from mcap.writer import CompressionType, Writer
+
+from regard.errors import ConfigError, DataFormatError
+from regard.runtime.bus import Envelope
+from regard.runtime.encoding import json_schema, schema_name, to_json
+
+__all__ = ["RecordedMessage", "Recorder", "Recording", "iter_recording", "read_recording"]
+
+logger = logging.getLogger(__name__)
+
+_NS = 1_000_000_000
+PROFILE = "regard"
+
+
+class Recorder:
+    """Write a session to an MCAP file, one JSON channel per topic.
+
+    Parameters
+    ----------
+    path
+        The ``.mcap`` file to create (its folder is created when missing).
+    flush_interval_s
+        Most wall time between flushes to the file, seconds (0 < value <= 1; a SIGKILL loses
+        at most this much).
+    metadata
+        Named string maps written at the start (``{"session": {...}, "versions": {...}}``).
+    monotonic
+        Wall clock for the flush deadline, injected for tests.
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        flush_interval_s: float = 0.5,
+        metadata: Mapping[str, Mapping[str, str]] | None = None,
+        monotonic: Callable[[], float] = time.monotonic,
+    ) -> None:
+        if not 0.0 < flush_interval_s <= 1.0:
+            raise ConfigError(f"Recorder.flush_interval_s={flush_interval_s} is outside (0, 1] s")
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file: IO[bytes] = self.path.open("wb")
+        self._writer = Writer(self._file, compression=CompressionType.ZSTD, chunk_size=256 * 1024)
+        self._writer.start(profile=PROFILE, library="regard")
+        self._channels: dict[str, int] = {}
+        self._schemas: dict[str, int] = {}
+        self._sequence = 0
+        self._flush_interval_s = flush_interval_s
+        self._monotonic = monotonic
+        self._last_flush = monotonic()
+        self._closed = False
+        self.messages = 0
+        """Messages written so far."""
+        for name, values in (metadata or {}).items():
+            self._writer.add_metadata(name, {str(k): str(v) for k, v in values.items()})
+        self.flush()
+
+    def _channel(self, topic: str, payload: Any) -> int:
+        channel = self._channels.get(topic)
+        if channel is None:
+            name = schema_name(payload)
+            schema = self._schemas.get(name)
+            if schema is None:
+                data = json.dumps(json_schema(payload)).encode()
+                schema = self._writer.register_schema(name, "jsonschema", data)
+                self._schemas[name] = schema
+            channel = self._writer.register_channel(topic, "json", schema)
+            self._channels[topic] = channel
+        return channel
+
+    def write(self, topic: str, t: float, payload: Any) -> None:
+        """Record ``payload`` on ``topic`` at session time ``t`` (s)."""
+        if self._closed:
+            return
+        channel = self._channel(topic, payload)
+        data = json.dumps(to_json(payload), separators=(",", ":"), allow_nan=False).encode()
+        ns = max(0, round(t * _NS))
+        self._writer.add_message(channel, ns, data, ns, sequence=self._sequence)
+        self._sequence += 1
+        self.messages += 1
+        if self._monotonic() - self._last_flush >= self._flush_interval_s:
+            self.flush()
+
+    def record(self, envelope: Envelope) -> None:
+        """Record a bus message (use as a :meth:`regard.runtime.bus.Bus.tap`)."""
+        self.write(envelope.topic, envelope.t, envelope.payload)
+
+    def add_metadata(self, name: str, values: Mapping[str, str]) -> None:
+        """Add a named string map (written immediately)."""
+        self._writer.add_metadata(name, {str(k): str(v) for k, v in values.items()})
+        self.flush()
+
+    def flush(self) -> None:
+        """Close the current chunk and push the file to the OS (survives a SIGKILL)."""
+        if self._closed:
+            return
+        self._writer.flush()
+        self._file.flush()
+        self._last_flush = self._monotonic()
+
+    def close(self) -> None:
+        """Write the summary and footer and close the file; safe to call twice."""
+        if self._closed:
+            return
+        self._writer.finish()
+        self._file.close()
+        self._closed = True
+
+    def __enter__(self) -> Recorder:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+@dataclass(frozen=True, slots=True)
+class RecordedMessage:
+    """One message read back: topic, session time (s), schema name and decoded JSON data."""
+
+    topic: str
+    t: float
+    schema: str
+    data: Any
+
+
+@dataclass
+class Recording:
+    """A recording read into memory.
+
+    Attributes
+    ----------
+    path
+        The file read.
+    messages
+        Every readable message, in file order.
+    metadata
+        The named string maps.
+    complete
+        ``False`` when the file ended early (a crash): the messages are the readable prefix.
+    """
+
+    path: Path
+    messages: list[RecordedMessage] = field(default_factory=list)
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    complete: bool = True
+
+    def topics(self) -> dict[str, int]:
+        """Message count per topic."""
+        counts: dict[str, int] = {}
+        for m in self.messages:
+            counts[m.topic] = counts.get(m.topic, 0) + 1
+        return counts
+
+    def of(self, topic: str) -> list[RecordedMessage]:
+        """The messages of one topic, in order."""
+        return [m for m in self.messages if m.topic == topic]
+
+
+def iter_recording(
+    path: str | Path, topics: set[str] | None = None, status: dict[str, Any] | None = None
+) -> Iterator[RecordedMessage | tuple[str, dict[str, str]]]:
+    """Stream a recording's messages (and ``(name, metadata)`` pairs) in file order.
+
+    A truncated file yields its readable prefix and sets ``status["complete"] = False``.
+
+    Raises
+    ------
+    DataFormatError
+        If ``path`` does not exist or is not an MCAP file.
+    """
+    path = Path(path)
+    if status is not None:
+        status["complete"] = True
+    try:
+        handle = path.open("rb")
+    except OSError as exc:
+        raise DataFormatError(f"cannot open recording: {exc.strerror}", path=path) from exc
+    with handle:
+        channels: dict[int, tuple[str, str]] = {}
+        schemas: dict[int, str] = {}
+        records = StreamReader(handle).records
+        try:
+            for record in records:
+                if isinstance(record, Schema):
+                    schemas[record.id] = record.name
+                elif isinstance(record, Channel):
+                    channels[record.id] = (record.topic, schemas.get(record.schema_id, "json"))
+                elif isinstance(record, Message):
+                    topic, schema = channels[record.channel_id]
+                    if topics is None or topic in topics:
+                        yield RecordedMessage(
+                            topic, record.log_time / _NS, schema, json.loads(record.data)
+                        )
+                elif isinstance(record, Metadata):
+                    yield (record.name, dict(record.metadata))
+        except InvalidMagic as exc:
+            raise DataFormatError(f"not an MCAP recording: {exc}", path=path) from exc
+        except Exception as exc:
+            logger.warning("%s ends early (%r): reading what was written", path, exc)
+            if status is not None:
+                status["complete"] = False
+
+
+def read_recording(path: str | Path, topics: set[str] | None = None) -> Recording:
+    """Read a whole recording (or the readable prefix of a crashed one) into memory."""
+    status: dict[str, Any] = {}
+    recording = Recording(Path(path))
+    for item in iter_recording(path, topics, status):
+        if isinstance(item, RecordedMessage):
+            recording.messages.append(item)
+        else:
+            recording.metadata[item[0]] = item[1]
+    recording.complete = bool(status.get("complete", True))
+    return recording
