@@ -146,6 +146,8 @@ def test_bad_files_raise_data_format_error(
     "fmt", [pytest.param("csv", id="csv"), pytest.param("parquet", id="parquet")]
 )
 def test_export_one_table_per_topic(tmp_path: Path, fmt: str) -> None:
+    if fmt == "parquet":
+        pytest.importorskip("pyarrow", reason="pyarrow does not import here", exc_type=ImportError)
     path = tmp_path / "s.mcap"
     _write(path, n=60)
     written = export_recording(path, tmp_path / "out", to=fmt)  # type: ignore[arg-type]

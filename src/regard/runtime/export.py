@@ -1,7 +1,8 @@
 """Export a recording to one table per topic, as CSV or Parquet, for analysis.
 
 Each message becomes a row: ``log_time_s`` (session time, s) then its fields, nested objects
-flattened with dotted names (``components.h_norm``) and lists kept as JSON text (a skeleton stays one cell).
+flattened with dotted names (``components.h_norm``) and lists kept as JSON text (a skeleton stays
+one cell).
 Columns are the union over the topic's messages, in first-seen order; a missing field is empty.
 """
 
@@ -14,7 +15,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
 
-from regard.errors import ConfigError
+from regard.errors import ConfigError, RegardError
 from regard.runtime.recorder import read_recording
 
 __all__ = ["export_recording", "flatten"]
@@ -66,6 +67,8 @@ def export_recording(
     ------
     ConfigError
         If ``to`` is neither ``"csv"`` nor ``"parquet"``.
+    RegardError
+        If ``to="parquet"`` and pyarrow cannot be imported.
     DataFormatError
         If ``path`` is not a readable recording.
     """
@@ -89,8 +92,14 @@ def export_recording(
                 writer.writeheader()
                 writer.writerows(table)
         else:
-            import pyarrow as pa
-            import pyarrow.parquet as pq
+            try:
+                import pyarrow as pa
+                import pyarrow.parquet as pq
+            except ImportError as exc:
+                raise RegardError(
+                    f"parquet export needs a working pyarrow, and importing it failed: {exc}; "
+                    "export --to csv needs nothing more"
+                ) from exc
 
             arrays = {c: _column([row.get(c) for row in table]) for c in columns}
             pq.write_table(pa.table(arrays), target)
