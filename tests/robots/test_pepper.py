@@ -70,15 +70,15 @@ def test_rest_restores_life_awareness_and_volume(naoqi: StandInNaoqi, robot: Pep
     ("dofs", "expected"),
     [
         pytest.param(
-            {"head_yaw": 0.3, "head_pitch": 0.1}, {"HeadYaw": 0.3, "HeadPitch": -0.1}, id="within"
+            {"HeadYaw": 0.3, "HeadPitch": 0.1}, {"HeadYaw": 0.3, "HeadPitch": 0.1}, id="within"
         ),
         pytest.param(
-            {"head_yaw": 3.0, "head_pitch": -2.0},
+            {"HeadYaw": 3.0, "HeadPitch": 2.0},
             {"HeadYaw": 2.08567, "HeadPitch": 0.637045},
             id="clamped",
         ),
         pytest.param(
-            {"head_yaw": -3.0, "head_pitch": 2.0},
+            {"HeadYaw": -3.0, "HeadPitch": -2.0},
             {"HeadYaw": -2.08567, "HeadPitch": -0.706858},
             id="clamped-other-way",
         ),
@@ -98,7 +98,7 @@ def test_motor_frame_goes_to_set_angles_within_limits(
 
 def test_nan_and_foreign_dofs_are_skipped(naoqi: StandInNaoqi, robot: PepperRobot) -> None:
     before = len(naoqi.calls_to("ALMotion", "setAngles"))
-    result = robot.apply_motor_frame(MotorFrame(0.0, {"head_yaw": math.nan, "jaw": 0.2}))
+    result = robot.apply_motor_frame(MotorFrame(0.0, {"HeadYaw": math.nan, "jaw": 0.2}))
     robot.wait()
     assert result.ok
     assert len(naoqi.calls_to("ALMotion", "setAngles")) == before
@@ -118,7 +118,7 @@ def test_head_level_is_a_pitch_offset(
     """000 §III-B-1: head 0 = downward, 1 = intermediate, 2 = direct."""
     robot.apply_behavior(BehaviorLevels(head=(level + 1) % 3))
     robot.apply_behavior(BehaviorLevels(head=level))
-    robot.apply_motor_frame(MotorFrame(0.0, {"head_yaw": 0.0, "head_pitch": 0.0}))
+    robot.apply_motor_frame(MotorFrame(0.0, {"HeadYaw": 0.0, "HeadPitch": 0.0}))
     robot.wait()
     names, angles, _ = naoqi.calls_to("ALMotion", "setAngles")[-1].args
     assert dict(zip(names, angles, strict=True))["HeadPitch"] == pytest.approx(pitch)
@@ -183,7 +183,7 @@ def test_connection_refused_is_a_failed_result() -> None:
     result = robot.connect()
     assert not result.ok
     assert f"cannot connect to {url}" in result.message
-    assert not robot.apply_motor_frame(MotorFrame(0.0, {"head_yaw": 0.0})).ok
+    assert not robot.apply_motor_frame(MotorFrame(0.0, {"HeadYaw": 0.0})).ok
 
 
 def test_lost_connection_retries_with_backoff(naoqi: StandInNaoqi) -> None:
@@ -197,7 +197,7 @@ def test_lost_connection_retries_with_backoff(naoqi: StandInNaoqi) -> None:
         if not robot.connected:
             break
         robot.wait(0.02)
-    frame = MotorFrame(0.0, {"head_yaw": 0.1})
+    frame = MotorFrame(0.0, {"HeadYaw": 0.1})
     assert not robot.apply_motor_frame(frame).ok
     assert robot.state().message.startswith("connection lost")
     with StandInNaoqi(listen=naoqi.url) as again:  # the robot comes back

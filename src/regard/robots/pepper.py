@@ -67,8 +67,9 @@ class PepperConfig:
     max_output_volume_percent
         ``ALAudioDevice`` output volume at volume level 10, 0-100 %.
     joints
-        ``(regard DOF, NAOqi joint, sign)`` triples; regard's pitch is positive up, NAOqi's
-        ``HeadPitch`` positive down, hence -1.
+        ``(motor-frame DOF, NAOqi joint, sign)`` triples. The ``pepper`` robot model of
+        :mod:`regard.animation.model` already names its DOFs ``HeadYaw``/``HeadPitch`` in NAOqi's
+        signs (pitch positive down), hence the identity default.
     retry_initial_s, retry_max_s
         Reconnection backoff: first wait and cap, seconds (doubling in between).
     pending_limit
@@ -81,8 +82,8 @@ class PepperConfig:
     navigation_band_m: float = 0.15
     max_output_volume_percent: int = 90
     joints: tuple[tuple[str, str, float], ...] = (
-        ("head_yaw", "HeadYaw", 1.0),
-        ("head_pitch", "HeadPitch", -1.0),
+        ("HeadYaw", "HeadYaw", 1.0),
+        ("HeadPitch", "HeadPitch", 1.0),
     )
     retry_initial_s: float = 0.5
     retry_max_s: float = 8.0
