@@ -1,0 +1,47 @@
+"""Choosing a robot adapter from a short spec string (CLI and session TOML).
+
+The :class:`regard.types.Robot` protocol itself lives in :mod:`regard.types` (DESIGN.md: so that
+``runtime`` never imports a vendor SDK). Specs:
+
+``sim`` or ``sim:MODEL``
+    :class:`regard.robots.simulated.SimulatedRobot` on a shipped robot model (default pepper).
+``pepper:URL``
+    :class:`regard.robots.pepper.PepperRobot` at ``URL`` (``tcp://IP:9559``); ``pepper:IP``
+    is short for ``pepper:tcp://IP:9559``.
+"""
+
+from __future__ import annotations
+
+from regard.errors import ConfigError
+from regard.types import Robot
+
+__all__ = ["ROBOT_SPECS", "make_robot"]
+
+ROBOT_SPECS = ("sim", "sim:MODEL", "pepper:URL")
+"""The accepted forms of a robot spec."""
+
+
+def make_robot(spec: str) -> Robot:
+    """The robot adapter for ``spec`` (not yet connected).
+
+    Raises
+    ------
+    ConfigError
+        If the spec is not one of :data:`ROBOT_SPECS`.
+
+    Examples
+    --------
+    >>> make_robot("sim").state().connected
+    False
+    """
+    kind, _, arg = spec.partition(":")
+    if kind == "sim":
+        from regard.robots.simulated import SimulatedRobot
+
+        return SimulatedRobot(arg or "pepper")
+    if kind == "pepper" and arg:
+        from regard.robots.pepper import PepperConfig, PepperRobot
+
+        url = arg if "://" in arg else f"tcp://{arg}:9559"
+        return PepperRobot(PepperConfig(url=url))
+    raise ConfigError(f"unknown robot {spec!r}; use one of: {', '.join(ROBOT_SPECS)}")
