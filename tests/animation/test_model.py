@@ -105,7 +105,8 @@ def test_a_model_loads_from_a_path(tmp_path: Path) -> None:
     [
         pytest.param(DOF_OK, "needs a top-level name", id="no-name"),
         pytest.param('name = "x"\n', "needs at least one", id="no-dofs"),
-        pytest.param('name = "x"\ncolour = 1\n' + DOF_OK, "unknown key(s) colour", id="unknown-key"),
+        pytest.param('name = "x"\ncolour = 1\n' + DOF_OK, "unknown key(s) colour",
+                     id="unknown-key"),
         pytest.param('name = "x"\n' + DOF_OK.replace("min = -10.0", "min = 20.0"),
                      "lower=0.349", id="min-above-max"),
         pytest.param('name = "x"\n' + DOF_OK.replace('"deg"', '"furlong"'),
