@@ -1,0 +1,657 @@
+"""A seated participant watching a video beside the robot, whose gaze responds to it (000 Fig. 2).
+
+:class:`SeatedParticipant` implements :class:`regard.types.Participant`: ``respond(levels, t, dt)``
+returns the 30-Hz gaze samples, labelled ``robot_head``, ``robot_body``, ``screen`` or
+``elsewhere``, that the person produces during [t, t + dt) while the robot holds ``levels``. It
+is what the goal-conditioned policy of 000 §III-B trains against, through the DGEI 2.0 index.
+
+The response model, each mechanism a documented parameter of :class:`SeatedParticipantParams`:
+
+1. **Stimulus drive.** Each behaviour dimension of 000 §III-B-1 is scaled to [0, 1] (level /
+   maximum; navigation 0 = 0.15 m back, 4 = 0.15 m forward, so "more" means closer). The drive is
+   the person's sensitivity-weighted mean, ``s = sum_d w_d x_d / sum_d w_d``: some people react to
+   voice, others to motion (issue 3).
+2. **Attraction, saturating with a threshold.** The fraction of time the person *wants* to spend
+   on the robot is ``a = a_min + (a_max - a_min) g(s_eff)`` with ``g`` a logistic of centre
+   ``threshold`` and width ``width``, shifted and rescaled so that g(0) = 0 exactly: low intensity
+   brings robot-directed gaze to about zero, high intensity to sustained looking (000 §IV-B:
+   "low intensity modes successfully suppressed visual engagement to near zero levels"; HGM gave
+   "a sustained period of elevated gaze engagement").
+3. **Novelty surge.** A change of levels adds ``novelty_gain x`` the weighted size of the change
+   to the drive, decaying with time constant ``novelty_tau_s`` (6 s: the surge is mostly gone in
+   10-20 s, the "initial spike in gaze engagement during the first 10-20 seconds of each
+   transition" of 000 §IV-A).
+4. **Habituation.** Unchanging stimulation loses its pull: the drive is scaled by ``1 - H`` with
+   H rising towards ``habituation_max`` with time constant ``habituation_tau_s``; a change
+   dishabituates in proportion to its size.
+5. **The video pulls gaze back.** Gaze is a semi-Markov sequence of fixations over AOIs: after
+   each fixation the person stays on the AOI with a probability set by its mean dwell time
+   (robot dwells lengthen from ``robot_dwell_min_s`` to ``robot_dwell_s`` = 3.3 s, the preferred
+   mutual-gaze duration of Binetti et al. 2016, as attraction grows; screen dwells last
+   ``screen_dwell_s`` and shorten when the robot pulls hard), otherwise picks the next AOI with
+   probabilities chosen so that the long-run share of time on the robot equals ``a``. Between the
+   robot's AOIs, the head draws more of the gaze when the robot looks at the person (head level
+   2: mutual gaze), the body more when it gestures.
+6. **Noise and dropouts**, from :mod:`regard.sim.gaze_process`: fixation durations, saccades,
+   per-sample angular noise, blinks and lost faces (``valid=False``, a few percent of samples),
+   rare wrong labels.
+
+What it does not model: the video's content (its own salient moments), fatigue over a long
+session, the participant's speech or facial expression, any memory of the robot across
+sessions, and head movements as such (only where the gaze lands).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from itertools import repeat
+
+import numpy as np
+
+from regard.errors import ConfigError
+from regard.sim.gaze_process import (
+    SEATED_LAYOUT,
+    AoiRegion,
+    DropoutParams,
+    FixationParams,
+    RandomPool,
+    make_samples,
+    saccade_duration_s,
+)
+from regard.types import BEHAVIOR_BOUNDS, BehaviorLevels, GazeSample, is_robot_aoi
+
+__all__ = [
+    "DIMENSIONS",
+    "SeatedParticipant",
+    "SeatedParticipantParams",
+    "attraction",
+    "change_magnitude",
+    "normalized_levels",
+    "robot_share",
+    "stimulus_drive",
+]
+
+DIMENSIONS: tuple[str, ...] = ("head", "navigation", "gesture", "volume")
+"""The behaviour dimensions of 000 §III-B-1, in the order of ``sensitivity``."""
+
+_LEVEL_MAX = tuple(float(BEHAVIOR_BOUNDS[d][1]) for d in DIMENSIONS)
+
+
+def _check(name: str, value: float, low: float, high: float) -> None:
+    if not (math.isfinite(value) and low <= value <= high):
+        raise ConfigError(
+            f"SeatedParticipantParams.{name}={value!r} is outside its allowed range [{low}, {high}]"
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class SeatedParticipantParams:
+    """One individual's response to the robot. The defaults are the population's median person.
+
+    Unstated by 000 (which reports only the group-level observations quoted in the module
+    docstring); each default is chosen so that, for the median person, all three DGEI bands of
+    000 §III-B-1 are reachable: levels all 0 -> low, maximal -> high, intermediate -> medium.
+    """
+
+    sensitivity: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    """Relative weight of (head, navigation, gesture, volume) in the drive; only the ratios
+    matter. Unequal weights make a person react to voice more than to motion, say."""
+    threshold: float = 0.4
+    """Drive at which the robot wins half of the attainable attention (logistic centre), in
+    units of the weighted intensity [0, 1]."""
+    width: float = 0.1
+    """Logistic width of the attraction curve; small = an abrupt switch at the threshold."""
+    attention_min: float = 0.005
+    """Share of time on the robot at zero drive: the odd glance at a still robot."""
+    attention_max: float = 0.95
+    """Share of time on the robot at saturating drive (sustained looking, yet the video is
+    never quite forgotten: 000 §IV-B "intermittently attending to the video")."""
+    novelty_gain: float = 0.6
+    """Drive added by a change of every dimension from one extreme to the other."""
+    novelty_tau_s: float = 6.0
+    """Decay time constant of the novelty surge, s (mostly gone after 10-20 s, 000 §IV-A)."""
+    novelty_max: float = 1.0
+    """Upper bound of the accumulated novelty drive."""
+    habituation_max: float = 0.2
+    """Fraction of the drive lost to habituation after long unchanged stimulation. Kept
+    moderate: 000 §IV-B saw engagement sustained over the three-minute HGM session."""
+    habituation_tau_s: float = 90.0
+    """Time constant with which habituation builds up under unchanged levels, s."""
+    dishabituation: float = 2.0
+    """A change of weighted size c removes a fraction min(1, dishabituation x c) of habituation."""
+    robot_dwell_min_s: float = 0.6
+    """Mean dwell on the robot when barely attracted, s: a brief glance."""
+    robot_dwell_s: float = 3.3
+    """Mean dwell on the robot when fully attracted, s: the preferred eye-contact duration of
+    3.3 s (Binetti et al. 2016)."""
+    screen_dwell_s: float = 4.0
+    """Mean dwell on the video when the robot does not pull, s: the video's hold on the person."""
+    screen_shortening: float = 0.75
+    """Fraction by which screen dwells shorten under full attraction (quick checks of the video
+    between long looks at the robot)."""
+    elsewhere_share: float = 0.03
+    """Share of time looking at neither robot nor screen."""
+    elsewhere_dwell_s: float = 0.6
+    """Mean dwell elsewhere, s."""
+    head_bias: float = 0.6
+    """Share of robot-directed gaze on the head with the head level at 0 and no gesture; faces
+    draw gaze more than bodies do."""
+    part_switch_prob: float = 0.1
+    """Per-fixation probability of re-choosing between the robot's head and body during a look
+    at the robot."""
+    fixation: FixationParams = field(default_factory=FixationParams)
+    """Fixation and saccade timing, estimator noise."""
+    dropout: DropoutParams = field(default_factory=DropoutParams)
+    """Blinks, face losses and wrong labels."""
+    layout: tuple[AoiRegion, ...] = SEATED_LAYOUT
+    """The AOIs; must hold ``robot_head``, ``robot_body``, ``screen`` and ``elsewhere``."""
+
+    def __post_init__(self) -> None:
+        if len(self.sensitivity) != 4:
+            raise ConfigError(
+                f"SeatedParticipantParams.sensitivity needs 4 weights (head, navigation, "
+                f"gesture, volume), got {self.sensitivity!r}"
+            )
+        for name, w in zip(DIMENSIONS, self.sensitivity, strict=True):
+            _check(f"sensitivity[{name}]", w, 0.0, 1e6)
+        if sum(self.sensitivity) <= 0:
+            raise ConfigError(
+                f"SeatedParticipantParams.sensitivity={self.sensitivity!r} must have a positive sum"
+            )
+        _check("threshold", self.threshold, 0.0, 2.0)
+        _check("width", self.width, 1e-3, 1.0)
+        _check("attention_min", self.attention_min, 0.0, 0.5)
+        _check("attention_max", self.attention_max, self.attention_min, 1.0)
+        _check("novelty_gain", self.novelty_gain, 0.0, 10.0)
+        _check("novelty_tau_s", self.novelty_tau_s, 0.01, 600.0)
+        _check("novelty_max", self.novelty_max, 0.0, 10.0)
+        _check("habituation_max", self.habituation_max, 0.0, 1.0)
+        _check("habituation_tau_s", self.habituation_tau_s, 0.01, 1e5)
+        _check("dishabituation", self.dishabituation, 0.0, 100.0)
+        _check("robot_dwell_min_s", self.robot_dwell_min_s, 0.05, 60.0)
+        _check("robot_dwell_s", self.robot_dwell_s, self.robot_dwell_min_s, 60.0)
+        _check("screen_dwell_s", self.screen_dwell_s, 0.05, 600.0)
+        _check("screen_shortening", self.screen_shortening, 0.0, 0.95)
+        _check("elsewhere_share", self.elsewhere_share, 0.0, 0.5)
+        _check("elsewhere_dwell_s", self.elsewhere_dwell_s, 0.05, 60.0)
+        _check("head_bias", self.head_bias, 0.0, 1.0)
+        _check("part_switch_prob", self.part_switch_prob, 0.0, 1.0)
+        if self.attention_max + self.elsewhere_share > 1.0:
+            raise ConfigError(
+                f"SeatedParticipantParams.attention_max + elsewhere_share = "
+                f"{self.attention_max + self.elsewhere_share:.3f} must not exceed 1 "
+                "(some time must be left for the screen)"
+            )
+        labels = [r.label for r in self.layout]
+        if sorted(labels) != sorted(("robot_head", "robot_body", "screen", "elsewhere")):
+            raise ConfigError(
+                "SeatedParticipantParams.layout must hold exactly the AOIs robot_head, "
+                f"robot_body, screen and elsewhere, got {labels}"
+            )
+
+
+def normalized_levels(levels: BehaviorLevels) -> tuple[float, float, float, float]:
+    """Each dimension of ``levels`` scaled to [0, 1] by its maximum (000 §III-B-1 ranges)."""
+    return (
+        levels.head / _LEVEL_MAX[0],
+        levels.navigation / _LEVEL_MAX[1],
+        levels.gesture / _LEVEL_MAX[2],
+        levels.volume / _LEVEL_MAX[3],
+    )
+
+
+def stimulus_drive(x: tuple[float, ...], sensitivity: tuple[float, ...]) -> float:
+    """The sensitivity-weighted mean intensity ``sum w_d x_d / sum w_d`` in [0, 1]."""
+    return sum(w * v for w, v in zip(sensitivity, x, strict=True)) / sum(sensitivity)
+
+
+def change_magnitude(
+    before: tuple[float, ...], after: tuple[float, ...], sensitivity: tuple[float, ...]
+) -> float:
+    """Weighted size of a change of levels, ``sum w_d |x'_d - x_d| / sum w_d`` in [0, 1]."""
+    total = sum(w * abs(b - a) for w, a, b in zip(sensitivity, before, after, strict=True))
+    return total / sum(sensitivity)
+
+
+def _logistic(z: float) -> float:
+    return 1.0 / (1.0 + math.exp(-z)) if z > -700.0 else 0.0
+
+
+def attraction(drive: float, params: SeatedParticipantParams) -> float:
+    """Share of time the person wants to spend on the robot under effective ``drive``.
+
+    ``a = a_min + (a_max - a_min) * (L(s) - L(0)) / (1 - L(0))`` with the logistic
+    ``L(s) = 1 / (1 + exp(-(s - threshold) / width))``: saturating, with a person-specific
+    threshold, and exactly ``a_min`` at zero drive.
+    """
+    l0 = _logistic(-params.threshold / params.width)
+    lz = _logistic((drive - params.threshold) / params.width)
+    g = max(0.0, (lz - l0) / (1.0 - l0))
+    return params.attention_min + (params.attention_max - params.attention_min) * g
+
+
+# AOI indices inside the participant (the layout is reordered into this order).
+_HEAD, _BODY, _SCREEN, _ELSE = 0, 1, 2, 3
+_ORDER = ("robot_head", "robot_body", "screen", "elsewhere")
+
+
+class SeatedParticipant:
+    """A simulated participant of 000's experiments (implements :class:`regard.types.Participant`).
+
+    Parameters
+    ----------
+    params
+        The individual (defaults: the population median person).
+    person_id
+        The ``person_id`` of the samples.
+    rate_hz
+        Gaze sample rate, Hz (30: a webcam running L2CS-Net, as in 000).
+    rng
+        Optional generator; if given the participant is reset with it, otherwise call
+        :meth:`reset` before :meth:`respond`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from regard.types import BehaviorLevels
+    >>> p = SeatedParticipant(rng=np.random.default_rng(0))
+    >>> samples = p.respond(BehaviorLevels(2, 4, 10, 10), t=0.0, dt=3.0)
+    >>> len(samples)
+    90
+    """
+
+    def __init__(
+        self,
+        params: SeatedParticipantParams | None = None,
+        *,
+        person_id: str = "p0",
+        rate_hz: float = 30.0,
+        rng: np.random.Generator | None = None,
+    ) -> None:
+        if not (math.isfinite(rate_hz) and 1.0 <= rate_hz <= 1000.0):
+            raise ConfigError(f"SeatedParticipant.rate_hz={rate_hz!r} is outside [1, 1000] Hz")
+        self.params = params if params is not None else SeatedParticipantParams()
+        self.person_id = person_id
+        self.rate_hz = float(rate_hz)
+        regions = {r.label: r for r in self.params.layout}
+        ordered = [regions[label] for label in _ORDER]
+        self._centre = [(math.radians(r.yaw_deg), math.radians(r.pitch_deg)) for r in ordered]
+        self._half = [
+            (math.radians(r.half_width_deg), math.radians(r.half_height_deg)) for r in ordered
+        ]
+        self._label_names = _ORDER
+        self._noise_rad = math.radians(self.params.fixation.noise_deg)
+        self._weights = tuple(float(w) for w in self.params.sensitivity)
+        fix = self.params.fixation
+        self._fix_mu = math.log(fix.median_s)
+        # Mean time from one fixation onset to the next (fixation plus a typical saccade).
+        self._mean_interval = fix.mean_s + saccade_duration_s(math.radians(8.0), fix)
+        # Constants of the inner loop, prefetched (see _attention and _next_fixation).
+        p = self.params
+        l0 = _logistic(-p.threshold / p.width)
+        self._k = (
+            p.threshold,
+            1.0 / p.width,
+            l0,
+            1.0 / (1.0 - l0),
+            p.attention_min,
+            p.attention_max - p.attention_min,
+            1.0 / p.novelty_tau_s,
+            1.0 / p.habituation_tau_s,
+            p.habituation_max,
+        )
+        self._fk = (
+            fix.saccade_slope_ms_per_deg * 180.0 / math.pi,  # per radian of amplitude
+            fix.saccade_intercept_ms,
+            self._fix_mu,
+            fix.sigma,
+            fix.min_s,
+        )
+        self._p_head = p.head_bias
+        self._pool: RandomPool | None = None
+        if rng is not None:
+            self.reset(rng)
+
+    # ----------------------------------------------------------------------------------------
+    # Participant protocol
+    # ----------------------------------------------------------------------------------------
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Start a new session: no habituation, no novelty, eyes on the video."""
+        self._pool = RandomPool(rng)
+        self._uniform = self._pool.uniform
+        self._normal = self._pool.normal
+        self._p_head = self.params.head_bias
+        self._levels: BehaviorLevels | None = None
+        self._x = (0.0, 0.0, 0.0, 0.0)
+        self._drive = 0.0
+        self._novelty = 0.0
+        self._habituation = 0.0
+        self._t_ref = 0.0  # the time at which _novelty and _habituation were last set
+        self._k_next: int | None = None  # index of the next sample on the rate grid
+        self._t_end: float | None = None
+        # The fixation sequence: (onset, saccade duration, aoi, yaw, pitch), previous and current.
+        self._prev: tuple[float, float, int, float, float] | None = None
+        self._cur: tuple[float, float, int, float, float] | None = None
+        self._next_onset = 0.0
+        self._next_blink = 0.0
+        self._next_loss = 0.0
+        self._drop_until = -math.inf
+        self._next_flip = 0
+        self.n_samples = 0
+        """Samples produced since the last reset."""
+        self.n_dropped = 0
+        """Of those, samples without a face (``valid=False``)."""
+
+    def respond(self, behavior: BehaviorLevels, t: float, dt: float) -> list[GazeSample]:
+        """The samples on the ``rate_hz`` grid in [t, t + dt) while the robot holds ``behavior``.
+
+        Raises
+        ------
+        ConfigError
+            If ``behavior`` is not a :class:`BehaviorLevels`, ``t`` or ``dt`` is not finite,
+            ``dt <= 0``, ``t`` lies before the end of the previous call, or :meth:`reset` was
+            never called.
+        """
+        if not isinstance(behavior, BehaviorLevels):
+            raise ConfigError(
+                f"respond needs BehaviorLevels, got {type(behavior).__name__}: {behavior!r}"
+            )
+        if not (isinstance(t, (int, float)) and math.isfinite(t)):
+            raise ConfigError(f"respond: t={t!r} must be a finite time in seconds")
+        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+            raise ConfigError(f"respond: dt={dt!r} must be a finite duration > 0 s")
+        if self._pool is None:
+            raise ConfigError("SeatedParticipant.respond called before reset(rng)")
+        t = float(t)
+        t1 = t + float(dt)
+        if self._t_end is None:
+            self._start(t)
+        elif t < self._t_end - 1e-9:
+            raise ConfigError(
+                f"respond: t={t} s lies before the end of the previous call "
+                f"({self._t_end} s); time must not run backwards"
+            )
+        self._set_levels(behavior, t)
+        return self._emit(t, t1)
+
+    # ----------------------------------------------------------------------------------------
+    # Introspection (for tests, plots and the CLI)
+    # ----------------------------------------------------------------------------------------
+
+    def attention_at(self, t: float) -> float:
+        """The share of time the person wants to spend on the robot at time ``t`` (no noise).
+
+        Valid for times at or after the last :meth:`respond` call's start.
+        """
+        return self._attention(t)
+
+    @property
+    def levels(self) -> BehaviorLevels | None:
+        """The levels of the last :meth:`respond` call."""
+        return self._levels
+
+    # ----------------------------------------------------------------------------------------
+    # Internals
+    # ----------------------------------------------------------------------------------------
+
+    def _start(self, t: float) -> None:
+        pool = self._require_pool()
+        yaw, pitch = self._land(_SCREEN)
+        # The first fixation is already under way: its onset is a random time before t.
+        onset = t - pool.uniform() * self._mean_interval
+        self._prev = (onset - 1.0, 0.0, _SCREEN, yaw, pitch)
+        self._cur = (onset, 0.0, _SCREEN, yaw, pitch)
+        self._next_onset = onset + self._fixation_s()
+        self._t_ref = t
+        self._k_next = math.ceil(t * self.rate_hz - 1e-6)
+        self._t_end = t
+        dp = self.params.dropout
+        self._next_blink = t + self._exp_wait(dp.blink_rate_per_min)
+        self._next_loss = t + self._exp_wait(dp.face_loss_rate_per_min)
+        self._next_flip = self._k_next + self._flip_gap() - 1
+
+    def _require_pool(self) -> RandomPool:
+        if self._pool is None:  # pragma: no cover - respond checks first
+            raise ConfigError("SeatedParticipant used before reset(rng)")
+        return self._pool
+
+    def _exp_wait(self, rate_per_min: float) -> float:
+        if rate_per_min <= 0:
+            return math.inf
+        return -math.log(1.0 - self._require_pool().uniform()) * 60.0 / rate_per_min
+
+    def _fixation_s(self) -> float:
+        fix = self.params.fixation
+        return max(fix.min_s, math.exp(self._fix_mu + fix.sigma * self._require_pool().normal()))
+
+    def _land(self, aoi: int) -> tuple[float, float]:
+        pool = self._require_pool()
+        (cy, cp), (hy, hp) = self._centre[aoi], self._half[aoi]
+        return cy + hy * (2.0 * pool.uniform() - 1.0), cp + hp * (2.0 * pool.uniform() - 1.0)
+
+    def _state_at(self, t: float) -> tuple[float, float]:
+        """(novelty, habituation) at time t >= the last reference time."""
+        p = self.params
+        elapsed = max(0.0, t - self._t_ref)
+        novelty = self._novelty * math.exp(-elapsed / p.novelty_tau_s)
+        habituation = p.habituation_max + (self._habituation - p.habituation_max) * math.exp(
+            -elapsed / p.habituation_tau_s
+        )
+        return novelty, habituation
+
+    def _effective_drive(self, t: float) -> float:
+        novelty, habituation = self._state_at(t)
+        return self._drive * (1.0 - habituation) + novelty
+
+    def _set_levels(self, levels: BehaviorLevels, t: float) -> None:
+        if levels == self._levels:
+            return
+        x = normalized_levels(levels)
+        if self._levels is not None:
+            p = self.params
+            change = change_magnitude(self._x, x, self._weights)
+            novelty, habituation = self._state_at(t)
+            self._novelty = min(p.novelty_max, novelty + p.novelty_gain * change)
+            self._habituation = habituation * (1.0 - min(1.0, p.dishabituation * change))
+            self._t_ref = t
+        self._levels = levels
+        self._x = x
+        self._drive = stimulus_drive(x, self._weights)
+        # Head or body: mutual gaze (head level) draws the eyes to the face, gestures the body.
+        p = self.params
+        face = p.head_bias * (1.0 + x[0])
+        body = (1.0 - p.head_bias) * (1.0 + x[2])
+        self._p_head = face / (face + body)
+
+    def _attention(self, t: float) -> float:
+        """:func:`attraction` of the effective drive at ``t``, with the constants prefetched.
+
+        The inner loop calls this once per fixation (about eight times per 3-s step);
+        it is tested to equal ``attraction(self._effective_drive(t), self.params)``.
+        """
+        threshold, inv_width, l0, inv_norm, a_min, span, inv_tau_n, inv_tau_h, h_max = self._k
+        elapsed = t - self._t_ref
+        if elapsed < 0.0:
+            elapsed = 0.0
+        drive = self._drive * (
+            1.0 - h_max - (self._habituation - h_max) * math.exp(-elapsed * inv_tau_h)
+        )
+        if self._novelty:
+            drive += self._novelty * math.exp(-elapsed * inv_tau_n)
+        z = (drive - threshold) * inv_width
+        g = (1.0 / (1.0 + math.exp(-z)) - l0) * inv_norm if z > -700.0 else 0.0
+        return a_min + span * g if g > 0.0 else a_min
+
+    def _next_fixation(
+        self, onset: float, cur: tuple[float, float, int, float, float]
+    ) -> tuple[tuple[float, float, int, float, float], float]:
+        """The fixation whose saccade starts at ``onset`` after ``cur``, and the next onset.
+
+        The inner loop of the simulator: one uniform decides stay / switch and, rescaled, which
+        AOI to switch to, so that a fixation costs four draws.
+        """
+        p = self.params
+        uniform = self._uniform
+        a = self._attention(onset)
+        span = p.attention_max - p.attention_min
+        r = (a - p.attention_min) / span if span > 0 else 0.0
+        dwell_robot = p.robot_dwell_min_s + (p.robot_dwell_s - p.robot_dwell_min_s) * r
+        dwell_screen = p.screen_dwell_s * (1.0 - p.screen_shortening * r)
+        current = cur[2]
+        on_robot = current <= _BODY
+        if on_robot:
+            dwell = dwell_robot
+        elif current == _SCREEN:
+            dwell = dwell_screen
+        else:
+            dwell = p.elsewhere_dwell_s
+        stay = 1.0 - self._mean_interval / dwell
+        u = uniform()
+        if u < stay:
+            # Stay on the AOI; during a look at the robot, now and then re-choose head or body.
+            aoi = current
+            if on_robot and u < stay * p.part_switch_prob:
+                aoi = _HEAD if u / (stay * p.part_switch_prob) < self._p_head else _BODY
+        else:
+            # Choice probabilities proportional to target share / mean dwell make the long-run
+            # share of time on each group (robot, screen, elsewhere) equal its target share:
+            # the stationary distribution of this semi-Markov chain.
+            e = p.elsewhere_share
+            w_robot = a / dwell_robot
+            w_screen = max(0.0, 1.0 - a - e) / dwell_screen
+            w_else = e / p.elsewhere_dwell_s
+            u = (
+                (u - stay) / (1.0 - stay) * (w_robot + w_screen + w_else)
+                if stay > 0
+                else (u * (w_robot + w_screen + w_else))
+            )
+            if u < w_robot:
+                aoi = current if on_robot else _HEAD if u / w_robot < self._p_head else _BODY
+            elif u < w_robot + w_screen:
+                aoi = _SCREEN
+            else:
+                aoi = _ELSE
+        (cy, cp), (hy, hp) = self._centre[aoi], self._half[aoi]
+        yaw = cy + hy * (2.0 * uniform() - 1.0)
+        pitch = cp + hp * (2.0 * uniform() - 1.0)
+        slope, intercept, mu, sigma, min_s = self._fk
+        sacc = (slope * math.hypot(yaw - cur[3], pitch - cur[4]) + intercept) * 1e-3
+        duration = math.exp(mu + sigma * self._normal())
+        if duration < min_s:
+            duration = min_s
+        return (onset, sacc, aoi, yaw, pitch), onset + sacc + duration
+
+    def _emit(self, t0: float, t1: float) -> list[GazeSample]:
+        """Advance the fixation sequence to ``t1`` and render the samples of [t0, t1).
+
+        Pure Python on purpose: with ~90 samples and ~8 fixations a step, a dozen small numpy
+        calls (1-10 µs each) would cost more than the lists built here.
+        """
+        assert self._cur is not None and self._prev is not None and self._k_next is not None
+        # The fixation sequence continues from the last call: [previous, current, new ...].
+        fixations = [self._prev, self._cur]
+        cur = self._cur
+        while self._next_onset < t1:
+            cur, self._next_onset = self._next_fixation(self._next_onset, cur)
+            fixations.append(cur)
+        self._prev, self._cur = fixations[-2], cur
+
+        rate = self.rate_hz
+        k0 = max(self._k_next, math.ceil(t0 * rate - 1e-6))
+        k1 = math.ceil(t1 * rate - 1e-6)
+        self._k_next = max(k0, k1)
+        self._t_end = t1
+        drops = self._dropouts(t0, t1)
+        n = k1 - k0
+        if n <= 0:
+            return []
+        ts = [k / rate for k in range(k0, k1)]
+        labels = self._label_names
+        yaw: list[float] = []
+        pitch: list[float] = []
+        aoi: list[str | None] = []
+        starts = [min(n, max(0, math.ceil(f[0] * rate - 1e-6) - k0)) for f in fixations[1:]] + [n]
+        for j in range(1, len(fixations)):
+            i, end = starts[j - 1], starts[j]
+            if i >= end:
+                continue
+            onset, sacc, target, y1, p1 = fixations[j]
+            _, _, source, y0, p0 = fixations[j - 1]
+            # Samples inside the saccade: interpolated angles, label switching half-way.
+            while i < end and ts[i] < onset + sacc:
+                frac = (ts[i] - onset) / sacc
+                yaw.append(y0 + (y1 - y0) * frac)
+                pitch.append(p0 + (p1 - p0) * frac)
+                aoi.append(labels[target] if frac >= 0.5 else labels[source])
+                i += 1
+            m = end - i
+            yaw.extend(repeat(y1, m))
+            pitch.extend(repeat(p1, m))
+            aoi.extend(repeat(labels[target], m))
+        pool = self._require_pool()
+        sd = self._noise_rad
+        noise = pool.normals(2 * n)
+        yaw = [y + sd * z for y, z in zip(yaw, noise[:n], strict=True)]
+        pitch = [v + sd * z for v, z in zip(pitch, noise[n:], strict=True)]
+        # Wrong labels: a Bernoulli process over the sample grid, walked by geometric gaps.
+        while self._next_flip < k1:
+            i = self._next_flip - k0
+            if i >= 0:
+                index = _ORDER.index(aoi[i]) if aoi[i] is not None else _SCREEN
+                aoi[i] = labels[(index + 1 + int(pool.uniform() * 3.0)) % 4]
+            self._next_flip += self._flip_gap()
+        valid = [True] * n
+        confidence = [1.0] * n
+        lost = 0
+        for start, stop in drops:
+            i0 = max(0, math.ceil(start * rate - 1e-6) - k0)
+            i1 = min(n, math.ceil(stop * rate - 1e-6) - k0)
+            m = i1 - i0
+            if m > 0:
+                yaw[i0:i1] = repeat(math.nan, m)
+                pitch[i0:i1] = repeat(math.nan, m)
+                aoi[i0:i1] = repeat(None, m)
+                valid[i0:i1] = repeat(False, m)
+                confidence[i0:i1] = repeat(0.0, m)
+        lost = n - sum(valid)
+        self.n_samples += n
+        self.n_dropped += lost
+        return make_samples(ts, self.person_id, yaw, pitch, aoi, confidence, valid)
+
+    def _flip_gap(self) -> int:
+        """Samples until the next wrong label: geometric with the flip probability."""
+        p = self.params.dropout.label_flip_prob
+        if p <= 0:
+            return 1 << 62
+        if p >= 1:
+            return 1
+        u = 1.0 - self._require_pool().uniform()
+        return 1 + int(math.log(u) / math.log1p(-p))
+
+    def _dropouts(self, t0: float, t1: float) -> list[tuple[float, float]]:
+        """Blink and face-loss intervals overlapping [t0, t1) (Poisson arrivals)."""
+        dp = self.params.dropout
+        drops: list[tuple[float, float]] = []
+        if self._drop_until > t0:
+            drops.append((t0, self._drop_until))
+        while self._next_blink < t1:
+            drops.append((self._next_blink, self._next_blink + dp.blink_duration_s))
+            self._next_blink += self._exp_wait(dp.blink_rate_per_min)
+        pool = self._require_pool()
+        while self._next_loss < t1:
+            duration = dp.face_loss_median_s * math.exp(dp.face_loss_sigma * pool.normal())
+            drops.append((self._next_loss, self._next_loss + duration))
+            self._next_loss += duration + self._exp_wait(dp.face_loss_rate_per_min)
+        for _, stop in drops:
+            self._drop_until = max(self._drop_until, stop)
+        return drops
+
+
+def robot_share(samples: list[GazeSample]) -> float:
+    """Share of valid samples on a robot AOI (NaN when there is none): AR of 000 §III-A."""
+    valid = [s for s in samples if s.valid]
+    if not valid:
+        return math.nan
+    return sum(1 for s in valid if is_robot_aoi(s.aoi)) / len(valid)
