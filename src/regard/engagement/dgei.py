@@ -64,9 +64,9 @@ __all__ = [
 
 logger = logging.getLogger(__name__)
 
-AOILabeller = Callable[[float, float], str]
+AOILabeller = Callable[[float, float], str | None]
 """Maps a gaze direction (yaw, pitch, radians, camera frame) to an AOI label, for samples that
-arrive without one (``AOIMap.label`` of :mod:`regard.engagement.aoi`)."""
+arrive without one (an ``AOIMap`` of :mod:`regard.engagement.aoi`); ``None`` = unmappable."""
 
 
 @dataclass(frozen=True, slots=True)
