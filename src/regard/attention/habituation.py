@@ -1,0 +1,59 @@
+"""Habituation of the curiosity score (001 §IV-A eq. (2)).
+
+"Persons who have been attended to by the system via mutual gaze actions have their Φ decreased
+linearly over time [...] The function also includes a mechanism to restore the Φ of persons if
+they are not being attended to" (001 §IV-A).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = ["habituation_step"]
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+
+def habituation_step(
+    theta: FloatArray | float,
+    looked_at: BoolArray | bool,
+    m_hab_per_s: float,
+    m_rest_per_s: float,
+    dt_s: float,
+) -> FloatArray:
+    """One step of 001 §IV-A eq. (2).
+
+    :math:`\\Theta(t + \\Delta t) = \\mathrm{clip}(\\Theta(t) + (\\Gamma m_{hab} +
+    \\bar\\Gamma m_{rest}) \\Delta t,\\ 0,\\ 1)`, the paper's ":math:`\\cup [0, 1]`" read as
+    clipping to [0, 1].
+
+    Parameters
+    ----------
+    theta
+        Habituation factors :math:`\\Theta(t)` in [0, 1], any shape.
+    looked_at
+        :math:`\\Gamma`: whether the robot is looking at each person, broadcastable to
+        ``theta``.
+    m_hab_per_s
+        Habituation rate :math:`m_{hab}` (negative), 1/s.
+    m_rest_per_s
+        Restoration rate :math:`m_{rest}` (positive), 1/s.
+    dt_s
+        :math:`\\Delta t`, s.
+
+    Returns
+    -------
+    numpy.ndarray
+        :math:`\\Theta(t + \\Delta t)` in [0, 1] (a new array; the input is not modified).
+
+    Examples
+    --------
+    >>> float(habituation_step(1.0, True, -0.2, 0.05, 0.5))
+    0.9
+    >>> float(habituation_step(0.5, False, -0.2, 0.05, 2.0))
+    0.6
+    """
+    rate = np.where(looked_at, m_hab_per_s, m_rest_per_s)
+    return np.asarray(np.clip(np.asarray(theta, dtype=np.float64) + rate * dt_s, 0.0, 1.0))

@@ -1,0 +1,98 @@
+"""The One Euro filter (Casiez et al. 2012) used to smooth the joints (001 §IV-A)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from regard.attention.filters import OneEuroConfig, OneEuroFilter, smoothing_factor
+from regard.errors import ConfigError
+
+
+def test_smoothing_factor_by_hand() -> None:
+    """alpha = 1 / (1 + tau / Te), tau = 1 / (2 pi fc)."""
+    tau = 1.0 / (2.0 * math.pi * 1.0)
+    assert float(smoothing_factor(1.0, 0.1)) == pytest.approx(1.0 / (1.0 + tau / 0.1))
+
+
+def test_two_steps_by_hand() -> None:
+    """The first sample is taken as is; the second follows Casiez et al.'s recursion."""
+    cfg = OneEuroConfig(min_cutoff_hz=1.0, beta_s_per_m=0.5, derivative_cutoff_hz=2.0)
+    filt = OneEuroFilter(1, cfg, capacity=1)
+    filt.update(np.array([[[0.0, 0.0, 0.0]]]), t=0.0)
+    np.testing.assert_array_equal(filt.position[0, 0], [0.0, 0.0, 0.0])
+    filt.update(np.array([[[0.1, 0.0, 0.0]]]), t=0.1)
+    a_d = 1.0 / (1.0 + 1.0 / (2 * math.pi * 2.0) / 0.1)
+    dx = a_d * (0.1 / 0.1)
+    a = 1.0 / (1.0 + 1.0 / (2 * math.pi * (1.0 + 0.5 * dx)) / 0.1)
+    assert filt.velocity[0, 0, 0] == pytest.approx(dx)
+    assert filt.position[0, 0, 0] == pytest.approx(a * 0.1)
+
+
+def test_missing_sample_holds_state() -> None:
+    filt = OneEuroFilter(2, capacity=1)
+    filt.update(np.array([[[1.0, 2.0, 3.0], [0.0, 0.0, 0.0]]]), t=0.0)
+    valid = filt.update(np.array([[[np.nan, 0.0, 0.0], [0.1, 0.0, 0.0]]]), t=0.1)
+    np.testing.assert_array_equal(valid, [[False, True]])
+    np.testing.assert_array_equal(filt.position[0, 0], [1.0, 2.0, 3.0])
+
+
+def test_restarts_after_a_long_gap() -> None:
+    """A joint seen again after reinit_after_s jumps to its sample without a velocity spike."""
+    filt = OneEuroFilter(1, OneEuroConfig(reinit_after_s=0.5), capacity=1)
+    filt.update(np.zeros((1, 1, 3)), t=0.0)
+    filt.update(np.array([[[2.0, 0.0, 0.0]]]), t=1.0)
+    np.testing.assert_array_equal(filt.position[0, 0], [2.0, 0.0, 0.0])
+    np.testing.assert_array_equal(filt.velocity[0, 0], [0.0, 0.0, 0.0])
+
+
+def test_reduces_jitter_of_a_still_joint() -> None:
+    rng = np.random.default_rng(1)
+    filt = OneEuroFilter(1, capacity=1)
+    raw = rng.normal(0.0, 0.02, size=(300, 3))
+    out = []
+    for k, sample in enumerate(raw):
+        filt.update(sample.reshape(1, 1, 3), t=k / 30.0)
+        out.append(filt.position[0, 0].copy())
+    assert np.std(np.array(out)[30:]) < 0.5 * np.std(raw)
+
+
+def test_tracks_a_fast_joint_with_little_lag() -> None:
+    """At 2 m/s the adaptive cut-off keeps the lag well under that of the resting cut-off."""
+    cfg = OneEuroConfig()
+    filt = OneEuroFilter(1, cfg, capacity=1)
+    fixed = OneEuroFilter(1, OneEuroConfig(beta_s_per_m=0.0), capacity=1)
+    for k in range(60):
+        sample = np.array([[[2.0 * k / 30.0, 0.0, 0.0]]])
+        filt.update(sample, t=k / 30.0)
+        fixed.update(sample, t=k / 30.0)
+    truth = 2.0 * 59 / 30.0
+    assert truth - filt.position[0, 0, 0] < 0.5 * (truth - fixed.position[0, 0, 0])
+    assert filt.velocity[0, 0, 0] == pytest.approx(2.0, rel=0.05)
+
+
+def test_rows_are_independent_and_movable() -> None:
+    filt = OneEuroFilter(1, capacity=2)
+    filt.update(np.array([[[1.0, 0.0, 0.0]], [[5.0, 0.0, 0.0]]]), t=0.0)
+    filt.move_row(1, 0)
+    filt.reset_row(1)
+    assert filt.position[0, 0, 0] == 5.0
+    assert np.isnan(filt.position[1, 0, 0])
+    filt.resize(4)
+    assert filt.capacity == 4 and filt.position[0, 0, 0] == 5.0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        pytest.param({"min_cutoff_hz": 0.0}, r"min_cutoff_hz=0.0 must be a finite number > 0",
+                     id="cutoff"),
+        pytest.param({"beta_s_per_m": -1.0}, r"beta_s_per_m=-1.0 must be finite and >= 0",
+                     id="beta"),
+    ],
+)
+def test_config_errors(kwargs: dict[str, float], message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        OneEuroConfig(**kwargs)
