@@ -113,7 +113,8 @@ def test_fit_keeps_structural_zeros_and_raises_likelihood(rng: np.random.Generat
     assert after > before
     assert result.log_likelihood == pytest.approx(after, rel=1e-3)
     assert 1 <= result.n_iter <= 20
-    assert result.model.B[0, 3] == 0.0 and result.model.B[0, 7] == 0.0 and result.model.B[1, 0] == 0.0
+    B = result.model.B
+    assert B[0, 3] == 0.0 and B[0, 7] == 0.0 and B[1, 0] == 0.0
     # the learned persistence moves towards the truth's 0.95
     assert result.model.A[0, 0] > 0.8 and result.model.A[1, 1] > 0.8
     # the original is a value: unchanged
@@ -152,3 +153,20 @@ def _sample(model: DiscreteHMM, n: int, rng: np.random.Generator) -> list[int]:
         out.append(int(rng.choice(model.n_symbols, p=model.B[state])))
         state = int(rng.choice(model.n_states, p=model.A[state]))
     return out
+
+
+def test_prior_strength_keeps_an_unvisited_state(rng: np.random.Generator) -> None:
+    """A history that never shows engagement must not rewrite the engaged state's emissions."""
+    model = DiscreteHMM(
+        [0.8, 0.2],
+        [[0.8, 0.2], [0.2, 0.8]],
+        [[0.6, 0.1, 0.1, 0.0, 0.1, 0.05, 0.05, 0.0], [0.0, 0.05, 0.1, 0.1, 0.05, 0.1, 0.3, 0.3]],
+    )
+    history = [int(k) for k in rng.choice([0, 4], size=120)]
+    plain = model.fit([history], n_iter=5, params="e").model
+    held = model.fit([history], n_iter=5, params="e", prior_strength=150.0).model
+    assert plain.B[1, 7] < 0.05  # maximum likelihood collapses the unvisited row
+    assert held.B[1, 7] > 0.2
+    assert held.B[1, 0] == 0.0 and held.B[0, 7] == 0.0
+    with pytest.raises(ConfigError, match="prior_strength must be >= 0, got -1.0"):
+        model.fit([history], prior_strength=-1.0)

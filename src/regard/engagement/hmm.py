@@ -233,6 +233,7 @@ class DiscreteHMM:
         tol: float = 1e-2,
         *,
         params: str = "ste",
+        prior_strength: float = 0.0,
     ) -> FitResult:
         """Re-estimate the model by Baum-Welch over several sequences (002 §3.1.4).
 
@@ -250,6 +251,12 @@ class DiscreteHMM:
             Stop when the log-likelihood gains less than this, nats, > 0.
         params
             Which parameters to update: any of ``"s"`` (pi), ``"t"`` (A), ``"e"`` (B).
+        prior_strength
+            Weight of this model as a Dirichlet prior, in pseudo-observations per row (>= 0):
+            each row's prior counts are ``prior_strength`` times the row itself, so the result
+            is the MAP estimate that stays near this model where the data say little (a state
+            the data never visit keeps its rows) and zeros stay zero. 0 is plain maximum
+            likelihood.
 
         Raises
         ------
@@ -265,12 +272,22 @@ class DiscreteHMM:
             raise ConfigError(f"tol must be > 0, got {tol}")
         if not params or set(params) - set("ste"):
             raise ConfigError(f"params must be a non-empty subset of 'ste', got {params!r}")
+        if not prior_strength >= 0.0:
+            raise ConfigError(f"prior_strength must be >= 0, got {prior_strength}")
         columns = [self._column(seq, f"sequence {i}") for i, seq in enumerate(sequences)]
         if not columns:
             raise DataFormatError("fit needs at least one sequence, got none")
         for i, X in enumerate(columns):
             self._require_possible(X, f"fit (sequence {i})")
-        model = _categorical(self, n_iter=n_iter, tol=tol, params=params)
+        model = _categorical(
+            self,
+            n_iter=n_iter,
+            tol=tol,
+            params=params,
+            startprob_prior=1.0 + prior_strength * np.array(self._pi),
+            transmat_prior=1.0 + prior_strength * np.array(self._A),
+            emissionprob_prior=1.0 + prior_strength * np.array(self._B),
+        )
         model.fit(np.concatenate(columns), lengths=[len(X) for X in columns])
         fitted = self._rebuilt(
             np.asarray(model.startprob_),
