@@ -1,0 +1,525 @@
+"""Recorded gaze: CSV and Parquet files of gaze samples, read into columns or GazeSamples.
+
+A recording has one row per gaze sample. Columns (header names are case-insensitive; the
+first name in each list is the one :func:`write_gaze_csv` writes):
+
+========================  =========  ==========================================================
+column                    required   meaning
+========================  =========  ==========================================================
+``t`` (``time``,          yes        time, seconds, finite, never decreasing for one person
+``t_s``, ``timestamp``)
+``person`` (``person_id``) no        who the sample is of (default ``"p0"``)
+``yaw_deg``, ``pitch_deg`` one of    gaze direction in the camera frame, degrees (yaw positive
+(or ``yaw``, ``pitch``,   these or   to the camera's left, pitch up); ``yaw``/``yaw_rad`` are in
+``yaw_rad``, ...)         ``aoi``    radians. An empty cell is a missing angle.
+``aoi``                   one of     the AOI label (``robot_head``, ``screen``...); empty = none
+``valid``                 no         1/0, true/false, yes/no: 0 marks a dropout (face lost)
+``confidence``            no         the estimator's confidence in [0, 1] (default 1)
+========================  =========  ==========================================================
+
+A valid row needs an AOI label or both angles; a dropout row may leave them empty. Anything
+malformed (a missing column, text where a number belongs, NaN or infinity written out, a time
+going backwards) raises :class:`regard.errors.DataFormatError` naming the file, the line and
+the column, or, with ``on_invalid="drop"``, skips the row and counts it by reason.
+
+This module belongs to perception, the first stage: it knows :mod:`regard.types` only. Mapping
+angles to AOIs is the engagement stage's job (:class:`regard.engagement.aoi.AOIMap`).
+"""
+
+from __future__ import annotations
+
+import csv
+import logging
+import math
+from collections import Counter
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from regard.errors import DataFormatError
+from regard.types import GazeSample
+
+__all__ = [
+    "DEFAULT_PERSON",
+    "GazeRecording",
+    "OnInvalid",
+    "read_gaze",
+    "read_gaze_samples",
+    "write_gaze_csv",
+]
+
+logger = logging.getLogger(__name__)
+
+FloatArray = npt.NDArray[np.float64]
+OnInvalid = Literal["fail", "drop"]
+
+DEFAULT_PERSON = "p0"
+"""The person id of every row when a recording has no person column."""
+
+_ALIASES: Mapping[str, tuple[str, ...]] = {
+    "t": ("t", "time", "t_s", "timestamp"),
+    "person": ("person", "person_id"),
+    "yaw_deg": ("yaw_deg",),
+    "pitch_deg": ("pitch_deg",),
+    "yaw_rad": ("yaw", "yaw_rad"),
+    "pitch_rad": ("pitch", "pitch_rad"),
+    "aoi": ("aoi",),
+    "valid": ("valid",),
+    "confidence": ("confidence",),
+}
+_TRUE = frozenset({"1", "true", "yes", "y", "t"})
+_FALSE = frozenset({"0", "false", "no", "n", "f"})
+_MAX_PROBLEMS = 20
+
+
+class _RowError(Exception):
+    """One malformed field: the reason for the drop count, the column and the message."""
+
+    def __init__(self, reason: str, column: str | None, message: str) -> None:
+        super().__init__(message)
+        self.reason = reason
+        self.column = column
+        self.message = message
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class GazeRecording:
+    """Gaze samples as columns, in file order.
+
+    Attributes
+    ----------
+    t
+        Times, seconds, shape ``(n,)``.
+    person
+        Person ids (``str``), object array.
+    yaw, pitch
+        Gaze directions, radians, camera frame; NaN where not recorded.
+    aoi
+        AOI labels (``str`` or ``None``), object array.
+    confidence
+        Estimator confidence in [0, 1].
+    valid
+        ``False`` for dropouts.
+    line
+        Each sample's line in the source file (header = line 1), for error messages.
+    source
+        The file it was read from, if any.
+    dropped
+        Rows skipped with ``on_invalid="drop"``.
+    drop_reasons
+        Those rows by reason (``"not_a_number"``, ``"not_finite"``, ``"time_backwards"``...).
+    problems
+        The messages of the first skipped rows (at most 20).
+    """
+
+    t: FloatArray
+    person: npt.NDArray[np.object_]
+    yaw: FloatArray
+    pitch: FloatArray
+    aoi: npt.NDArray[np.object_]
+    confidence: FloatArray
+    valid: npt.NDArray[np.bool_]
+    line: npt.NDArray[np.int64]
+    source: Path | None = None
+    dropped: int = 0
+    drop_reasons: Mapping[str, int] = field(default_factory=dict)
+    problems: tuple[str, ...] = ()
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    @property
+    def has_angles(self) -> bool:
+        """Whether any sample carries a gaze direction."""
+        return bool(np.isfinite(self.yaw).any())
+
+    @property
+    def has_aois(self) -> bool:
+        """Whether any sample carries an AOI label."""
+        return any(label is not None for label in self.aoi)
+
+    def persons(self) -> list[str]:
+        """The person ids, in order of first appearance."""
+        return list(dict.fromkeys(self.person.tolist()))
+
+    def select(self, mask: npt.NDArray[np.bool_]) -> GazeRecording:
+        """The samples where ``mask`` is true (drop counts are kept)."""
+        return GazeRecording(
+            self.t[mask],
+            self.person[mask],
+            self.yaw[mask],
+            self.pitch[mask],
+            self.aoi[mask],
+            self.confidence[mask],
+            self.valid[mask],
+            self.line[mask],
+            self.source,
+            self.dropped,
+            self.drop_reasons,
+            self.problems,
+        )
+
+    def for_person(self, person_id: str) -> GazeRecording:
+        """The samples of one person."""
+        return self.select(self.person == person_id)
+
+    def with_aoi(self, labels: Sequence[str | None]) -> GazeRecording:
+        """A copy whose AOI column is ``labels`` (one per sample)."""
+        if len(labels) != len(self):
+            raise DataFormatError(f"got {len(labels)} AOI labels for {len(self)} samples")
+        aoi = np.empty(len(labels), dtype=object)
+        aoi[:] = list(labels)
+        return GazeRecording(
+            self.t,
+            self.person,
+            self.yaw,
+            self.pitch,
+            aoi,
+            self.confidence,
+            self.valid,
+            self.line,
+            self.source,
+            self.dropped,
+            self.drop_reasons,
+            self.problems,
+        )
+
+    def samples(self) -> list[GazeSample]:
+        """The recording as :class:`regard.types.GazeSample` objects."""
+        return [
+            GazeSample(t, person, yaw, pitch, aoi, confidence, valid)
+            for t, person, yaw, pitch, aoi, confidence, valid in zip(
+                self.t.tolist(),
+                self.person.tolist(),
+                self.yaw.tolist(),
+                self.pitch.tolist(),
+                self.aoi.tolist(),
+                self.confidence.tolist(),
+                self.valid.tolist(),
+                strict=True,
+            )
+        ]
+
+
+def read_gaze(path: str | Path, *, on_invalid: OnInvalid = "fail") -> GazeRecording:
+    """Read a gaze recording from CSV or Parquet (by suffix: ``.parquet``/``.pq``).
+
+    Parameters
+    ----------
+    path
+        The file.
+    on_invalid
+        ``"fail"`` raises on the first malformed row; ``"drop"`` skips malformed rows and
+        reports them in :attr:`GazeRecording.dropped`, ``drop_reasons`` and ``problems``.
+
+    Raises
+    ------
+    DataFormatError
+        If the file cannot be read, a required column is missing, or (with ``"fail"``) a row
+        is malformed; the message names the file, line and column.
+    """
+    if on_invalid not in ("fail", "drop"):
+        raise DataFormatError(f"on_invalid must be 'fail' or 'drop', got {on_invalid!r}")
+    path = Path(path)
+    if not path.is_file():
+        raise DataFormatError("no such gaze recording", path=path)
+    if path.suffix.lower() in (".parquet", ".pq"):
+        header, rows = _parquet_rows(path)
+    else:
+        header, rows = _csv_rows(path)
+    return _parse(path, header, rows, on_invalid)
+
+
+def read_gaze_samples(path: str | Path, *, on_invalid: OnInvalid = "fail") -> list[GazeSample]:
+    """:func:`read_gaze` as a list of :class:`regard.types.GazeSample`."""
+    return read_gaze(path, on_invalid=on_invalid).samples()
+
+
+def write_gaze_csv(path: str | Path, samples: Iterable[GazeSample]) -> Path:
+    """Write samples as a CSV recording (angles in degrees) that :func:`read_gaze` reads."""
+    path = Path(path)
+    with path.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["t", "person", "yaw_deg", "pitch_deg", "aoi", "valid", "confidence"])
+        for s in samples:
+            writer.writerow(
+                [
+                    repr(float(s.t)),
+                    s.person_id,
+                    f"{math.degrees(s.yaw):.4f}" if math.isfinite(s.yaw) else "",
+                    f"{math.degrees(s.pitch):.4f}" if math.isfinite(s.pitch) else "",
+                    s.aoi or "",
+                    int(s.valid),
+                    f"{s.confidence:.3f}",
+                ]
+            )
+    return path
+
+
+# --------------------------------------------------------------------------------------------
+# Readers of the two formats: a header and (line, values) rows
+# --------------------------------------------------------------------------------------------
+
+
+def _csv_rows(path: Path) -> tuple[list[str], Iterator[tuple[int, list[Any]]]]:
+    try:
+        handle = path.open(newline="", encoding="utf-8")
+        first = handle.readline()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DataFormatError(f"cannot read the file: {exc}", path=path) from exc
+    if not first.strip():
+        handle.close()
+        raise DataFormatError("the file is empty; expected a header row", path=path, line=1)
+    header = next(csv.reader([first]))
+
+    def rows() -> Iterator[tuple[int, list[Any]]]:
+        with handle:
+            reader = csv.reader(handle)
+            try:
+                for values in reader:
+                    if values:
+                        yield reader.line_num + 1, values
+            except (csv.Error, UnicodeDecodeError) as exc:
+                raise DataFormatError(
+                    f"not valid CSV: {exc}", path=path, line=reader.line_num + 1
+                ) from exc
+
+    return header, rows()
+
+
+def _parquet_rows(path: Path) -> tuple[list[str], Iterator[tuple[int, list[Any]]]]:
+    import pyarrow.parquet as pq
+
+    try:
+        table = pq.read_table(path)
+    except Exception as exc:  # pyarrow raises its own and OS errors
+        raise DataFormatError(f"not a readable Parquet file: {exc}", path=path) from exc
+    header = [str(name) for name in table.column_names]
+    columns = [table.column(i).to_pylist() for i in range(table.num_columns)]
+
+    def rows() -> Iterator[tuple[int, list[Any]]]:
+        for i, values in enumerate(zip(*columns, strict=True)):
+            yield i + 1, list(values)
+
+    return header, rows()
+
+
+# --------------------------------------------------------------------------------------------
+# Validation
+# --------------------------------------------------------------------------------------------
+
+
+def _columns(path: Path, header: list[str]) -> dict[str, int]:
+    names = [name.strip().lower() for name in header]
+    found: dict[str, int] = {}
+    for key, aliases in _ALIASES.items():
+        for alias in aliases:
+            if alias in names:
+                found[key] = names.index(alias)
+                break
+    if "t" not in found:
+        raise DataFormatError(
+            f"no time column; expected one of {', '.join(_ALIASES['t'])} in the header "
+            f"(found {', '.join(header)})",
+            path=path,
+            line=1,
+            column="t",
+        )
+    for axis in ("yaw", "pitch"):
+        if f"{axis}_deg" in found and f"{axis}_rad" in found:
+            raise DataFormatError(
+                f"both {axis}_deg and {axis} (radians) columns; keep one", path=path, line=1
+            )
+    has_yaw = "yaw_deg" in found or "yaw_rad" in found
+    has_pitch = "pitch_deg" in found or "pitch_rad" in found
+    if has_yaw != has_pitch:
+        raise DataFormatError(
+            "a yaw column needs a pitch column and vice versa",
+            path=path,
+            line=1,
+            column="pitch_deg" if has_yaw else "yaw_deg",
+        )
+    if not has_yaw and "aoi" not in found:
+        raise DataFormatError(
+            "no gaze columns; expected yaw_deg and pitch_deg (or yaw and pitch in radians) "
+            "and/or aoi",
+            path=path,
+            line=1,
+            column="aoi",
+        )
+    return found
+
+
+def _parse(
+    path: Path,
+    header: list[str],
+    rows: Iterator[tuple[int, list[Any]]],
+    on_invalid: OnInvalid,
+) -> GazeRecording:
+    columns = _columns(path, header)
+    n_fields = len(header)
+    yaw_key = "yaw_deg" if "yaw_deg" in columns else "yaw_rad"
+    pitch_key = "pitch_deg" if "pitch_deg" in columns else "pitch_rad"
+    degrees = yaw_key == "yaw_deg"
+    t_out: list[float] = []
+    person_out: list[str] = []
+    yaw_out: list[float] = []
+    pitch_out: list[float] = []
+    aoi_out: list[str | None] = []
+    conf_out: list[float] = []
+    valid_out: list[bool] = []
+    line_out: list[int] = []
+    last_t: dict[str, float] = {}
+    reasons: Counter[str] = Counter()
+    problems: list[str] = []
+
+    def cell(values: list[Any], key: str) -> Any:
+        index = columns.get(key)
+        return None if index is None else values[index]
+
+    for line, values in rows:
+        try:
+            if len(values) != n_fields:
+                raise _RowError(
+                    "wrong_field_count",
+                    None,
+                    f"has {len(values)} fields, the header has {n_fields}",
+                )
+            t = _number(cell(values, "t"), _header_name(header, columns, "t"), required=True)
+            person_cell = cell(values, "person")
+            person = DEFAULT_PERSON if _empty(person_cell) else str(person_cell).strip()
+            valid = _flag(cell(values, "valid"), _header_name(header, columns, "valid"))
+            yaw = _number(cell(values, yaw_key), _header_name(header, columns, yaw_key))
+            pitch = _number(cell(values, pitch_key), _header_name(header, columns, pitch_key))
+            if math.isnan(yaw) != math.isnan(pitch):
+                raise _RowError(
+                    "missing_angle",
+                    _header_name(header, columns, yaw_key if math.isnan(yaw) else pitch_key),
+                    "has one gaze angle without the other",
+                )
+            if degrees:
+                yaw, pitch = math.radians(yaw), math.radians(pitch)
+            aoi_cell = cell(values, "aoi")
+            aoi = None if _empty(aoi_cell) else str(aoi_cell).strip()
+            confidence = _number(
+                cell(values, "confidence"), _header_name(header, columns, "confidence")
+            )
+            if math.isnan(confidence):
+                confidence = 1.0 if valid else 0.0
+            elif not 0.0 <= confidence <= 1.0:
+                raise _RowError(
+                    "out_of_range",
+                    _header_name(header, columns, "confidence"),
+                    f"confidence {confidence!r} is outside [0, 1]",
+                )
+            if valid and aoi is None and math.isnan(yaw):
+                raise _RowError(
+                    "no_gaze",
+                    _header_name(header, columns, "aoi" if "aoi" in columns else yaw_key),
+                    "a valid sample needs an AOI label or both gaze angles",
+                )
+            previous = last_t.get(person)
+            if previous is not None and t < previous:
+                raise _RowError(
+                    "time_backwards",
+                    _header_name(header, columns, "t"),
+                    f"time goes backwards for person {person!r} ({t!r} after {previous!r})",
+                )
+        except _RowError as exc:
+            if on_invalid == "fail":
+                raise DataFormatError(
+                    exc.message, path=path, line=line, column=exc.column
+                ) from None
+            reasons[exc.reason] += 1
+            if len(problems) < _MAX_PROBLEMS:
+                problems.append(str(DataFormatError(exc.message, line=line, column=exc.column)))
+            continue
+        last_t[person] = t
+        t_out.append(t)
+        person_out.append(person)
+        yaw_out.append(yaw)
+        pitch_out.append(pitch)
+        aoi_out.append(aoi)
+        conf_out.append(confidence)
+        valid_out.append(valid)
+        line_out.append(line)
+
+    dropped = sum(reasons.values())
+    if dropped:
+        logger.warning(
+            "%s: dropped %d malformed rows (%s)",
+            path,
+            dropped,
+            ", ".join(f"{k}: {v}" for k, v in sorted(reasons.items())),
+        )
+    person_array = np.empty(len(person_out), dtype=object)
+    person_array[:] = person_out
+    aoi_array = np.empty(len(aoi_out), dtype=object)
+    aoi_array[:] = aoi_out
+    return GazeRecording(
+        t=np.asarray(t_out, dtype=np.float64),
+        person=person_array,
+        yaw=np.asarray(yaw_out, dtype=np.float64),
+        pitch=np.asarray(pitch_out, dtype=np.float64),
+        aoi=aoi_array,
+        confidence=np.asarray(conf_out, dtype=np.float64),
+        valid=np.asarray(valid_out, dtype=bool),
+        line=np.asarray(line_out, dtype=np.int64),
+        source=path,
+        dropped=dropped,
+        drop_reasons=dict(reasons),
+        problems=tuple(problems),
+    )
+
+
+def _header_name(header: list[str], columns: Mapping[str, int], key: str) -> str:
+    """The column's name as the file spells it (for messages)."""
+    index = columns.get(key)
+    return key if index is None else header[index]
+
+
+def _empty(value: Any) -> bool:
+    return value is None or (isinstance(value, str) and not value.strip())
+
+
+def _number(value: Any, column: str, *, required: bool = False) -> float:
+    """A finite number, or NaN for an empty cell (an error if ``required``)."""
+    if _empty(value):
+        if required:
+            raise _RowError("missing_value", column, "is empty; a number is required")
+        return math.nan
+    if isinstance(value, bool):
+        raise _RowError("not_a_number", column, f"{value!r} is not a number")
+    if isinstance(value, (int, float)):
+        number = float(value)
+    else:
+        try:
+            number = float(str(value).strip())
+        except ValueError:
+            raise _RowError("not_a_number", column, f"{value!r} is not a number") from None
+    if not math.isfinite(number):
+        raise _RowError(
+            "not_finite",
+            column,
+            f"{value!r} is not finite (leave the cell empty for a missing value)",
+        )
+    return number
+
+
+def _flag(value: Any, column: str) -> bool:
+    if _empty(value):
+        return True
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, (int, float)) and value in (0, 1):
+        return bool(value)
+    text = str(value).strip().lower()
+    if text in _TRUE:
+        return True
+    if text in _FALSE:
+        return False
+    raise _RowError("not_a_flag", column, f"{value!r} is not one of 1/0, true/false, yes/no")
