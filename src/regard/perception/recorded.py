@@ -29,6 +29,7 @@ angles to AOIs is the engagement stage's job (:class:`regard.engagement.aoi.AOIM
 from __future__ import annotations
 
 import csv
+import io
 import logging
 import math
 from collections import Counter
@@ -267,26 +268,26 @@ def write_gaze_csv(path: str | Path, samples: Iterable[GazeSample]) -> Path:
 
 def _csv_rows(path: Path) -> tuple[list[str], Iterator[tuple[int, list[Any]]]]:
     try:
-        handle = path.open(newline="", encoding="utf-8")
-        first = handle.readline()
+        text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise DataFormatError(f"cannot read the file: {exc}", path=path) from exc
-    if not first.strip():
-        handle.close()
+    reader = csv.reader(io.StringIO(text, newline=""))
+    try:
+        header = next(reader, [])
+    except csv.Error as exc:
+        raise DataFormatError(f"not valid CSV: {exc}", path=path, line=1) from exc
+    if not any(name.strip() for name in header):
         raise DataFormatError("the file is empty; expected a header row", path=path, line=1)
-    header = next(csv.reader([first]))
 
     def rows() -> Iterator[tuple[int, list[Any]]]:
-        with handle:
-            reader = csv.reader(handle)
-            try:
-                for values in reader:
-                    if values:
-                        yield reader.line_num + 1, values
-            except (csv.Error, UnicodeDecodeError) as exc:
-                raise DataFormatError(
-                    f"not valid CSV: {exc}", path=path, line=reader.line_num + 1
-                ) from exc
+        try:
+            for values in reader:
+                if values:
+                    yield reader.line_num, values
+        except csv.Error as exc:
+            raise DataFormatError(
+                f"not valid CSV: {exc}", path=path, line=reader.line_num
+            ) from exc
 
     return header, rows()
 
