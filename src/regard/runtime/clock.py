@@ -50,23 +50,36 @@ class WallClock:
     ----------
     monotonic, sleep
         Injected for tests; default to :func:`time.monotonic` and :func:`time.sleep`.
+    speed
+        Session seconds per wall second (1 = real time; 10 runs a 10-minute session in one
+        minute with real sleeps and deadlines ten times as tight, as the runtime benchmark does).
     """
 
     def __init__(
         self,
         monotonic: Callable[[], float] = time.monotonic,
         sleep: Callable[[float], None] = time.sleep,
+        *,
+        speed: float = 1.0,
     ) -> None:
+        if not speed > 0:
+            raise ConfigError(f"WallClock.speed must be > 0, got {speed}")
         self._monotonic = monotonic
         self._sleep = sleep
+        self._speed = float(speed)
         self._origin = monotonic()
 
+    @property
+    def speed(self) -> float:
+        """Session seconds per wall second."""
+        return self._speed
+
     def now(self) -> float:
-        """Seconds since this clock was created."""
-        return self._monotonic() - self._origin
+        """Session seconds since this clock was created."""
+        return (self._monotonic() - self._origin) * self._speed
 
     def sleep_until(self, t: float) -> None:
         """Sleep until session time ``t``; returns at once when ``t`` has passed."""
         remaining = t - self.now()
         if remaining > 0:
-            self._sleep(remaining)
+            self._sleep(remaining / self._speed)

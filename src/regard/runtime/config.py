@@ -1,0 +1,141 @@
+"""The session configuration: one frozen dataclass, loadable from a TOML ``[session]`` table.
+
+Every field has a documented default, so an empty file (or none) runs the default simulated
+session; ``regard run --config FILE`` reads the table and the CLI flags override single fields.
+
+Example ``session.toml``::
+
+    [session]
+    source = "sim:seated"
+    robot = "sim"
+    duration_s = 120.0
+    policy = "default"
+    goals = [[0.0, "low"], [40.0, "medium"], [80.0, "high"]]
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from regard.config import from_mapping, load_toml
+from regard.errors import ConfigError
+
+__all__ = ["SessionConfig", "load_session_config"]
+
+ClockKind = Literal["simulated", "wall"]
+
+
+def _range(name: str, value: float, low: float, high: float, unit: str = "") -> None:
+    if not (math.isfinite(value) and low <= value <= high):
+        raise ConfigError(f"SessionConfig.{name}={value!r} is outside {low}..{high}{unit}")
+
+
+@dataclass(frozen=True, slots=True)
+class SessionConfig:
+    """What a session runs, on what, for how long.
+
+    Attributes
+    ----------
+    source
+        Where perception comes from: ``sim:seated`` (simulated seated participants of 000, the
+        default), ``sim:SCENE`` (a scene of :mod:`regard.sim.scenes` when installed), or the
+        path of a recording (``.mcap``) whose inputs are replayed.
+    robot
+        The robot adapter spec (:func:`regard.robots.base.make_robot`): ``sim``,
+        ``sim:MODEL``, ``pepper:URL``.
+    duration_s
+        Session length, s of session time (0 < value <= 86400).
+    seed
+        Seeds every random draw: the same seed gives the same session.
+    clock
+        ``simulated`` (as fast as the CPU allows, deterministic) or ``wall`` (real time).
+    speed
+        Wall-clock speed-up (1 = real time); only with ``clock = "wall"``.
+    participants
+        Number of simulated seated participants (the first is the one modulated).
+    policy
+        The modulation policy: ``default``, ``heuristic``, ``random`` or a policy file path.
+    goals
+        ``(start s, goal)`` schedule of the engagement goal (low, medium, high).
+    step_s
+        Seconds between two policy actions (000 §III-B; the GCRL environment's default).
+    camera_hz
+        Source polling rate, Hz (frames per second of the camera or scene).
+    animation_hz
+        Rate of the animation and robot loop, Hz (issue 8: 100 Hz).
+    stall_timeout_s
+        Seconds without source data before the robot falls back to idle (issue 8: 0.5 s).
+    outages
+        ``(start s, end s)`` windows in which the source delivers nothing (fault injection).
+    out_dir
+        Folder of the recordings.
+    record
+        Whether to write a recording.
+    flush_interval_s
+        Most wall time between recording flushes, s (a SIGKILL loses at most this much).
+    """
+
+    source: str = "sim:seated"
+    robot: str = "sim"
+    duration_s: float = 180.0
+    seed: int = 0
+    clock: ClockKind = "simulated"
+    speed: float = 1.0
+    participants: int = 1
+    policy: str = "default"
+    goals: tuple[tuple[float, str], ...] = ((0.0, "low"), (60.0, "medium"), (120.0, "high"))
+    step_s: float = 3.0
+    camera_hz: float = 15.0
+    animation_hz: float = 100.0
+    stall_timeout_s: float = 0.5
+    outages: tuple[tuple[float, float], ...] = ()
+    out_dir: str = "runs"
+    record: bool = True
+    flush_interval_s: float = 0.5
+
+    def __post_init__(self) -> None:
+        _range("duration_s", self.duration_s, 1e-3, 86400.0, " s")
+        _range("speed", self.speed, 0.01, 1000.0)
+        _range("step_s", self.step_s, 0.05, 600.0, " s")
+        _range("camera_hz", self.camera_hz, 1.0, 240.0, " Hz")
+        _range("animation_hz", self.animation_hz, 1.0, 1000.0, " Hz")
+        _range("stall_timeout_s", self.stall_timeout_s, 0.01, 60.0, " s")
+        _range("flush_interval_s", self.flush_interval_s, 0.01, 1.0, " s")
+        if self.clock not in ("simulated", "wall"):
+            raise ConfigError(f"SessionConfig.clock={self.clock!r} is not 'simulated' or 'wall'")
+        if not 1 <= self.participants <= 100:
+            raise ConfigError(f"SessionConfig.participants={self.participants} is outside 1..100")
+        if self.seed < 0:
+            raise ConfigError(f"SessionConfig.seed={self.seed} must be >= 0")
+        if not self.goals:
+            raise ConfigError("SessionConfig.goals needs at least one (start s, goal) pair")
+        for start, end in self.outages:
+            if not 0.0 <= start < end:
+                raise ConfigError(
+                    f"SessionConfig.outages has ({start}, {end}); each needs 0 <= start < end"
+                )
+
+    def replace(self, **changes: Any) -> SessionConfig:
+        """A copy with ``changes`` (``None`` values are ignored, for CLI flags left unset)."""
+        return dataclasses.replace(self, **{k: v for k, v in changes.items() if v is not None})
+
+
+def load_session_config(path: str | Path | None) -> SessionConfig:
+    """The ``[session]`` table of ``path`` (the defaults when ``path`` is ``None``).
+
+    Raises
+    ------
+    ConfigError
+        If the file is missing, is not TOML, or has a bad or unknown field.
+    """
+    if path is None:
+        return SessionConfig()
+    data = load_toml(path)
+    table = data.get("session", {})
+    if not isinstance(table, dict):
+        raise ConfigError(f"{path}: [session] must be a table")
+    return from_mapping(SessionConfig, table, source=f"{path} [session]")

@@ -1,0 +1,98 @@
+"""The runtime's own messages and topic names (the stages' messages come from regard.types).
+
+Every topic a session publishes is listed in :data:`TOPICS`, with what it carries; the
+recorder writes each as one MCAP channel of the same name.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from regard.types import PersonObservation
+
+__all__ = [
+    "TOPICS",
+    "ActionRecord",
+    "GoalChange",
+    "HealthEvent",
+    "ObservationFrame",
+]
+
+TOPICS: dict[str, str] = {
+    "/gaze": "GazeSample: one gaze sample of a participant (30 Hz)",
+    "/observations": "ObservationFrame: everyone the camera saw in one frame",
+    "/dgei": "DGEIScore: DGEI 2.0 score and components of one person (000 §III-A)",
+    "/engagement": "per-person engagement HMM state and posterior (002 §3.1)",
+    "/attention": "per-person curiosity, habituation and cues (001 §IV-A)",
+    "/selection": "selection machine state, person of interest, gaze target (001 §IV-B)",
+    "/goal": "GoalChange: the engagement goal in force (000 §III-B-1)",
+    "/action": "ActionRecord: the policy's action, its reward and the score it saw (000 §III-B)",
+    "/levels": "BehaviorLevels: the four behaviour levels sent to the robot (000 §III-B-1)",
+    "/motor": "MotorFrame: commanded DOF positions (100 Hz)",
+    "/runtime/health": "HealthEvent: stalls, stage failures and restarts",
+}
+"""Topic -> what its messages are."""
+
+
+@dataclass(frozen=True, slots=True)
+class ObservationFrame:
+    """Everyone perceived in one camera frame at ``t`` (s)."""
+
+    t: float
+    observations: tuple[PersonObservation, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class GoalChange:
+    """The goal in force from ``t`` (s): ``"low"``, ``"medium"`` or ``"high"``; ``source`` says
+    who set it (``"schedule"``, ``"api"``)."""
+
+    t: float
+    goal: str
+    source: str
+
+
+@dataclass(frozen=True, slots=True)
+class ActionRecord:
+    """One step of the modulation policy (000 §III-B).
+
+    Attributes
+    ----------
+    t
+        Session time of the step, s.
+    person_id
+        The participant whose engagement is modulated.
+    goal
+        The goal pursued (low, medium, high).
+    score, previous_score
+        The DGEI score (0-100) seen now and at the previous step.
+    category
+        The engagement category of ``score`` (low, medium, high).
+    reward
+        000 eq. (4) for the transition from ``previous_score`` to ``score`` under ``goal``.
+    action
+        The action index 0-80 chosen now.
+    delta
+        Its (head, navigation, gesture, volume) change.
+    """
+
+    t: float
+    person_id: str
+    goal: str
+    score: float
+    previous_score: float
+    category: str
+    reward: float
+    action: int
+    delta: tuple[int, int, int, int]
+
+
+@dataclass(frozen=True, slots=True)
+class HealthEvent:
+    """Something the supervisor noticed: ``kind`` is ``stall``, ``resume``, ``failure``,
+    ``restart`` or ``disabled``; ``stage`` the stage or source concerned."""
+
+    t: float
+    kind: str
+    stage: str
+    message: str = ""

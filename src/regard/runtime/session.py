@@ -1,0 +1,372 @@
+"""A session: every stage wired through the bus, run at its own rate on one clock, recorded.
+
+:class:`Session` builds the pipeline from a :class:`SessionConfig` (or takes the pieces
+injected), then :meth:`Session.run` schedules the stages: each stage ``i`` is due at
+``k * period_i`` (integer tick counts, so rates never drift) and the due stages run in
+pipeline order — source, engagement, modulation, robot. On a simulated clock the loop jumps
+from one due time to the next (as fast as the CPU allows, deterministic); on a wall clock it
+sleeps, and a robot tick that starts more than one period late is a deadline miss (the missed
+ticks are skipped, not replayed, so the loop never falls further behind).
+
+Robustness (issue 8): stage exceptions are caught by the :class:`Supervisor` (logged, stage
+reset and restarted; the robot keeps its last safe command); a source silent for
+``stall_timeout_s`` makes the robot fall back to the inactive levels until data returns; the
+goal can be changed while running with :meth:`Session.set_goal`; SIGINT and SIGTERM end the
+loop cleanly, after which the robot is sent to rest and the recording closed.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import platform
+import signal
+import threading
+import time
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from types import FrameType
+
+import numpy as np
+
+from regard import __version__
+from regard.behavior.modulation.goals import Goal, GoalBands
+from regard.behavior.modulation.policy import Policy, load_policy
+from regard.config import to_mapping
+from regard.errors import ConfigError
+from regard.robots.base import make_robot
+from regard.runtime.bus import Bus, Envelope
+from regard.runtime.clock import SimulatedClock, WallClock
+from regard.runtime.config import SessionConfig
+from regard.runtime.messages import HealthEvent
+from regard.runtime.recorder import Recorder, read_recording
+from regard.runtime.stages import (
+    EngagementStage,
+    GoalTimeline,
+    ModulationStage,
+    ParticipantSource,
+    RecordedGazeSource,
+    RobotStage,
+)
+from regard.runtime.supervisor import Stage, StallDetector, Supervisor, SupervisorConfig
+from regard.types import Clock, Participant, Robot
+
+__all__ = ["Session", "SessionSummary"]
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass
+class SessionSummary:
+    """What a session did, for the CLI table and the report.
+
+    Attributes
+    ----------
+    duration_s
+        Session time run, s.
+    wall_s
+        Wall time it took, s.
+    recording
+        The recording written, if any.
+    time_in_band
+        Goal -> fraction of the modulated participant's DGEI scores inside that goal's band
+        while it was in force.
+    goal_time_s
+        Goal -> session seconds it was in force.
+    people
+        Everyone seen (person ids).
+    messages
+        Messages published per topic.
+    ticks
+        Steps run per stage.
+    deadline_misses
+        Robot ticks that started more than one period late (wall clock only).
+    stalls
+        (detected, resumed or None) session times of each source stall.
+    failures
+        Stage -> exceptions caught.
+    dropped
+        Bus messages dropped by full queues.
+    interrupted
+        Whether a signal or :meth:`Session.stop` ended the session early.
+    """
+
+    duration_s: float = 0.0
+    wall_s: float = 0.0
+    recording: Path | None = None
+    time_in_band: dict[str, float] = field(default_factory=dict)
+    goal_time_s: dict[str, float] = field(default_factory=dict)
+    people: list[str] = field(default_factory=list)
+    messages: dict[str, int] = field(default_factory=dict)
+    ticks: dict[str, int] = field(default_factory=dict)
+    deadline_misses: int = 0
+    stalls: list[tuple[float, float | None]] = field(default_factory=list)
+    failures: dict[str, int] = field(default_factory=dict)
+    dropped: int = 0
+    interrupted: bool = False
+
+
+class _Monitor:
+    """Accumulates the summary's figures from the bus as the session runs."""
+
+    def __init__(self, person_id: str, bands: GoalBands) -> None:
+        self.person_id = person_id
+        self.bands = bands
+        self.goal: str | None = None
+        self.goal_since = 0.0
+        self.goal_time: dict[str, float] = {}
+        self.in_band: dict[str, list[int]] = {}
+        self.people: dict[str, None] = {}
+
+    def __call__(self, envelope: Envelope) -> None:
+        topic, payload = envelope.topic, envelope.payload
+        if topic == "/gaze":
+            self.people.setdefault(payload.person_id, None)
+        elif topic == "/dgei" and payload.person_id == self.person_id and self.goal:
+            counts = self.in_band.setdefault(self.goal, [0, 0])
+            counts[0] += int(self.bands.contains(Goal[self.goal.upper()], payload.score))
+            counts[1] += 1
+        elif topic == "/goal":
+            self.close(envelope.t)
+            self.goal, self.goal_since = payload.goal, envelope.t
+
+    def close(self, t: float) -> None:
+        if self.goal is not None:
+            self.goal_time[self.goal] = self.goal_time.get(self.goal, 0.0) + t - self.goal_since
+            self.goal_since = t
+
+
+class Session:
+    """One running system: sources -> engagement -> modulation -> robot, recorded.
+
+    Parameters
+    ----------
+    config
+        What to run; defaults when ``None``.
+    clock
+        Overrides the clock the config asks for.
+    robot
+        Overrides the robot the config names.
+    participants
+        Overrides the simulated participants of ``sim:seated``.
+    policy
+        Overrides the policy the config names.
+    supervisor
+        Restart policy; its stall timeout is the config's.
+    recording
+        The recording file; default ``out_dir/session-<UTC time>-seed<seed>.mcap``.
+    """
+
+    def __init__(
+        self,
+        config: SessionConfig | None = None,
+        *,
+        clock: Clock | None = None,
+        robot: Robot | None = None,
+        participants: Sequence[Participant] | None = None,
+        policy: Policy | None = None,
+        supervisor: Supervisor | None = None,
+        recording: str | Path | None = None,
+    ) -> None:
+        self.config = config or SessionConfig()
+        cfg = self.config
+        self.clock: Clock = clock or (
+            WallClock(speed=cfg.speed) if cfg.clock == "wall" else SimulatedClock()
+        )
+        self.bus = Bus()
+        self.supervisor = supervisor or Supervisor(
+            SupervisorConfig(stall_timeout_s=cfg.stall_timeout_s)
+        )
+        self.stall = StallDetector(cfg.stall_timeout_s)
+        self.robot = robot or make_robot(cfg.robot)
+        self.policy = policy or load_policy(cfg.policy, seed=cfg.seed)
+        self.goals = GoalTimeline(cfg.goals)
+        self.bands = GoalBands()
+        self._stop = threading.Event()
+        self._stalled = False
+        self.deadline_misses = 0
+        rng = np.random.default_rng(cfg.seed)
+        period = 1.0 / cfg.camera_hz
+        source: Stage
+        if cfg.source == "sim:seated":
+            people = list(participants) if participants is not None else self._population(rng)
+            person_id = str(getattr(people[0], "person_id", "p0"))
+            source = ParticipantSource(
+                self.bus, people, rng, period_s=period, outages=cfg.outages, on_data=self.stall.feed
+            )
+        elif cfg.source.endswith(".mcap"):
+            messages = read_recording(cfg.source, {"/gaze"}).messages
+            person_id = messages[0].data["person_id"] if messages else "p0"
+            source = RecordedGazeSource(
+                self.bus, messages, period_s=period, on_data=self.stall.feed
+            )
+        else:
+            raise ConfigError(
+                f"unknown source {cfg.source!r}; use 'sim:seated' or the path of a .mcap recording"
+            )
+        self.person_id = person_id
+        self.modulation = ModulationStage(
+            self.bus,
+            self.policy,
+            self.goals,
+            person_id=person_id,
+            step_s=cfg.step_s,
+            bands=self.bands,
+            is_stalled=lambda: self.stall.stalled,
+        )
+        self.robot_stage = RobotStage(
+            self.bus,
+            self.robot,
+            period_s=1.0 / cfg.animation_hz,
+            is_stalled=lambda: self.stall.stalled,
+        )
+        self.engagement = EngagementStage(self.bus, period_s=period)
+        self.stages: list[Stage] = [source, self.engagement, self.modulation, self.robot_stage]
+        self._monitor = _Monitor(person_id, self.bands)
+        self.bus.tap(self._monitor)
+        self.recorder: Recorder | None = None
+        if cfg.record:
+            path = Path(recording) if recording is not None else self._default_path()
+            self.recorder = Recorder(
+                path, flush_interval_s=cfg.flush_interval_s, metadata=self._metadata()
+            )
+            self.bus.tap(self.recorder.record)
+
+    def _population(self, rng: np.random.Generator) -> list[Participant]:
+        from regard.sim.population import ParticipantPopulation
+
+        population = ParticipantPopulation(self.config.seed)
+        return [population(i) for i in range(self.config.participants)]
+
+    def _default_path(self) -> Path:
+        stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
+        return Path(self.config.out_dir) / f"session-{stamp}-seed{self.config.seed}.mcap"
+
+    def _metadata(self) -> dict[str, dict[str, str]]:
+        return {
+            "session": {"config": json.dumps(to_mapping(self.config))},
+            "engagement": {"dgei": json.dumps(to_mapping(self.engagement.config))},
+            "versions": {
+                "regard": __version__,
+                "python": platform.python_version(),
+                "numpy": np.__version__,
+                "policy": str(getattr(self.policy, "kind", type(self.policy).__name__)),
+            },
+        }
+
+    # -------------------------------------------------------------------------------------
+
+    def set_goal(self, goal: str | int | Goal) -> Goal:
+        """Change the engagement goal now (until the next scheduled change)."""
+        return self.goals.set(goal, self.clock.now())
+
+    def stop(self) -> None:
+        """Ask the loop to end after the current tick (thread- and signal-safe)."""
+        self._stop.set()
+
+    @contextmanager
+    def _signals(self) -> Iterator[None]:
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+
+        def handler(signum: int, frame: FrameType | None) -> None:
+            logger.info("signal %d: stopping the session", signum)
+            self._stop.set()
+
+        previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield
+        finally:
+            for s, h in previous.items():
+                signal.signal(s, h)
+
+    def run(self, duration_s: float | None = None) -> SessionSummary:
+        """Run until ``duration_s`` (default the config's) or a stop; rest the robot, close."""
+        duration = self.config.duration_s if duration_s is None else duration_s
+        wall_start = time.perf_counter()
+        result = self.robot.connect()
+        if not result.ok:
+            logger.warning("robot did not connect: %s (running on)", result.message)
+        t = 0.0
+        try:
+            with self._signals():
+                t = self._loop(duration)
+        finally:
+            self._monitor.close(t)
+            rested = self.robot.rest()
+            if not rested.ok:
+                logger.warning("robot rest failed: %s", rested.message)
+            if self.recorder is not None:
+                self.recorder.close()
+        return self._summary(t, time.perf_counter() - wall_start)
+
+    def _loop(self, duration: float) -> float:
+        periods = [stage.period_s for stage in self.stages]
+        ticks = [0] * len(self.stages)
+        wall = isinstance(self.clock, WallClock)
+        robot_index = self.stages.index(self.robot_stage)
+        t = 0.0
+        while not self._stop.is_set():
+            due = [k * p for k, p in zip(ticks, periods, strict=True)]
+            t = min(due)
+            if t > duration:
+                break
+            self.clock.sleep_until(t)
+            for i, stage in enumerate(self.stages):
+                if due[i] > t + 1e-9:
+                    continue
+                if wall and i == robot_index:
+                    late = self.clock.now() - t
+                    if late > periods[i]:
+                        self.deadline_misses += 1
+                        ticks[i] += int(late / periods[i])
+                self._run(stage, t)
+                ticks[i] += 1
+                if i == 0:
+                    self._check_stall(t)
+        return min(t, duration)
+
+    def _run(self, stage: Stage, t: float) -> None:
+        health = self.supervisor.health.get(stage.name)
+        before = (0, 0) if health is None else (health.failures, health.restarts)
+        self.supervisor.run(stage, t)
+        health = self.supervisor.health[stage.name]
+        if health.restarts > before[1]:
+            self.bus.publish("/runtime/health", t, HealthEvent(t, "restart", stage.name))
+        if health.failures > before[0]:
+            kind = "disabled" if health.disabled else "failure"
+            self.bus.publish(
+                "/runtime/health", t, HealthEvent(t, kind, stage.name, health.last_error)
+            )
+
+    def _check_stall(self, t: float) -> None:
+        stalled = self.stall.check(t)
+        if stalled != self._stalled:
+            kind = "stall" if stalled else "resume"
+            self.bus.publish("/runtime/health", t, HealthEvent(t, kind, "source"))
+            self._stalled = stalled
+
+    def _summary(self, t: float, wall_s: float) -> SessionSummary:
+        monitor = self._monitor
+        return SessionSummary(
+            duration_s=t,
+            wall_s=wall_s,
+            recording=None if self.recorder is None else self.recorder.path,
+            time_in_band={g: n / max(total, 1) for g, (n, total) in monitor.in_band.items()},
+            goal_time_s=dict(monitor.goal_time),
+            people=list(monitor.people),
+            messages=dict(self.bus.counts),
+            ticks={name: h.steps for name, h in self.supervisor.health.items()},
+            deadline_misses=self.deadline_misses,
+            stalls=list(self.stall.stalls),
+            failures={n: h.failures for n, h in self.supervisor.health.items() if h.failures},
+            dropped=self.bus.dropped,
+            interrupted=self._stop.is_set(),
+        )
+
+    def __repr__(self) -> str:
+        return f"Session(source={self.config.source!r}, robot={self.config.robot!r})"

@@ -1,0 +1,361 @@
+"""The stages a session runs: sources, engagement, modulation and the robot.
+
+Each stage is a small class with ``name``, ``period_s``, ``step(t)`` and ``reset()`` (the
+:class:`regard.runtime.supervisor.Stage` protocol). Stages talk only through the bus: a source
+publishes what it perceives, the engagement stage drains the gaze queue and publishes scores,
+the modulation stage reads the latest score every ``step_s`` and publishes the levels, and the
+robot stage sends the latest levels and motor frames to the robot at the animation rate.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from regard.behavior.modulation.actions import action_to_delta, apply_action
+from regard.behavior.modulation.env import build_observation
+from regard.behavior.modulation.goals import Goal, GoalBands, parse_goal
+from regard.behavior.modulation.policy import Policy
+from regard.behavior.modulation.reward import gcrl_reward
+from regard.engagement.dgei import DGEIBank, DGEIConfig
+from regard.runtime.bus import Bus
+from regard.runtime.messages import ActionRecord, GoalChange
+from regard.runtime.recorder import RecordedMessage
+from regard.types import BehaviorLevels, GazeSample, MotorFrame, Participant, Robot
+
+__all__ = [
+    "EngagementStage",
+    "GoalTimeline",
+    "ModulationStage",
+    "ParticipantSource",
+    "RecordedGazeSource",
+    "RobotStage",
+    "gaze_from_json",
+]
+
+logger = logging.getLogger(__name__)
+
+
+class ParticipantSource:
+    """Gaze of simulated (or live) participants, polled every ``period_s``.
+
+    Each step asks every participant for the samples of the interval since the previous step
+    under the behaviour levels currently on ``/levels`` and publishes them on ``/gaze``.
+
+    Parameters
+    ----------
+    bus
+        Where to publish.
+    participants
+        The participants (their samples carry their own ``person_id``).
+    rng
+        Seeds each participant's :meth:`~regard.types.Participant.reset`.
+    period_s
+        Polling period, s (the camera frame period).
+    outages
+        ``(start, end)`` session-time windows (s) during which the samples are lost, as when
+        the camera stalls; for fault-injection tests and demos.
+    on_data
+        Called with ``t`` whenever samples were delivered (the stall detector's feed).
+    """
+
+    name = "source"
+
+    def __init__(
+        self,
+        bus: Bus,
+        participants: Sequence[Participant],
+        rng: np.random.Generator,
+        *,
+        period_s: float = 1 / 15,
+        outages: Sequence[tuple[float, float]] = (),
+        on_data: Callable[[float], None] | None = None,
+    ) -> None:
+        self.bus = bus
+        self.participants = list(participants)
+        self.period_s = period_s
+        self.outages = tuple(outages)
+        self._on_data = on_data
+        self._rng = rng
+        self._t: float | None = None
+        self.samples = 0
+        for participant in self.participants:
+            participant.reset(rng)
+
+    def reset(self) -> None:
+        """Resume from the next step (the participants keep their state)."""
+        self._t = None
+
+    def step(self, t: float) -> None:
+        """Publish the samples of ``[previous step, t)``."""
+        if self._t is None:
+            self._t = t
+            return
+        t0, dt = self._t, t - self._t
+        self._t = t
+        if dt <= 0:
+            return
+        latest = self.bus.latest("/levels")
+        levels = latest.payload if latest is not None else BehaviorLevels()
+        lost = any(a <= t < b for a, b in self.outages)
+        delivered = False
+        for participant in self.participants:
+            samples = participant.respond(levels, t0, dt)
+            if lost:
+                continue
+            for sample in samples:
+                self.bus.publish("/gaze", t, sample)
+                delivered = True
+            self.samples += len(samples)
+        if delivered and self._on_data is not None:
+            self._on_data(t)
+
+
+def gaze_from_json(data: dict[str, Any]) -> GazeSample:
+    """A :class:`GazeSample` from its recorded JSON (``null`` angles become NaN)."""
+    nan = float("nan")
+    return GazeSample(
+        t=float(data["t"]),
+        person_id=str(data["person_id"]),
+        yaw=nan if data.get("yaw") is None else float(data["yaw"]),
+        pitch=nan if data.get("pitch") is None else float(data["pitch"]),
+        aoi=data.get("aoi"),
+        confidence=float(data.get("confidence", 1.0)),
+        valid=bool(data.get("valid", True)),
+    )
+
+
+class RecordedGazeSource:
+    """Replays the ``/gaze`` messages of a recording at their recorded times."""
+
+    name = "source"
+
+    def __init__(
+        self,
+        bus: Bus,
+        messages: Sequence[RecordedMessage],
+        *,
+        period_s: float = 1 / 15,
+        on_data: Callable[[float], None] | None = None,
+    ) -> None:
+        self.bus = bus
+        self.period_s = period_s
+        self._messages = [m for m in messages if m.topic == "/gaze"]
+        self._next = 0
+        self._on_data = on_data
+
+    def reset(self) -> None:
+        """Recorded data has no state to lose."""
+
+    @property
+    def exhausted(self) -> bool:
+        """Whether every recorded message has been published."""
+        return self._next >= len(self._messages)
+
+    def step(self, t: float) -> None:
+        """Publish the recorded samples logged up to ``t``."""
+        delivered = False
+        while self._next < len(self._messages) and self._messages[self._next].t <= t:
+            message = self._messages[self._next]
+            self.bus.publish("/gaze", t, gaze_from_json(message.data))
+            self._next += 1
+            delivered = True
+        if delivered and self._on_data is not None:
+            self._on_data(t)
+
+
+class EngagementStage:
+    """DGEI 2.0 of every person seen (000 §III-A): drains ``/gaze``, publishes ``/dgei``."""
+
+    name = "engagement"
+
+    def __init__(
+        self, bus: Bus, *, config: DGEIConfig | None = None, period_s: float = 1 / 15
+    ) -> None:
+        self.bus = bus
+        self.period_s = period_s
+        self.config = config or DGEIConfig()
+        self._gaze = bus.subscribe("/gaze", maxlen=4096)
+        self.bank = DGEIBank(self.config)
+
+    def reset(self) -> None:
+        """Start every person's window afresh."""
+        self.bank = DGEIBank(self.config)
+
+    def step(self, t: float) -> None:
+        """Score the samples that arrived since the last step."""
+        samples = [e.payload for e in self._gaze.drain()]
+        if not samples:
+            return
+        for score in self.bank.update_many(samples):
+            self.bus.publish("/dgei", t, score)
+
+
+class GoalTimeline:
+    """Which goal is in force when: a schedule of ``(start s, goal)`` and API overrides.
+
+    Parameters
+    ----------
+    schedule
+        ``(start time s, goal name)`` pairs in increasing time; the first should start at 0.
+    """
+
+    def __init__(self, schedule: Sequence[tuple[float, str]]) -> None:
+        self._schedule = sorted((float(t), parse_goal(g)) for t, g in schedule)
+        self._override: tuple[float, Goal] | None = None
+
+    def set(self, goal: str | int | Goal, t: float) -> Goal:
+        """Change the goal from ``t`` on (until the next scheduled change)."""
+        parsed = parse_goal(goal)
+        self._override = (t, parsed)
+        return parsed
+
+    def at(self, t: float) -> tuple[Goal, str]:
+        """The goal in force at ``t`` and who set it."""
+        scheduled = [(s, g) for s, g in self._schedule if s <= t]
+        start, goal = scheduled[-1] if scheduled else (-math.inf, Goal.MEDIUM)
+        if self._override is not None and self._override[0] >= start:
+            return self._override[1], "api"
+        return goal, "schedule"
+
+
+class ModulationStage:
+    """000's goal-conditioned policy, one action every ``step_s`` (000 §III-B).
+
+    Reads the participant's latest smoothed DGEI score, builds the policy's observation with
+    :func:`regard.behavior.modulation.env.build_observation`, applies the chosen action to the
+    levels, and publishes ``/levels``, ``/action`` (with eq. (4)'s reward) and ``/goal`` on
+    changes. While the source is stalled (``is_stalled()``) it holds and takes no action.
+    """
+
+    name = "modulation"
+
+    def __init__(
+        self,
+        bus: Bus,
+        policy: Policy,
+        goals: GoalTimeline,
+        *,
+        person_id: str,
+        step_s: float = 3.0,
+        bands: GoalBands | None = None,
+        is_stalled: Callable[[], bool] = lambda: False,
+    ) -> None:
+        self.bus = bus
+        self.policy = policy
+        self.goals = goals
+        self.person_id = person_id
+        self.period_s = step_s
+        self.bands = bands or GoalBands()
+        self._is_stalled = is_stalled
+        self._mode = str(getattr(policy, "observation_mode", "paper"))
+        self._dgei = bus.subscribe("/dgei", maxlen=4096)
+        self._latest: float | None = None
+        self.levels = BehaviorLevels()
+        self._previous: float | None = None
+        self._goal: Goal | None = None
+
+    def reset(self) -> None:
+        """Restart from the inactive levels."""
+        self.policy.reset()
+        self.levels = BehaviorLevels()
+        self._previous = None
+        self._latest = None
+
+    def _score(self) -> float | None:
+        for envelope in self._dgei.drain():
+            if envelope.payload.person_id == self.person_id:
+                self._latest = float(envelope.payload.score)
+        return self._latest
+
+    def step(self, t: float) -> None:
+        """One policy step at ``t``."""
+        goal, source = self.goals.at(t)
+        if goal != self._goal:
+            self._goal = goal
+            self.bus.publish("/goal", t, GoalChange(t, goal.name.lower(), source))
+        score = self._score()
+        if score is None or self._is_stalled():
+            return
+        previous = score if self._previous is None else self._previous
+        observation = build_observation(
+            self._mode,
+            score=score,
+            previous_score=previous,
+            levels=self.levels,
+            goal=goal,
+            bands=self.bands,
+        )
+        action = int(self.policy.act(observation))
+        t_min, t_max = self.bands.band(goal)
+        reward = float(gcrl_reward(previous, score, t_min, t_max))
+        self.levels = apply_action(self.levels, action)
+        self._previous = score
+        self.bus.publish(
+            "/action",
+            t,
+            ActionRecord(
+                t=t,
+                person_id=self.person_id,
+                goal=goal.name.lower(),
+                score=score,
+                previous_score=previous,
+                category=self.bands.category(score).name.lower(),
+                reward=reward,
+                action=action,
+                delta=action_to_delta(action),
+            ),
+        )
+        self.bus.publish("/levels", t, self.levels)
+
+
+class RobotStage:
+    """Sends the latest ``/motor`` frame and ``/levels`` to the robot at the animation rate.
+
+    While the source is stalled the robot gets the inactive levels (its idle behaviour) once;
+    when data returns the latest levels are sent again. Failed commands are counted, never
+    raised (the adapter retries its connection itself).
+    """
+
+    name = "robot"
+
+    def __init__(
+        self,
+        bus: Bus,
+        robot: Robot,
+        *,
+        period_s: float = 0.01,
+        is_stalled: Callable[[], bool] = lambda: False,
+    ) -> None:
+        self.bus = bus
+        self.robot = robot
+        self.period_s = period_s
+        self._is_stalled = is_stalled
+        self._sent_levels: BehaviorLevels | None = None
+        self._sent_frame: MotorFrame | None = None
+        self.failed = 0
+
+    def reset(self) -> None:
+        """Send everything again on the next step."""
+        self._sent_levels = None
+        self._sent_frame = None
+
+    def step(self, t: float) -> None:
+        """Forward what changed since the last step."""
+        latest = self.bus.latest("/levels")
+        wanted = latest.payload if latest is not None else BehaviorLevels()
+        if self._is_stalled():
+            wanted = BehaviorLevels()
+        if wanted != self._sent_levels:
+            if not self.robot.apply_behavior(wanted).ok:
+                self.failed += 1
+            self._sent_levels = wanted
+        frame = self.bus.latest("/motor")
+        if frame is not None and frame.payload is not self._sent_frame:
+            if not self.robot.apply_motor_frame(frame.payload).ok:
+                self.failed += 1
+            self._sent_frame = frame.payload
