@@ -1,0 +1,464 @@
+"""Synthetic people who walk, stop, wave, raise a hand and look at the robot or away.
+
+A :class:`PersonScript` says what one person does (enter at a point, walk through waypoints at
+given speeds, stand, look, gesture, speak, and what they intend meanwhile); a
+:class:`SyntheticPerson` plays it frame by frame and produces a :class:`PersonTruth`: where the
+person really is, their 3-D skeleton with the joints of 001 §III-B in the robot frame, head and
+eye direction, actions, emotion, utterance and the ground-truth labels of 002 (engaged,
+intention). The sensor model (:mod:`regard.sim.sensor`) turns truths into what the camera sees.
+
+How people react to the robot (:class:`~regard.sim.robot.RobotView`):
+
+- While walking, people look along their path and glance at the robot now and then (a Poisson
+  process, ``glance_rate_per_min``); a loud robot multiplies that rate by ``1 + volume_boost x
+  volume`` and a robot looking at them (mutual gaze within ``mutual_gaze_rad``) by
+  ``mutual_gaze_boost``: being looked at draws a look back.
+- Standing with ``look="robot"`` they hold mutual gaze in bouts of about 3.3 s (the preferred
+  eye-contact duration, Binetti et al. 2016) with short look-aways in between.
+- A waypoint may wait for the robot's attention (``wait_for_gaze_s``): the person stays until the
+  robot has looked at them for ``gaze_needed_s`` (or the wait runs out), then speaks.
+
+Gaze is split between head and eyes: the head takes ``head_share`` of a gaze shift and the eyes
+the rest, clipped to ±35 degrees (eye-head coordination, Freedman 2008; REFERENCE.md §4).
+
+What is not modelled: collisions and avoidance between people, groups walking together, sitting,
+occlusion of one person by another, arm motions other than walking swing, waving and a raised
+hand, facial expression dynamics (the emotion is a label per waypoint).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from regard.errors import ConfigError
+from regard.sim.robot import RobotView
+from regard.types import JOINTS, Emotion, GroundTruth
+
+__all__ = [
+    "LOOK_MODES",
+    "PersonScript",
+    "PersonTruth",
+    "SyntheticPerson",
+    "Waypoint",
+    "skeleton_points",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+LOOK_MODES: tuple[str, ...] = ("path", "robot", "away")
+"""Where a person looks at a waypoint: along the path (walking) / straight ahead, at the robot's
+head, or away (at a shelf, a book, the other side)."""
+
+# Joint offsets of a 1.70-m person standing, metres, in body coordinates (forward, left, up),
+# in the order of regard.types.JOINTS. Proportions after Drillis & Contini's segment ratios.
+_BODY_170 = np.array(
+    [
+        (0.10, 0.000, 1.60),  # nose
+        (0.08, 0.032, 1.64),  # left_eye
+        (0.08, -0.032, 1.64),  # right_eye
+        (0.00, 0.075, 1.62),  # left_ear
+        (0.00, -0.075, 1.62),  # right_ear
+        (0.00, 0.000, 1.45),  # neck
+        (0.00, 0.190, 1.42),  # left_shoulder
+        (0.00, -0.190, 1.42),  # right_shoulder
+        (0.00, 0.210, 1.12),  # left_elbow
+        (0.00, -0.210, 1.12),  # right_elbow
+        (0.02, 0.220, 0.85),  # left_wrist
+        (0.02, -0.220, 0.85),  # right_wrist
+        (0.00, 0.100, 0.92),  # left_hip
+        (0.00, -0.100, 0.92),  # right_hip
+        (0.02, 0.100, 0.50),  # left_knee
+        (0.02, -0.100, 0.50),  # right_knee
+        (0.00, 0.100, 0.08),  # left_ankle
+        (0.00, -0.100, 0.08),  # right_ankle
+        (0.18, 0.110, 0.02),  # left_big_toe
+        (0.18, -0.110, 0.02),  # right_big_toe
+        (0.16, 0.150, 0.02),  # left_small_toe
+        (0.16, -0.150, 0.02),  # right_small_toe
+        (-0.05, 0.100, 0.02),  # left_heel
+        (-0.05, -0.100, 0.02),  # right_heel
+    ],
+    dtype=np.float64,
+)
+_J = {name: i for i, name in enumerate(JOINTS)}
+_HEAD_JOINTS = [_J[n] for n in ("nose", "left_eye", "right_eye", "left_ear", "right_ear")]
+_NECK = _J["neck"]
+_LEGS = {
+    "left": [
+        _J[n] for n in ("left_knee", "left_ankle", "left_big_toe", "left_small_toe", "left_heel")
+    ],
+    "right": [
+        _J[n]
+        for n in ("right_knee", "right_ankle", "right_big_toe", "right_small_toe", "right_heel")
+    ],
+}
+_EYE_LIMIT = math.radians(35.0)
+
+
+@dataclass(frozen=True, slots=True)
+class Waypoint:
+    """One leg of a script: walk to (x, y), then stand there doing something."""
+
+    x: float
+    """Target position along the robot's x axis (forward), metres."""
+    y: float
+    """Target position along y (the robot's left), metres."""
+    speed_mps: float = 1.3
+    """Walking speed to get there, m/s (1.2-1.4 m/s is the typical adult pace)."""
+    dwell_s: float = 0.0
+    """How long to stand at the waypoint, seconds."""
+    look: str = "path"
+    """Where to look while standing: one of :data:`LOOK_MODES`."""
+    action: str | None = None
+    """Action while standing: ``"wave"``, ``"raise_hand"`` or None."""
+    emotion: Emotion = Emotion.NEUTRAL
+    """Facial expression on the way to and at this waypoint."""
+    engaged: bool = False
+    """Ground truth (002): does the person want to interact during this leg?"""
+    intention: str | None = "unawareness"
+    """Ground-truth intention state of 002 Table 3 during this leg."""
+    utterance: str | None = None
+    """Said on arrival (or, with ``wait_for_gaze_s``, once the robot has looked)."""
+    wait_for_gaze_s: float = 0.0
+    """Extra time the person waits for the robot to look at them before giving up, seconds."""
+    gaze_needed_s: float = 1.0
+    """How long the robot must look at the person to end the wait, seconds."""
+
+    def __post_init__(self) -> None:
+        for name in ("x", "y", "speed_mps", "dwell_s", "wait_for_gaze_s", "gaze_needed_s"):
+            value = getattr(self, name)
+            if not math.isfinite(value):
+                raise ConfigError(f"Waypoint.{name}={value!r} must be finite")
+        if not 0.05 <= self.speed_mps <= 10.0:
+            raise ConfigError(f"Waypoint.speed_mps={self.speed_mps} is outside [0.05, 10] m/s")
+        if self.dwell_s < 0 or self.wait_for_gaze_s < 0 or self.gaze_needed_s < 0:
+            raise ConfigError("Waypoint dwell_s, wait_for_gaze_s and gaze_needed_s must be >= 0")
+        if self.look not in LOOK_MODES:
+            raise ConfigError(f"Waypoint.look={self.look!r} is not one of {', '.join(LOOK_MODES)}")
+        if self.action not in (None, "wave", "raise_hand"):
+            raise ConfigError(
+                f"Waypoint.action={self.action!r} is not None, 'wave' or 'raise_hand'"
+            )
+
+
+@dataclass(frozen=True, slots=True)
+class PersonScript:
+    """What one person does, from entering the scene to leaving it (after the last waypoint)."""
+
+    key: str
+    """A name for the person in ground truth and logs (``"familiar"``, ``"passer-3"``)."""
+    enter_t: float
+    """When the person appears at ``start``, seconds of scene time."""
+    start: tuple[float, float]
+    """Where the person appears, robot frame, metres."""
+    waypoints: tuple[Waypoint, ...]
+    """The legs, in order; the person leaves the scene after the last one."""
+    height_m: float = 1.70
+    """Body height, metres (skeleton scale)."""
+    glance_rate_per_min: float = 2.0
+    """Spontaneous glances at the robot per minute while not looking at it on purpose."""
+    glance_s: float = 0.8
+    """Duration of a glance, seconds."""
+    volume_boost: float = 4.0
+    """A robot at full volume multiplies the glance rate by ``1 + volume_boost``."""
+    mutual_gaze_boost: float = 5.0
+    """Being looked at by the robot multiplies the glance rate by this."""
+    mutual_gaze_rad: float = math.radians(10.0)
+    """The robot looks at the person when its gaze passes within this angle of their head."""
+    head_share: float = 0.7
+    """Share of a gaze shift taken by the head; the eyes take the rest."""
+    familiar: bool = False
+    """Ground truth for 001's Acknowledge state: the robot knows this person."""
+
+    def __post_init__(self) -> None:
+        if not self.waypoints:
+            raise ConfigError(f"PersonScript {self.key!r} needs at least one waypoint")
+        if not 1.0 <= self.height_m <= 2.3:
+            raise ConfigError(f"PersonScript.height_m={self.height_m} is outside [1.0, 2.3] m")
+        if not 0.0 <= self.head_share <= 1.0:
+            raise ConfigError(f"PersonScript.head_share={self.head_share} is outside [0, 1]")
+        if self.glance_rate_per_min < 0 or self.glance_s <= 0:
+            raise ConfigError("PersonScript glance_rate_per_min must be >= 0 and glance_s > 0")
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class PersonTruth:
+    """Where a synthetic person really is and what they really do, one frame."""
+
+    key: str
+    t: float
+    position: tuple[float, float]
+    """Feet position, robot frame, metres."""
+    heading: float
+    """Body heading, radians in the robot frame (0 = facing +x, away from the robot)."""
+    head_direction: tuple[float, float]
+    """Head yaw and pitch in the robot frame, radians."""
+    gaze_direction: tuple[float, float]
+    """Eye-gaze yaw and pitch in the robot frame, radians."""
+    looking_at_robot: bool
+    skeleton: FloatArray
+    """(24, 3) joint positions in the robot frame, metres (order of regard.types.JOINTS)."""
+    actions: frozenset[str]
+    emotion: Emotion
+    utterance: str | None
+    truth: GroundTruth
+    familiar: bool
+    walking: bool
+
+    @property
+    def head_point(self) -> tuple[float, float, float]:
+        """Midpoint between the eyes, metres."""
+        le = self.skeleton[_J["left_eye"]]
+        re = self.skeleton[_J["right_eye"]]
+        return (
+            float(le[0] + re[0]) / 2,
+            float(le[1] + re[1]) / 2,
+            float(le[2] + re[2]) / 2,
+        )
+
+
+def skeleton_points(
+    position: tuple[float, float],
+    heading: float,
+    height_m: float,
+    head_yaw_rel: float,
+    head_pitch: float,
+    walk_phase: float | None,
+    action: str | None,
+    t: float,
+) -> FloatArray:
+    """The 24 joints of a person, robot frame, metres.
+
+    Parameters
+    ----------
+    position, heading
+        Feet position (m) and body heading (rad) in the robot frame.
+    height_m
+        Body height; the 1.70-m template is scaled uniformly.
+    head_yaw_rel, head_pitch
+        Head rotation relative to the body, radians (yaw left positive, pitch up positive).
+    walk_phase
+        Gait phase, radians, while walking (legs and arms swing), None when standing.
+    action
+        ``"wave"`` (right hand above the shoulder, waving at 2 Hz), ``"raise_hand"`` or None.
+    t
+        Scene time, seconds (for the waving motion).
+    """
+    body = _BODY_170.copy()
+    neck = body[_NECK].copy()
+    if head_yaw_rel or head_pitch:
+        rel = body[_HEAD_JOINTS] - neck
+        cy, sy = math.cos(head_yaw_rel), math.sin(head_yaw_rel)
+        cp, sp = math.cos(head_pitch), math.sin(head_pitch)
+        # Pitch about the left axis (up positive tilts the face up), then yaw about up.
+        f = rel[:, 0] * cp - rel[:, 2] * sp
+        u = rel[:, 0] * sp + rel[:, 2] * cp
+        lft = rel[:, 1]
+        rel = np.stack([f * cy - lft * sy, f * sy + lft * cy, u], axis=1)
+        body[_HEAD_JOINTS] = neck + rel
+    if walk_phase is not None:
+        swing = math.sin(walk_phase)
+        for side, sign in (("left", 1.0), ("right", -1.0)):
+            legs = _LEGS[side]
+            body[legs[0], 0] += 0.12 * sign * swing
+            body[legs[1:], 0] += 0.25 * sign * swing
+            body[legs[1:], 2] += 0.05 * max(0.0, sign * swing)
+        # Arms swing opposite to the legs on the same side.
+        body[_J["left_wrist"], 0] -= 0.15 * swing
+        body[_J["right_wrist"], 0] += 0.15 * swing
+        body[_J["left_elbow"], 0] -= 0.06 * swing
+        body[_J["right_elbow"], 0] += 0.06 * swing
+    if action == "wave":
+        wave = 0.12 * math.sin(2.0 * math.pi * 2.0 * t)
+        body[_J["right_elbow"]] = (0.08, -0.32, 1.45)
+        body[_J["right_wrist"]] = (0.12, -0.32 + wave, 1.75)
+    elif action == "raise_hand":
+        body[_J["right_elbow"]] = (0.04, -0.22, 1.68)
+        body[_J["right_wrist"]] = (0.06, -0.20, 1.95)
+    body *= height_m / 1.70
+    c, s = math.cos(heading), math.sin(heading)
+    out = np.empty_like(body)
+    out[:, 0] = position[0] + body[:, 0] * c - body[:, 1] * s
+    out[:, 1] = position[1] + body[:, 0] * s + body[:, 1] * c
+    out[:, 2] = body[:, 2]
+    return out
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(slots=True)
+class _Leg:
+    index: int = 0
+    arrived_t: float | None = None
+    leave_t: float | None = None
+    spoken: bool = False
+    robot_gaze_s: float = 0.0
+
+
+@dataclass(slots=True)
+class SyntheticPerson:
+    """Plays a :class:`PersonScript`; call :meth:`step` once per frame.
+
+    Parameters
+    ----------
+    script
+        What the person does.
+    rng
+        Randomness of glances and look-aways.
+    """
+
+    script: PersonScript
+    rng: np.random.Generator
+    position: tuple[float, float] = field(init=False)
+    heading: float = field(init=False, default=0.0)
+    gone: bool = field(init=False, default=False)
+    _leg: _Leg = field(init=False, default_factory=_Leg)
+    _walked_m: float = field(init=False, default=0.0)
+    _glance_until: float = field(init=False, default=-math.inf)
+    _away_until: float = field(init=False, default=-math.inf)
+    _next_away: float = field(init=False, default=math.inf)
+    _t: float | None = field(init=False, default=None)
+
+    def __post_init__(self) -> None:
+        self.position = self.script.start
+        first = self.script.waypoints[0]
+        self.heading = math.atan2(first.y - self.position[1], first.x - self.position[0])
+
+    @property
+    def present(self) -> bool:
+        """Whether the person has entered and not yet left."""
+        return self._t is not None and not self.gone
+
+    def step(self, t: float, dt: float, robot: RobotView) -> PersonTruth | None:
+        """Advance to time ``t`` (after ``dt`` seconds); the truth now, or None when absent."""
+        script = self.script
+        if self.gone or t < script.enter_t:
+            return None
+        if self._t is None:
+            dt = 0.0
+        self._t = t
+        wp = script.waypoints[self._leg.index]
+        walking = self._leg.arrived_t is None
+        utterance = None
+        if walking:
+            dx, dy = wp.x - self.position[0], wp.y - self.position[1]
+            dist = math.hypot(dx, dy)
+            step = wp.speed_mps * dt
+            if dist <= step or dist < 1e-6:
+                self.position = (wp.x, wp.y)
+                self._walked_m += dist
+                self._leg.arrived_t = t
+                walking = False
+                if wp.utterance and wp.wait_for_gaze_s <= 0:
+                    utterance = wp.utterance
+                    self._leg.spoken = True
+                self._next_away = t + self._bout()
+            else:
+                self.position = (
+                    self.position[0] + dx / dist * step,
+                    self.position[1] + dy / dist * step,
+                )
+                self._walked_m += step
+                self.heading = math.atan2(dy, dx)
+        head_z = 1.62 * script.height_m / 1.70
+        head = (self.position[0], self.position[1], head_z)
+        robot_looks = robot.looks_at(head) < script.mutual_gaze_rad
+        if not walking:
+            leg = self._leg
+            assert leg.arrived_t is not None
+            if robot_looks:
+                leg.robot_gaze_s += dt
+            if leg.leave_t is None:
+                if wp.wait_for_gaze_s <= 0:
+                    leg.leave_t = leg.arrived_t + wp.dwell_s
+                elif leg.robot_gaze_s >= wp.gaze_needed_s:
+                    # Noticed: say it, then stay for the dwell.
+                    utterance = wp.utterance
+                    leg.spoken = True
+                    leg.leave_t = t + wp.dwell_s
+                elif t - leg.arrived_t >= wp.wait_for_gaze_s:
+                    leg.leave_t = t  # nobody came: give up and move on
+            if leg.leave_t is not None and t >= leg.leave_t:
+                self._advance_leg()
+                if self.gone:
+                    return None
+                wp = script.waypoints[self._leg.index]
+                walking = True
+        # Where the person looks.
+        look = "path" if walking else wp.look
+        if look == "robot" and not walking:
+            if t >= self._next_away:
+                self._away_until = t + 0.4 + 0.6 * float(self.rng.random())
+                self._next_away = self._away_until + self._bout()
+            on_robot = t >= self._away_until
+        else:
+            rate = script.glance_rate_per_min / 60.0
+            rate *= 1.0 + script.volume_boost * robot.volume
+            if robot_looks:
+                rate *= script.mutual_gaze_boost
+            if t >= self._glance_until and self.rng.random() < rate * dt:
+                self._glance_until = t + script.glance_s
+            on_robot = t < self._glance_until
+        ex, ey, ez = robot.eyes
+        to_robot_yaw = math.atan2(ey - head[1], ex - head[0])
+        to_robot_pitch = math.atan2(ez - head_z, math.hypot(ex - head[0], ey - head[1]))
+        if on_robot:
+            gaze = (to_robot_yaw, to_robot_pitch)
+        elif look == "away":
+            gaze = (_wrap(self.heading + 0.6), -0.35)
+        else:
+            gaze = (self.heading, -0.15 if walking else 0.0)
+        # Body heading when standing: towards the robot when looking at it on purpose.
+        if not walking and look == "robot":
+            self.heading = to_robot_yaw
+        rel_yaw = _wrap(gaze[0] - self.heading)
+        head_yaw_rel = rel_yaw * script.head_share
+        if abs(rel_yaw - head_yaw_rel) > _EYE_LIMIT:
+            head_yaw_rel = rel_yaw - math.copysign(_EYE_LIMIT, rel_yaw)
+        head_pitch = gaze[1] * script.head_share
+        head_dir = (_wrap(self.heading + head_yaw_rel), head_pitch)
+        action = None if walking else wp.action
+        phase = 2.0 * math.pi * self._walked_m / 1.4 if walking else None
+        skeleton = skeleton_points(
+            self.position,
+            self.heading,
+            script.height_m,
+            head_yaw_rel,
+            head_pitch,
+            phase,
+            action,
+            t,
+        )
+        actions = frozenset() if action is None else frozenset({action})
+        return PersonTruth(
+            key=script.key,
+            t=t,
+            position=self.position,
+            heading=self.heading,
+            head_direction=head_dir,
+            gaze_direction=gaze,
+            looking_at_robot=on_robot,
+            skeleton=skeleton,
+            actions=actions,
+            emotion=wp.emotion,
+            utterance=utterance,
+            truth=GroundTruth(engaged=wp.engaged, intention=wp.intention),
+            familiar=script.familiar,
+            walking=walking,
+        )
+
+    def _bout(self) -> float:
+        """Length of a bout of mutual gaze, s: log-normal around 3.3 s (Binetti et al. 2016)."""
+        return 3.3 * math.exp(0.4 * float(self.rng.standard_normal()))
+
+    def _advance_leg(self) -> None:
+        if self._leg.index + 1 >= len(self.script.waypoints):
+            self.gone = True
+            return
+        self._leg = _Leg(index=self._leg.index + 1)

@@ -1,0 +1,365 @@
+"""Scenes: people coming and going around the robot, seen through its camera (001, 002).
+
+``build_scene(name, seed, fps=15.0)`` returns a :class:`Scene`; ``Scene.step(robot)`` advances by
+one frame (``1 / fps`` seconds) and returns the :class:`~regard.types.PersonObservation`\\ s the
+camera delivers, with field of view, noise, misses and id switches applied
+(:mod:`regard.sim.sensor`) and the ground truth of each person in ``PersonObservation.truth``.
+``robot`` is a :class:`~regard.sim.robot.RobotView` (``None``: a still robot looking ahead); the
+people react to where it looks and how loud it is (:mod:`regard.sim.people`).
+
+Each scene repeats a cycle of scripted characters (every ``cycle_s`` seconds a new cast, new
+people) and adds random passers-by as a Poisson process, so it runs for as long as asked:
+
+``reading``
+    001 §IV's elderly man reading on a bench: passers-by at 2.5-8 m at varied speeds, a person
+    who comes close (0.9 m) and stares for a while, a familiar person who approaches, waves and
+    says hello, a jogger.
+``shop``
+    002 §4.1's retail scene: customers browsing shelves (looking away), one who wants help and
+    looks at the robot until it looks back (then asks), one who raises a hand, one who just
+    passes by.
+``crowd``
+    Ten people walking across the view at all times: a load test (bench/sim.py).
+
+Ground truth (``GroundTruth.engaged`` and ``intention`` of 002 Table 3) comes from the scripts:
+engaged while a person stands for the robot (looking at it, waving, asking), otherwise
+``"unawareness"``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from regard.errors import ConfigError
+from regard.sim.people import PersonScript, PersonTruth, SyntheticPerson, Waypoint
+from regard.sim.robot import RobotView
+from regard.sim.sensor import Sensor, SensorConfig
+from regard.types import Emotion, PersonObservation
+
+__all__ = ["SCENES", "Scene", "SceneRecipe", "build_scene"]
+
+Cast = Callable[[int, float, np.random.Generator], list[PersonScript]]
+"""(cycle index, cycle start time, rng) -> the scripted characters of that cycle."""
+
+
+@dataclass(frozen=True, slots=True)
+class SceneRecipe:
+    """What makes a scene: its scripted cast, random passers-by and how many people to keep."""
+
+    name: str
+    description: str
+    cycle_s: float
+    """Period of the scripted cast, seconds."""
+    cast: Cast
+    """The scripted characters of each cycle."""
+    passer_rate_per_min: float
+    """Random passers-by per minute (Poisson)."""
+    min_people: int = 0
+    """Spawn passers-by at once whenever fewer than this many people are present."""
+
+
+def _passer(key: str, t: float, rng: np.random.Generator) -> PersonScript:
+    """Someone walking across the view, left to right or right to left, at 2.5-8 m."""
+    side = 1.0 if rng.random() < 0.5 else -1.0
+    x0 = float(rng.uniform(2.5, 8.0))
+    x1 = float(np.clip(x0 + rng.normal(0.0, 1.0), 2.0, 9.0))
+    speed = float(np.clip(rng.normal(1.3, 0.25), 0.6, 2.2))
+    waypoints: list[Waypoint] = []
+    if rng.random() < 0.15:
+        # Stops on the way for a moment (a phone, a shop window) and looks away.
+        waypoints.append(
+            Waypoint(
+                x=(x0 + x1) / 2,
+                y=float(rng.uniform(-2.0, 2.0)),
+                speed_mps=speed,
+                dwell_s=float(rng.uniform(2.0, 6.0)),
+                look="away",
+            )
+        )
+    waypoints.append(Waypoint(x=x1, y=-side * 9.0, speed_mps=speed))
+    return PersonScript(
+        key=key,
+        enter_t=t,
+        start=(x0, side * 9.0),
+        waypoints=tuple(waypoints),
+        height_m=float(np.clip(rng.normal(1.70, 0.08), 1.45, 2.0)),
+        glance_rate_per_min=float(rng.uniform(0.5, 4.0)),
+    )
+
+
+def _reading_cast(k: int, t0: float, rng: np.random.Generator) -> list[PersonScript]:
+    """001's scene: the close-comer, the familiar waver and a jogger, once per cycle."""
+    return [
+        PersonScript(
+            key=f"close-{k}",
+            enter_t=t0 + 10.0,
+            start=(5.0, 6.0),
+            waypoints=(
+                Waypoint(
+                    0.9,
+                    0.3,
+                    speed_mps=1.1,
+                    dwell_s=float(rng.uniform(5.0, 8.0)),
+                    look="robot",
+                    engaged=True,
+                    intention="attention",
+                ),
+                Waypoint(4.0, -9.0, speed_mps=1.2),
+            ),
+        ),
+        PersonScript(
+            key=f"familiar-{k}",
+            enter_t=t0 + 32.0,
+            start=(7.0, -6.0),
+            waypoints=(
+                Waypoint(
+                    1.6,
+                    -0.4,
+                    speed_mps=1.3,
+                    dwell_s=4.0,
+                    look="robot",
+                    action="wave",
+                    emotion=Emotion.HAPPY,
+                    engaged=True,
+                    intention="openness",
+                    utterance="Hello there, good to see you!",
+                ),
+                Waypoint(6.0, 9.0, speed_mps=1.3),
+            ),
+            familiar=True,
+        ),
+        PersonScript(
+            key=f"jogger-{k}",
+            enter_t=t0 + 50.0,
+            start=(5.0, 9.0),
+            waypoints=(Waypoint(5.0, -9.0, speed_mps=2.8),),
+            glance_rate_per_min=1.0,
+        ),
+    ]
+
+
+def _shop_cast(k: int, t0: float, rng: np.random.Generator) -> list[PersonScript]:
+    """002's scene: browsers, a customer who wants help, one who raises a hand, a passer."""
+    browsers = [
+        PersonScript(
+            key=f"browser-{k}-{j}",
+            enter_t=t0 + start,
+            start=(8.0, side * 5.0),
+            waypoints=(
+                Waypoint(
+                    3.5,
+                    side * 2.5,
+                    speed_mps=1.0,
+                    dwell_s=float(rng.uniform(8.0, 14.0)),
+                    look="away",
+                ),
+                Waypoint(
+                    5.0,
+                    -side * 1.5,
+                    speed_mps=0.9,
+                    dwell_s=float(rng.uniform(6.0, 10.0)),
+                    look="away",
+                ),
+                Waypoint(8.0, -side * 9.0, speed_mps=1.1),
+            ),
+            glance_rate_per_min=1.0,
+        )
+        for j, (start, side) in enumerate(((1.0, 1.0), (28.0, -1.0)))
+    ]
+    return [
+        *browsers,
+        PersonScript(
+            key=f"help-{k}",
+            enter_t=t0 + 6.0,
+            start=(7.0, 6.0),
+            waypoints=(
+                Waypoint(
+                    1.5,
+                    0.5,
+                    speed_mps=1.1,
+                    dwell_s=6.0,
+                    look="robot",
+                    engaged=True,
+                    intention="attention",
+                    wait_for_gaze_s=15.0,
+                    gaze_needed_s=1.0,
+                    utterance="Excuse me, can you help me find the batteries?",
+                ),
+                Waypoint(6.0, -9.0, speed_mps=1.2),
+            ),
+        ),
+        PersonScript(
+            key=f"passer-{k}",
+            enter_t=t0 + 20.0,
+            start=(2.5, -9.0),
+            waypoints=(Waypoint(2.5, 9.0, speed_mps=1.4),),
+            glance_rate_per_min=0.0,
+        ),
+        PersonScript(
+            key=f"hand-{k}",
+            enter_t=t0 + 40.0,
+            start=(6.0, -7.0),
+            waypoints=(
+                Waypoint(
+                    2.2,
+                    -1.0,
+                    speed_mps=1.2,
+                    dwell_s=3.0,
+                    look="robot",
+                    action="raise_hand",
+                    emotion=Emotion.HAPPY,
+                    engaged=True,
+                    intention="addressing",
+                    utterance="Hi! Over here!",
+                ),
+                Waypoint(7.0, 9.0, speed_mps=1.2),
+            ),
+        ),
+    ]
+
+
+def _no_cast(k: int, t0: float, rng: np.random.Generator) -> list[PersonScript]:
+    return []
+
+
+SCENE_RECIPES: dict[str, SceneRecipe] = {
+    "reading": SceneRecipe(
+        "reading",
+        "001's elderly man reading: passers-by, a person who comes close, a familiar waver",
+        cycle_s=60.0,
+        cast=_reading_cast,
+        passer_rate_per_min=5.0,
+    ),
+    "shop": SceneRecipe(
+        "shop",
+        "002's shop: browsing customers, one who wants help, one who raises a hand, a passer",
+        cycle_s=60.0,
+        cast=_shop_cast,
+        passer_rate_per_min=2.0,
+    ),
+    "crowd": SceneRecipe(
+        "crowd",
+        "ten people walking across the view at all times (load test)",
+        cycle_s=60.0,
+        cast=_no_cast,
+        passer_rate_per_min=0.0,
+        min_people=10,
+    ),
+}
+
+SCENES: dict[str, str] = {name: recipe.description for name, recipe in SCENE_RECIPES.items()}
+"""Scene names -> one-line descriptions."""
+
+
+class Scene:
+    """A running scene: call :meth:`step` once per frame.
+
+    Parameters
+    ----------
+    recipe
+        What happens in it.
+    seed
+        Seed of everything random in it (people, sensor).
+    fps
+        Frames per second.
+    sensor
+        The camera model; defaults to :class:`SensorConfig`.
+    """
+
+    def __init__(
+        self,
+        recipe: SceneRecipe,
+        seed: int,
+        *,
+        fps: float = 15.0,
+        sensor: SensorConfig | None = None,
+    ) -> None:
+        if not (math.isfinite(fps) and 1.0 <= fps <= 240.0):
+            raise ConfigError(f"scene fps={fps!r} is outside [1, 240]")
+        self.recipe = recipe
+        self.name = recipe.name
+        self.fps = float(fps)
+        self._seed = seed
+        root = np.random.SeedSequence(seed)
+        people_ss, sensor_ss, cast_ss = root.spawn(3)
+        self._rng = np.random.default_rng(people_ss)
+        self._cast_rng = np.random.default_rng(cast_ss)
+        self.sensor = Sensor(sensor, np.random.default_rng(sensor_ss))
+        self._frame = 0
+        self._cycle = -1
+        self._people: list[SyntheticPerson] = []
+        self._pending: list[PersonScript] = []
+        self._spawned = 0
+        self.truths: list[PersonTruth] = []
+        """Ground truth of everyone present in the last frame (in view or not)."""
+
+    @property
+    def t(self) -> float:
+        """Time of the last frame, seconds (0 before the first step)."""
+        return self._frame / self.fps
+
+    def familiar(self, person_id: str) -> bool:
+        """Ground truth: whether track ``person_id`` currently follows a familiar person."""
+        key = self.sensor.id_of.get(person_id)
+        return any(p.script.familiar for p in self._people if p.script.key == key)
+
+    def step(self, robot: RobotView | None = None) -> list[PersonObservation]:
+        """Advance one frame and return what the camera sees."""
+        view = robot if robot is not None else RobotView()
+        dt = 1.0 / self.fps
+        self._frame += 1
+        t = self.t
+        self._spawn(t, dt)
+        truths: list[PersonTruth] = []
+        for person in self._people:
+            truth = person.step(t, dt, view)
+            if truth is not None:
+                truths.append(truth)
+        self._people = [p for p in self._people if not p.gone]
+        self.truths = truths
+        return self.sensor.observe(truths, t)
+
+    def _spawn(self, t: float, dt: float) -> None:
+        recipe = self.recipe
+        cycle = int(t // recipe.cycle_s)
+        if cycle > self._cycle:
+            self._cycle = cycle
+            self._pending.extend(recipe.cast(cycle, cycle * recipe.cycle_s, self._cast_rng))
+        ready = [s for s in self._pending if s.enter_t <= t]
+        self._pending = [s for s in self._pending if s.enter_t > t]
+        for script in ready:
+            self._add(script)
+        if recipe.passer_rate_per_min > 0 and (
+            self._rng.random() < recipe.passer_rate_per_min / 60.0 * dt
+        ):
+            self._add(_passer(f"passer-{self._spawned}", t, self._rng))
+        while len(self._people) < recipe.min_people:
+            self._add(_passer(f"walker-{self._spawned}", t, self._rng))
+
+    def _add(self, script: PersonScript) -> None:
+        self._spawned += 1
+        rng = np.random.default_rng([self._seed, self._spawned])
+        self._people.append(SyntheticPerson(script, rng))
+
+
+def build_scene(
+    name: str, seed: int, *, fps: float = 15.0, sensor: SensorConfig | None = None
+) -> Scene:
+    """The scene called ``name`` (one of :data:`SCENES`), seeded by ``seed``.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown name, naming the known ones.
+    """
+    try:
+        recipe = SCENE_RECIPES[name]
+    except KeyError:
+        raise ConfigError(
+            f"unknown scene {name!r}; known scenes: {', '.join(sorted(SCENE_RECIPES))}"
+        ) from None
+    return Scene(recipe, seed, fps=fps, sensor=sensor)
