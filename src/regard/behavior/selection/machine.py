@@ -1,0 +1,302 @@
+"""001's behaviour selection engine: whom to look at, and how (§IV-B-1, Fig. 3).
+
+Each tick reads the attention engine's :class:`~regard.attention.engine.AttentionFrame`,
+evaluates the rows of :data:`~regard.behavior.selection.states.TRANSITIONS` for the current state
+in order, fires the first whose guard holds (at most one per tick), and returns a
+:class:`~regard.behavior.selection.output.SelectionOutput`. Its ``looking_at`` goes back to the
+attention engine's next update as the habituation feedback :math:`\\Gamma` (001 §IV-A).
+
+No thrashing between two people of nearly equal Φ: Engage never changes person before it may
+end (001: only once its minimum duration is over and the person of interest's Φ fell below
+ENGAGE_LEVEL), and a glance changes person only to someone whose Φ beats the current one's by
+``switch_margin`` after ``min_dwell_s`` (hysteresis plus a minimum dwell). A person of interest
+who leaves ends Glance, Engage or Acknowledge at once, whatever the minimum durations.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from regard.attention.engine import AttentionFrame
+from regard.behavior.selection.config import SelectionConfig
+from regard.behavior.selection.output import (
+    EventKind,
+    GazeTargets,
+    SelectionEvent,
+    SelectionOutput,
+)
+from regard.behavior.selection.states import (
+    TRANSITIONS,
+    Guard,
+    Pick,
+    SelectionState,
+    Transition,
+)
+
+__all__ = ["SelectionMachine"]
+
+logger = logging.getLogger(__name__)
+
+_TIME_EPS_S = 1e-9
+"""Durations are compared with this slack so that sampled times (0.01 * k) meet them exactly."""
+
+_READ, _GLANCE, _ENGAGE, _ACK = (SelectionState.READ, SelectionState.GLANCE,
+                                 SelectionState.ENGAGE, SelectionState.ACKNOWLEDGE)
+
+
+@dataclass(slots=True)
+class _Situation:
+    """Everything the guards read, computed once per tick."""
+
+    t: float
+    time_in_state: float
+    best_row: int
+    best_phi: float
+    other_row: int
+    other_phi: float
+    poi_row: int | None
+    poi_phi: float
+    poi_present: bool
+    poi_familiar: bool
+    n_salient: int
+
+
+class SelectionMachine:
+    """The Read / Glance / Engage / Acknowledge state machine of 001 §IV-B-1.
+
+    Parameters
+    ----------
+    config
+        Levels, timeouts and hysteresis; defaults if ``None``.
+    transitions
+        The transition table (:data:`~regard.behavior.selection.states.TRANSITIONS` if
+        ``None``); rows are tried in order within each source state.
+    """
+
+    def __init__(
+        self,
+        config: SelectionConfig | None = None,
+        transitions: tuple[Transition, ...] | None = None,
+    ) -> None:
+        self.config = config if config is not None else SelectionConfig()
+        table = TRANSITIONS if transitions is None else transitions
+        self._rows: dict[SelectionState, tuple[Transition, ...]] = {
+            state: tuple(row for row in table if row.source is state) for state in SelectionState
+        }
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to Read with nobody in mind."""
+        self._state = _READ
+        self._poi: str | None = None
+        self._poi_row_hint = -1
+        self._entered = math.nan
+        self._read_ready_at = -math.inf
+        self._glance_timeout = math.inf
+        self._acknowledged: set[str] = set()
+        self.latest: SelectionOutput | None = None
+        """The output of the last tick."""
+
+    @property
+    def state(self) -> SelectionState:
+        """The current state."""
+        return self._state
+
+    @property
+    def person_of_interest(self) -> str | None:
+        """The current person of interest."""
+        return self._poi
+
+    # -- the tick --------------------------------------------------------------------------
+
+    def tick(self, frame: AttentionFrame, t: float | None = None) -> SelectionOutput:
+        """Decide this tick's state and person of interest.
+
+        Parameters
+        ----------
+        frame
+            The attention engine's result for this tick.
+        t
+            Time of the tick, s (``frame.t`` if ``None``).
+
+        Returns
+        -------
+        SelectionOutput
+            State, person of interest, gaze targets, intensity and the events of this tick.
+        """
+        t = frame.t if t is None else float(t)
+        if math.isnan(self._entered):
+            self._entered = t
+        if self._acknowledged:
+            self._acknowledged.intersection_update(frame.ids)
+        situation = self._situation(frame, t)
+        events: tuple[SelectionEvent, ...] = ()
+        for row in self._rows[self._state]:
+            if self._holds(row.guard, situation):
+                events = self._fire(row, situation, frame, t)
+                situation.poi_row = self._row_of(frame, self._poi)
+                break
+        return self._output(frame, t, situation.poi_row, events)
+
+    def _row_of(self, frame: AttentionFrame, person_id: str | None) -> int | None:
+        if person_id is None:
+            return None
+        hint = self._poi_row_hint
+        if 0 <= hint < len(frame.ids) and frame.ids[hint] == person_id:
+            return hint
+        row = frame.row(person_id)
+        self._poi_row_hint = -1 if row is None else row
+        return row
+
+    def _situation(self, frame: AttentionFrame, t: float) -> _Situation:
+        phi = frame.phi
+        n = phi.shape[0]
+        poi_row = self._row_of(frame, self._poi)
+        if n:
+            best_row = int(np.argmax(phi))
+            best_phi = float(phi[best_row])
+            n_salient = int(np.count_nonzero(phi >= self.config.glance_level))
+        else:
+            best_row, best_phi, n_salient = -1, 0.0, 0
+        other_row, other_phi = best_row, best_phi
+        poi_phi, poi_present, poi_familiar = 0.0, False, False
+        if poi_row is not None:
+            poi_phi = float(phi[poi_row])
+            poi_present = bool(frame.present[poi_row])
+            poi_familiar = bool(frame.familiar[poi_row])
+            if poi_row == best_row:
+                if n > 1:
+                    masked = phi.copy()
+                    masked[poi_row] = -math.inf
+                    other_row = int(np.argmax(masked))
+                    other_phi = float(phi[other_row])
+                else:
+                    other_row, other_phi = -1, 0.0
+        return _Situation(
+            t=t,
+            time_in_state=t - self._entered,
+            best_row=best_row,
+            best_phi=best_phi,
+            other_row=other_row,
+            other_phi=other_phi,
+            poi_row=poi_row,
+            poi_phi=poi_phi,
+            poi_present=poi_present,
+            poi_familiar=poi_familiar,
+            n_salient=n_salient,
+        )
+
+    def _holds(self, guard: Guard, s: _Situation) -> bool:
+        cfg = self.config
+        if guard is Guard.SOMEONE_ENGAGING:
+            return s.best_phi >= cfg.engage_level
+        if guard is Guard.SOMEONE_SALIENT:
+            return s.best_phi >= cfg.glance_level and s.t >= self._read_ready_at - _TIME_EPS_S
+        if guard is Guard.POI_FAMILIAR:
+            return s.poi_present and s.poi_familiar and self._poi not in self._acknowledged
+        if guard is Guard.GLANCE_TIMEOUT:
+            return s.time_in_state >= self._glance_timeout - _TIME_EPS_S
+        if guard is Guard.STRONGER_STIMULUS:
+            return (
+                s.other_phi >= cfg.glance_level
+                and s.other_phi >= s.poi_phi + cfg.switch_margin
+                and s.time_in_state >= cfg.min_dwell_s - _TIME_EPS_S
+            )
+        if guard is Guard.POI_LOST:
+            return not s.poi_present
+        if guard is Guard.NOBODY_SALIENT:
+            return s.n_salient == 0
+        if guard in (Guard.RELEASED_TO_OTHER, Guard.RELEASED_TO_SALIENT, Guard.RELEASED):
+            released = not s.poi_present or (
+                s.time_in_state >= cfg.min_engage_s - _TIME_EPS_S and s.poi_phi < cfg.engage_level
+            )
+            if guard is Guard.RELEASED_TO_OTHER:
+                return released and s.other_phi >= cfg.engage_level
+            if guard is Guard.RELEASED_TO_SALIENT:
+                return released and s.best_phi >= cfg.glance_level
+            return released
+        done = not s.poi_present or s.time_in_state >= cfg.acknowledge_s - _TIME_EPS_S
+        if guard is Guard.ACKNOWLEDGED_ENGAGING:
+            return done and s.best_phi >= cfg.engage_level
+        if guard is Guard.ACKNOWLEDGED_SALIENT:
+            return done and s.best_phi >= cfg.glance_level
+        if guard is Guard.ACKNOWLEDGED:
+            return done
+        raise AssertionError(f"unhandled guard {guard}")  # pragma: no cover
+
+    def _pick(self, row: Transition, s: _Situation, frame: AttentionFrame) -> str | None:
+        pick = row.pick
+        if pick is Pick.NOBODY:
+            return None
+        if pick is Pick.KEEP:
+            return self._poi
+        if pick is Pick.OTHER:
+            return frame.ids[s.other_row]
+        if pick is Pick.KEEP_OR_BEST and s.poi_present:
+            level = (self.config.engage_level if row.target is _ENGAGE
+                     else self.config.glance_level)
+            if s.poi_phi >= level:
+                return self._poi
+        return frame.ids[s.best_row]
+
+    def _fire(
+        self, row: Transition, s: _Situation, frame: AttentionFrame, t: float
+    ) -> tuple[SelectionEvent, ...]:
+        source, target = self._state, row.target
+        previous = self._poi
+        person = self._pick(row, s, frame)
+        self._state, self._poi = target, person
+        self._entered = t
+        if target is _READ:
+            self._read_ready_at = t + self.config.min_read_s
+        elif target is _GLANCE:
+            phi = float(frame.phi[self._row_of(frame, person)]) if person is not None else 0.0
+            self._glance_timeout = self.config.glance_timeout_s(phi)
+        elif target is _ACK and person is not None:
+            self._acknowledged.add(person)
+        events = []
+        if target is not source:
+            events.append(SelectionEvent(t, EventKind.STATE_CHANGED, source, target, person,
+                                         previous, row.guard))
+        if person != previous:
+            events.append(SelectionEvent(t, EventKind.PERSON_CHANGED, source, target, person,
+                                         previous, row.guard))
+        logger.debug("t=%.3f %s -> %s (%s), person %s -> %s", t, source.value, target.value,
+                     row.guard.value, previous, person)
+        return tuple(events)
+
+    def _output(
+        self,
+        frame: AttentionFrame,
+        t: float,
+        poi_row: int | None,
+        events: tuple[SelectionEvent, ...],
+    ) -> SelectionOutput:
+        state = self._state
+        phi = 0.0
+        targets = None
+        if poi_row is not None and state is not _READ:
+            phi = float(frame.phi[poi_row])
+            targets = GazeTargets.from_face(frame.face[poi_row])
+        if state is _READ:
+            intensity = 0.0
+        elif state is _GLANCE:
+            intensity = self.config.glance_intensity(phi)
+        else:
+            intensity = 1.0
+        out = SelectionOutput(
+            t=t,
+            state=state,
+            person_of_interest=self._poi,
+            phi=phi,
+            intensity=intensity,
+            targets=targets,
+            time_in_state_s=t - self._entered,
+            events=events,
+        )
+        self.latest = out
+        return out
