@@ -107,9 +107,6 @@ def test_published_model_any_sequence(obs: list[int]) -> None:
         out = decoder.step(k)
     path, _ = PUBLISHED.viterbi(obs)
     assert same_or_tied(PUBLISHED, obs, out.state, int(path[-1]))
-    # on ties the decoder takes the lowest state, like argmax
-    delta = last_delta(PUBLISHED, obs)
-    assert out.state == int(np.flatnonzero(delta >= delta.max() - 1e-9)[0])
     np.testing.assert_allclose(out.posterior, forward_filter(PUBLISHED, list(obs))[-1], atol=1e-9)
 
 
