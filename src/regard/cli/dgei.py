@@ -1,9 +1,253 @@
-"""``regard dgei``: the DGEI 2.0 score of a recorded gaze file."""
+"""``regard dgei``: the DGEI 2.0 score of a recorded gaze file (000 §III-A).
+
+Reads a CSV/Parquet recording (:mod:`regard.perception.recorded`), optionally relabels its
+gaze angles with an AOI file (:mod:`regard.engagement.aoi`), computes each person's score
+series (:func:`regard.engagement.dgei_series.dgei_series`), prints it with its category, and
+writes ``dgei_scores.csv`` and ``dgei_scores.png`` (score over time on the category bands).
+"""
 
 from __future__ import annotations
 
+import csv
+import dataclasses
+from contextlib import ExitStack
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
 import typer
+from rich.console import Console
+from rich.table import Table
+
+from regard.config import from_mapping, load_toml
+from regard.engagement.aoi import load_aoi_map
+from regard.engagement.dgei import DGEIConfig
+from regard.engagement.dgei_series import DGEISeries, dgei_series, encode_aois
+from regard.errors import RegardError
+from regard.perception.recorded import GazeRecording, read_gaze
+
+__all__ = ["register", "score_recording"]
+
+_STYLE = {"low": "blue", "medium": "yellow", "high": "green"}
+_CSV_FIELDS = (
+    "n_samples",
+    "ar",
+    "h_sge",
+    "h_gte",
+    "h_comb",
+    "h_norm",
+    "c",
+    "d",
+    "s_raw",
+)
 
 
 def register(app: typer.Typer) -> None:
     """Add the ``dgei`` command to ``app``."""
+
+    @app.command("dgei")
+    def dgei(
+        file: Annotated[
+            Path | None,
+            typer.Argument(help="Gaze recording, CSV or Parquet (see regard.perception.recorded)."),
+        ] = None,
+        example: Annotated[
+            bool, typer.Option("--example", help="Score the bundled two-minute example recording.")
+        ] = False,
+        aois: Annotated[
+            Path | None,
+            typer.Option(
+                "--aois",
+                help="AOI file (TOML/JSON, degrees): relabel every sample from its gaze angles; "
+                "its regions plus the fallback become the AOI set.",
+            ),
+        ] = None,
+        config: Annotated[
+            Path | None,
+            typer.Option(
+                "--config",
+                help="TOML with a [dgei] table (DGEIConfig fields, [dgei.weights]), or those "
+                "fields at the top level.",
+            ),
+        ] = None,
+        out: Annotated[Path, typer.Option("--out", help="Directory for CSV and PNG.")] = Path(
+            "dgei_out"
+        ),
+        fusion: Annotated[
+            str | None,
+            typer.Option("--fusion", help="Override the fusion: 'gated' (default) or 'paper'."),
+        ] = None,
+        drop_invalid: Annotated[
+            bool,
+            typer.Option(
+                "--drop-invalid", help="Skip malformed rows (and report them) instead of failing."
+            ),
+        ] = False,
+        summary_only: Annotated[
+            bool, typer.Option("--summary", help="Print only the per-person summary.")
+        ] = False,
+    ) -> None:
+        """Score a gaze recording with DGEI 2.0: a table per window, CSV and a plot."""
+        console = Console()
+        errors = Console(stderr=True)
+        try:
+            with ExitStack() as stack:
+                path = _resolve_file(file, example, stack)
+                dgei_config = _load_config(config, fusion)
+                recording = read_gaze(path, on_invalid="drop" if drop_invalid else "fail")
+                if recording.dropped:
+                    reasons = ", ".join(
+                        f"{k} {v}" for k, v in sorted(recording.drop_reasons.items())
+                    )
+                    errors.print(f"[yellow]dropped {recording.dropped} malformed rows ({reasons})")
+                    for problem in recording.problems[:5]:
+                        errors.print(f"  {problem}")
+                if aois is not None:
+                    aoi_map = load_aoi_map(aois)
+                    recording = recording.with_aoi(_relabel(recording, aoi_map.label_many))
+                    dgei_config = dataclasses.replace(
+                        dgei_config,
+                        aois=aoi_map.labels,
+                        robot_prefix=aoi_map.robot_prefix,
+                        robot_aois=None,
+                    )
+                elif not recording.has_aois:
+                    raise typer.BadParameter(
+                        f"{path} has gaze angles but no aoi column; pass --aois AOIS to map "
+                        "the angles to areas of interest",
+                        param_hint="--aois",
+                    )
+                series, unknown = score_recording(recording, dgei_config)
+                title = f"DGEI 2.0 of {path.name}"
+        except RegardError as exc:
+            errors.print(f"[red]error:[/red] {exc}", markup=True, highlight=False)
+            raise typer.Exit(code=2) from None
+        if unknown:
+            errors.print(
+                f"[yellow]{unknown} samples carry AOI labels outside the AOI set "
+                f"{list(dgei_config.aois)} and count as dropouts"
+            )
+        if not summary_only:
+            for person, s in series.items():
+                console.print(_window_table(person, s))
+        console.print(_summary_table(series, dgei_config))
+        from regard.study.plots_dgei import plot_dgei
+
+        out.mkdir(parents=True, exist_ok=True)
+        csv_path = _write_csv(series, out / "dgei_scores.csv")
+        png_path = plot_dgei(
+            series, out / "dgei_scores.png", title=title, bounds=dgei_config.category_bounds
+        )
+        console.print(f"wrote {csv_path} and {png_path}")
+
+
+def score_recording(
+    recording: GazeRecording, config: DGEIConfig
+) -> tuple[dict[str, DGEISeries], int]:
+    """Each person's DGEI 2.0 series and how many valid samples had a label outside the set."""
+    series = {}
+    unknown = 0
+    for person in recording.persons():
+        part = recording.for_person(person)
+        codes = encode_aois(part.aoi, config, part.valid)
+        unknown += int(((codes < 0) & part.valid).sum())
+        series[person] = dgei_series(part.t, codes, config)
+    return series, unknown
+
+
+def _resolve_file(file: Path | None, example: bool, stack: ExitStack) -> Path:
+    if example and file is not None:
+        raise typer.BadParameter("give a FILE or --example, not both", param_hint="FILE")
+    if example:
+        resource = resources.files("regard") / "data" / "examples" / "gaze_example.csv"
+        return Path(stack.enter_context(resources.as_file(resource)))
+    if file is None:
+        raise typer.BadParameter("give a gaze recording FILE, or --example", param_hint="FILE")
+    return file
+
+
+def _load_config(path: Path | None, fusion: str | None) -> DGEIConfig:
+    data: dict[str, Any] = {}
+    source = "command line"
+    if path is not None:
+        loaded = load_toml(path)
+        table = loaded.get("dgei", loaded)
+        data = dict(table) if isinstance(table, dict) else {}
+        source = f"{path} [dgei]" if "dgei" in loaded else str(path)
+    if fusion is not None:
+        data["fusion"] = fusion
+    return from_mapping(DGEIConfig, data, source=source)
+
+
+def _relabel(recording: GazeRecording, label_many: Any) -> list[str | None]:
+    """Labels from the angles where a valid sample has them, the file's labels elsewhere."""
+    mapped = label_many(recording.yaw, recording.pitch)
+    return [
+        new if new is not None and valid else old
+        for new, old, valid in zip(mapped, recording.aoi.tolist(), recording.valid, strict=True)
+    ]
+
+
+def _window_table(person: str, s: DGEISeries) -> Table:
+    table = Table(title=f"DGEI 2.0 windows of {person}", title_justify="left")
+    for name in ("t (s)", "score", "raw", "category", "AR", "H_norm", "C", "D", "T"):
+        table.add_column(name, justify="left" if name == "category" else "right")
+    for k, category in enumerate(s.categories()):
+        table.add_row(
+            f"{s.t[k]:.2f}",
+            f"{s.score[k]:.1f}",
+            f"{s.raw[k]:.1f}",
+            f"[{_STYLE[category.value]}]{category.value}",
+            f"{s.ar[k]:.2f}",
+            f"{s.h_norm[k]:.2f}",
+            f"{s.c[k]:.2f}",
+            f"{s.d[k]:.2f}",
+            str(int(s.n_samples[k])),
+        )
+    return table
+
+
+def _summary_table(series: dict[str, DGEISeries], config: DGEIConfig) -> Table:
+    table = Table(
+        title="DGEI 2.0 summary",
+        caption=f"W = {config.window_s:g} s, {config.emit_hz:g} score/s, fusion "
+        f"{config.fusion}, gamma = {config.gamma:g}",
+        title_justify="left",
+        caption_justify="left",
+    )
+    for name in ("person", "windows", "mean score", "low", "medium", "high"):
+        table.add_column(name, justify="left" if name == "person" else "right")
+    for person, s in series.items():
+        n = len(s)
+        shares = [float(np.mean(s.category == i)) if n else 0.0 for i in range(3)]
+        table.add_row(
+            person,
+            str(n),
+            f"{float(np.mean(s.score)):.1f}" if n else "-",
+            *(f"[{c}]{share:.0%}" for share, c in zip(shares, _STYLE.values(), strict=True)),
+        )
+    return table
+
+
+def _write_csv(series: dict[str, DGEISeries], path: Path) -> Path:
+    with path.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["person", "t", "score", "raw", "category", *_CSV_FIELDS])
+        for person, s in series.items():
+            for k, category in enumerate(s.categories()):
+                writer.writerow(
+                    [
+                        person,
+                        f"{s.t[k]:.4f}",
+                        f"{s.score[k]:.4f}",
+                        f"{s.raw[k]:.4f}",
+                        category.value,
+                        *(
+                            int(v) if name == "n_samples" else f"{v:.6f}"
+                            for name in _CSV_FIELDS
+                            for v in (getattr(s, name)[k],)
+                        ),
+                    ]
+                )
+    return path

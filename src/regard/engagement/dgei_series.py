@@ -181,10 +181,10 @@ def dgei_series(
     has = n_valid > 0
     total = np.where(has, n_valid, 1).astype(np.float64)
     p = counts / total[:, None]
-    h_sge = -_plogp(p).sum(axis=1)
+    h_sge = 0.0 - _plogp(p).sum(axis=1)  # 0.0 - x: no -0.0 for an empty sum
     out = pairs.sum(axis=2)
     q = pairs / np.where(out > 0, out, 1)[:, :, None]
-    h_rows = -_plogp(q).sum(axis=2)
+    h_rows = 0.0 - _plogp(q).sum(axis=2)
     h_gte = (p * h_rows).sum(axis=1)
     h_comb = config.alpha * h_sge + (1.0 - config.alpha) * h_gte
     h_norm = np.clip(h_comb / np.log2(n_aois), 0.0, 1.0) if n_aois > 1 else 0.0 * h_comb
