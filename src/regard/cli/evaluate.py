@@ -1,9 +1,103 @@
-"""``regard evaluate``: evaluations such as 002's engagement-detection F1."""
+"""``regard evaluate``: evaluations such as 002's engagement-detection F1.
+
+``regard evaluate detection --scenario shop --subjects 10`` runs 002 §4.2's evaluation on
+simulated people: each subject is one seeded run of the scene, scored frame by frame on its
+designated person (the shop's customer who wants help), and prints a Table 5 style report:
+interaction time, precision, recall and F1 per subject and their mean.
+"""
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+from typing import Annotated
+
 import typer
+from rich.console import Console
+from rich.table import Table
+
+from regard.errors import RegardError
+
+__all__ = ["register"]
 
 
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to ``app``."""
+    """Add the ``evaluate`` command group to ``app``."""
+    evaluate = typer.Typer(
+        help="Evaluations of regard's measures (002's engagement detection F1).",
+        no_args_is_help=True,
+    )
+    app.add_typer(evaluate, name="evaluate")
+
+    @evaluate.command("detection")
+    def detection(
+        scenario: str = typer.Option(
+            "shop", "--scenario", help="Simulated scene: shop (002 §4.1) or reading (001)."
+        ),
+        subjects: int = typer.Option(10, "--subjects", min=1, help="Number of subjects (runs)."),
+        seed: int = typer.Option(0, "--seed", min=0, help="Seed of the first subject's run."),
+        seconds: float = typer.Option(
+            60.0, "--seconds", min=1.0, help="Simulated seconds per subject."
+        ),
+        fps: float = typer.Option(15.0, "--fps", min=1.0, max=240.0, help="Frame rate (002: 15)."),
+        undetected: str = typer.Option(
+            "false_negative",
+            "--undetected",
+            help="Frames without a detection: false_negative (002) or engaged_only (counted as "
+            "false negatives only where the subject was engaged).",
+        ),
+        decision: str = typer.Option(
+            "viterbi", "--decision", help="State decision: viterbi (002) or filter."
+        ),
+        adapt: bool = typer.Option(
+            False, "--adapt/--no-adapt", help="Per-person Baum-Welch adaptation."
+        ),
+        json_out: Annotated[
+            Path | None, typer.Option("--json", help="Also write the report as JSON here.")
+        ] = None,
+    ) -> None:
+        """002 §4.2, Table 5: per-subject F1 of the engagement model on simulated people."""
+        from regard.engagement.detection import DetectorConfig
+        from regard.study.detection import evaluate_scenario
+
+        console = Console()
+        errors = Console(stderr=True)
+        if undetected not in ("false_negative", "engaged_only"):
+            errors.print(
+                f"[red]error:[/red] --undetected {undetected!r} is not one of false_negative, "
+                "engaged_only",
+                highlight=False,
+            )
+            raise typer.Exit(code=2)
+        try:
+            config = DetectorConfig(decision=decision, adapt=adapt)  # type: ignore[arg-type]
+            with console.status(f"simulating {subjects} subject(s) in {scenario!r}"):
+                report = evaluate_scenario(
+                    scenario,
+                    subjects,
+                    seed=seed,
+                    duration_s=seconds,
+                    fps=fps,
+                    config=config,
+                    undetected=undetected,  # type: ignore[arg-type]
+                )
+        except RegardError as exc:
+            errors.print(f"[red]error:[/red] {exc}", highlight=False)
+            raise typer.Exit(code=2) from None
+        table = Table(
+            title=f"engagement detection, {scenario!r}, {subjects} subject(s), seeds "
+            f"{seed}-{seed + subjects - 1}, {fps:g} fps (002 Table 5)"
+        )
+        for column in ("Interactions", "Interaction Time", "Precision (%)", "Recall (%)",
+                       "F1 Score (%)"):
+            table.add_column(column, justify="left" if column == "Interactions" else "right")
+        rows = report.rows()
+        for row in rows[:-1]:
+            table.add_row(*row)
+        table.add_section()
+        table.add_row(*rows[-1])
+        console.print(table)
+        console.print(f"mean F1 {100 * report.mean_f1:.1f} % (002 reports 75.7 % on real people)")
+        if json_out is not None:
+            json_out.write_text(json.dumps(report.to_dict(), indent=2) + "\n")
+            console.print(f"report written to {json_out}")

@@ -1,0 +1,50 @@
+"""``regard evaluate detection``: the Table 5 report on simulated subjects."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from typer.testing import CliRunner
+
+from regard.cli.main import build_app
+
+REGARD = Path(sys.executable).with_name("regard")
+
+
+def run(*args: str) -> tuple[int, str, str]:
+    result = CliRunner().invoke(build_app(), ["evaluate", *args])
+    return result.exit_code, result.stdout, result.stderr
+
+
+def test_detection_report(tmp_path: Path) -> None:
+    out = tmp_path / "report.json"
+    code, stdout, _ = run("detection", "--scenario", "shop", "--subjects", "2", "--seconds",
+                          "30", "--json", str(out))
+    assert code == 0, stdout
+    assert "S1" in stdout and "S2" in stdout and "Average" in stdout
+    assert "mean F1" in stdout
+    data = json.loads(out.read_text())
+    assert [s["subject"] for s in data["subjects"]] == ["S1", "S2"]
+    assert 0.0 <= data["mean_f1"] <= 1.0
+    assert f"mean F1 {100 * data['mean_f1']:.1f} %" in stdout
+
+
+def test_bad_options() -> None:
+    code, _, stderr = run("detection", "--scenario", "moon", "--subjects", "1")
+    assert code == 2 and "scenario 'moon' has no designated subject" in stderr
+    code, _, stderr = run("detection", "--undetected", "sometimes")
+    assert code == 2 and "--undetected 'sometimes' is not one of" in stderr
+    code, _, stderr = run("detection", "--decision", "coin", "--subjects", "1")
+    assert code == 2 and "decision='coin'" in stderr
+
+
+def test_console_script() -> None:
+    result = subprocess.run(
+        [str(REGARD), "evaluate", "detection", "--subjects", "1", "--seconds", "20"],
+        capture_output=True, text=True, timeout=120, check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "Average" in result.stdout
