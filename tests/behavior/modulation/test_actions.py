@@ -93,9 +93,7 @@ def test_apply_action_clips_at_bounds(
 
 
 @given(
-    st.tuples(
-        *(st.integers(lo, hi) for lo, hi in BEHAVIOR_BOUNDS.values())
-    ),
+    st.tuples(*(st.integers(lo, hi) for lo, hi in BEHAVIOR_BOUNDS.values())),
     st.integers(0, 80),
 )
 def test_apply_action_moves_at_most_one_unit_and_stays_in_bounds(

@@ -20,7 +20,7 @@ Observation modes
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, Literal
+from typing import Any, Literal
 
 import gymnasium as gym
 import numpy as np
@@ -96,7 +96,7 @@ def build_observation(
     }
 
 
-class GazeModulationEnv(gym.Env[dict[str, F32], np.int64]):
+class GazeModulationEnv(gym.Env[dict[str, Any], int]):
     """Drive a participant's DGEI 2.0 score into a goal band (000 §III-B).
 
     Parameters
@@ -122,7 +122,7 @@ class GazeModulationEnv(gym.Env[dict[str, F32], np.int64]):
         receives the levels (see :class:`regard.behavior.modulation.loop.GazeLoop`).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+    metadata = {"render_modes": []}  # noqa: RUF012 (Gymnasium declares it this way)
 
     def __init__(
         self,
@@ -151,7 +151,7 @@ class GazeModulationEnv(gym.Env[dict[str, F32], np.int64]):
         self.schedule = as_schedule(goal_schedule)
         self.initial_levels = initial_levels
         self.loop = GazeLoop(participant, estimator=estimator, clock=clock, robot=robot)
-        self.action_space = spaces.Discrete(N_ACTIONS)
+        self.action_space = spaces.Discrete(N_ACTIONS)  # type: ignore[assignment]
         self.observation_space = spaces.Dict(
             {
                 "observation": spaces.Box(
@@ -169,7 +169,7 @@ class GazeModulationEnv(gym.Env[dict[str, F32], np.int64]):
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[dict[str, F32], dict[str, Any]]:
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
         """Start a session: a new participant session, the initial levels, a DGEI warm-up.
 
         ``options`` may hold ``"goal"`` (fixes the goal for the episode) and ``"levels"``
@@ -193,8 +193,8 @@ class GazeModulationEnv(gym.Env[dict[str, F32], np.int64]):
         return self._observation(), self._info()
 
     def step(
-        self, action: np.int64 | int
-    ) -> tuple[dict[str, F32], float, bool, bool, dict[str, Any]]:
+        self, action: int
+    ) -> tuple[dict[str, Any], float, bool, bool, dict[str, Any]]:
         """Apply ``action``, hold the levels for ``step_s``, score and reward (000 eq. (4))."""
         levels = apply_action(self.loop.levels, _action_index(action))
         self.loop.hold(levels, self.step_s)
@@ -270,7 +270,7 @@ def make_env(
     *,
     max_episode_steps: int = 60,
     **kwargs: Any,
-) -> gym.Env[dict[str, F32], np.int64]:
+) -> gym.Env[dict[str, Any], int]:
     """A :class:`GazeModulationEnv` in a ``TimeLimit`` of ``max_episode_steps`` (default 3 min)."""
     if max_episode_steps < 1:
         raise ConfigError(f"max_episode_steps must be >= 1, got {max_episode_steps}")

@@ -12,6 +12,7 @@ between two bands (33 < G < 34): :meth:`GoalBands.category` then names the neare
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -99,11 +100,13 @@ class GoalBands:
                     f"0 <= t_min <= t_max <= 100"
                 )
             object.__setattr__(self, goal.name.lower(), (t_min, t_max))
+        # Looked up on every environment step: keep plain tuples at hand.
+        object.__setattr__(self, "_bands", (self.low, self.medium, self.high))
 
     def band(self, goal: Goal | int) -> tuple[float, float]:
         """(t_min, t_max) of ``goal``."""
-        result: tuple[float, float] = getattr(self, Goal(int(goal)).name.lower())
-        return result
+        bands: tuple[tuple[float, float], ...] = getattr(self, "_bands")  # noqa: B009
+        return bands[int(goal)]
 
     def midpoint(self, goal: Goal | int) -> float:
         """G* of ``goal``, 000 §III-B-2 eq. (2): ``(t_min + t_max) / 2``."""
@@ -122,6 +125,9 @@ class GoalBands:
 
     def category(self, score: float) -> Goal:
         """The goal whose band holds ``score``; between bands, the band with the nearest edge."""
-        t_min, t_max = self.as_arrays()
-        distance = np.maximum(t_min - score, 0.0) + np.maximum(score - t_max, 0.0)
-        return Goal(int(np.argmin(distance)))
+        best, best_distance = 0, math.inf
+        for index, (t_min, t_max) in enumerate(getattr(self, "_bands")):  # noqa: B009
+            distance = max(t_min - score, 0.0) + max(score - t_max, 0.0)
+            if distance < best_distance:
+                best, best_distance = index, distance
+        return Goal(best)

@@ -117,6 +117,8 @@ def goal_reward(
     """
     achieved = np.asarray(achieved_goal, dtype=np.float64)
     desired = np.asarray(desired_goal, dtype=np.float64)
+    if achieved.ndim == 1 and desired.ndim == 1:
+        return np.asarray(_one_reward(achieved, desired, bands), dtype=np.float64)
     goal = np.argmax(desired[..., : len(Goal)], axis=-1)
     t_min, t_max = bands.as_arrays()
     # Scores went through float32: round to 1e-4 points so that the tie "otherwise" branch
@@ -124,3 +126,21 @@ def goal_reward(
     previous = np.round(achieved[..., len(Goal)] * 100.0, 4)
     current = np.round(achieved[..., len(Goal) + 1] * 100.0, 4)
     return gcrl_reward(previous, current, t_min[goal], t_max[goal])
+
+
+def _one_reward(
+    achieved: npt.NDArray[np.float64], desired: npt.NDArray[np.float64], bands: GoalBands
+) -> float:
+    """Eq. (4) for one transition in plain Python (the per-step path of the environment)."""
+    t_min, t_max = bands.band(int(np.argmax(desired[: len(Goal)])))
+    previous = round(float(achieved[len(Goal)]) * 100.0, 4)
+    current = round(float(achieved[len(Goal) + 1]) * 100.0, 4)
+    if t_min <= current <= t_max:
+        return IN_BAND_REWARD
+    target = (t_min + t_max) / 2.0
+    d_prev, d_cur = abs(previous - target), abs(current - target)
+    if d_cur < d_prev:
+        return (d_prev - d_cur) / 2.0
+    if d_cur > d_prev:
+        return -(d_cur - d_prev)
+    return STAGNATION_REWARD

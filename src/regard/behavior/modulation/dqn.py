@@ -1,0 +1,202 @@
+"""The goal-conditioned DQN of 000 §III-B with Stable-Baselines3, with or without HER.
+
+One Q-network for all goals takes the observation and the desired goal (``MultiInputPolicy``
+over the env's Dict observation) and outputs 81 Q-values (000 §III-B-1). Hindsight experience
+replay (``HerReplayBuffer``, REFERENCE.md §7) relabels stored transitions with goals reached
+later in the episode and rewards them with the env's vectorised ``compute_reward`` (eq. (4)).
+
+PyTorch and Stable-Baselines3 are imported here only, lazily; a missing install raises
+:class:`regard.errors.DependencyNotInstalled` naming the ``rl`` extra. Training uses one torch
+thread (the machines regard trains on are shared; the network is small).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from regard.behavior.modulation.mlp import MLPQPolicy
+from regard.errors import ConfigError, DependencyNotInstalled
+
+if TYPE_CHECKING:
+    import gymnasium as gym
+
+__all__ = ["DQNConfig", "build_dqn", "export_policy", "import_policy", "require_sb3"]
+
+
+@dataclass(frozen=True)
+class DQNConfig:
+    """Hyperparameters of the goal-conditioned DQN. 000 publishes none; these are SB3's DQN
+    defaults scaled to a 3-s step budget (tens of thousands of steps, not millions)."""
+
+    learning_rate: float = 5e-4
+    """Adam step size, > 0."""
+    buffer_size: int = 100_000
+    """Replay buffer capacity, transitions (>= 1)."""
+    learning_starts: int = 1_000
+    """Steps of random actions before the first update (>= 0; more than one episode for HER)."""
+    batch_size: int = 128
+    """Minibatch size (>= 1)."""
+    gamma: float = 0.9
+    """Discount per 3-s step, 0-1: ~10 steps (30 s) of look-ahead, enough to cross a band."""
+    train_freq: int = 1
+    """Environment steps between updates (>= 1)."""
+    gradient_steps: int = 1
+    """Gradient steps per update (>= 1)."""
+    target_update_interval: int = 500
+    """Steps between target-network copies (>= 1)."""
+    exploration_fraction: float = 0.3
+    """Fraction of training over which epsilon decays linearly, 0-1."""
+    exploration_initial_eps: float = 1.0
+    """Initial epsilon, 0-1."""
+    exploration_final_eps: float = 0.05
+    """Final epsilon, 0-1."""
+    net_arch: tuple[int, ...] = (64, 64)
+    """Hidden layer sizes of the Q-network (ReLU)."""
+    max_grad_norm: float = 10.0
+    """Gradient clipping norm, > 0."""
+    her: bool = True
+    """Use hindsight experience replay."""
+    n_sampled_goal: int = 4
+    """HER: relabelled goals per real transition (>= 1)."""
+    goal_selection_strategy: str = "future"
+    """HER: ``"future"``, ``"final"`` or ``"episode"``."""
+
+    def __post_init__(self) -> None:
+        for name in (
+            "gamma",
+            "exploration_fraction",
+            "exploration_initial_eps",
+            "exploration_final_eps",
+        ):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:
+                raise ConfigError(f"DQNConfig.{name}={value} is outside 0..1")
+        for name in (
+            "buffer_size",
+            "batch_size",
+            "train_freq",
+            "gradient_steps",
+            "target_update_interval",
+            "n_sampled_goal",
+        ):
+            value = getattr(self, name)
+            if value < 1:
+                raise ConfigError(f"DQNConfig.{name}={value} must be >= 1")
+        if self.learning_starts < 0:
+            raise ConfigError(f"DQNConfig.learning_starts={self.learning_starts} must be >= 0")
+        if not self.learning_rate > 0 or not self.max_grad_norm > 0:
+            raise ConfigError(
+                f"DQNConfig.learning_rate={self.learning_rate} and max_grad_norm="
+                f"{self.max_grad_norm} must be > 0"
+            )
+        if not self.net_arch or any(n < 1 for n in self.net_arch):
+            raise ConfigError(f"DQNConfig.net_arch={self.net_arch} needs positive layer sizes")
+        if self.goal_selection_strategy not in ("future", "final", "episode"):
+            raise ConfigError(
+                f"DQNConfig.goal_selection_strategy={self.goal_selection_strategy!r} is not "
+                f"one of 'future', 'final', 'episode'"
+            )
+
+
+def require_sb3(feature: str = "training the goal-conditioned DQN") -> Any:
+    """Import Stable-Baselines3 (and torch, limited to one thread) or raise a clear error."""
+    try:
+        import stable_baselines3
+        import torch
+    except ImportError as exc:
+        raise DependencyNotInstalled("stable-baselines3", "rl", feature) from exc
+    torch.set_num_threads(1)
+    return stable_baselines3
+
+
+def build_dqn(
+    env: gym.Env[Any, Any],
+    config: DQNConfig | None = None,
+    *,
+    seed: int = 0,
+    tensorboard_log: str | None = None,
+) -> Any:
+    """A Stable-Baselines3 ``DQN`` on ``env`` (a wrapped :class:`GazeModulationEnv`).
+
+    Returns
+    -------
+    stable_baselines3.DQN
+        Untrained, seeded with ``seed``.
+    """
+    config = DQNConfig() if config is None else config
+    sb3 = require_sb3()
+    from stable_baselines3 import HerReplayBuffer
+
+    kwargs: dict[str, Any] = {}
+    if config.her:
+        kwargs["replay_buffer_class"] = HerReplayBuffer
+        kwargs["replay_buffer_kwargs"] = {
+            "n_sampled_goal": config.n_sampled_goal,
+            "goal_selection_strategy": config.goal_selection_strategy,
+        }
+    return sb3.DQN(
+        "MultiInputPolicy",
+        env,
+        learning_rate=config.learning_rate,
+        buffer_size=config.buffer_size,
+        learning_starts=config.learning_starts,
+        batch_size=config.batch_size,
+        gamma=config.gamma,
+        train_freq=config.train_freq,
+        gradient_steps=config.gradient_steps,
+        target_update_interval=config.target_update_interval,
+        exploration_fraction=config.exploration_fraction,
+        exploration_initial_eps=config.exploration_initial_eps,
+        exploration_final_eps=config.exploration_final_eps,
+        max_grad_norm=config.max_grad_norm,
+        policy_kwargs={"net_arch": list(config.net_arch)},
+        tensorboard_log=tensorboard_log,
+        seed=seed,
+        device="cpu",
+        verbose=0,
+        **kwargs,
+    )
+
+
+def _linear_layers(q_net: Any) -> list[Any]:
+    import torch
+
+    return [m for m in q_net.q_net.modules() if isinstance(m, torch.nn.Linear)]
+
+
+def export_policy(
+    model: Any, observation_mode: str, meta: dict[str, Any] | None = None
+) -> MLPQPolicy:
+    """The greedy policy of an SB3 DQN as a NumPy :class:`MLPQPolicy`."""
+    weights = [
+        (layer.weight.detach().cpu().numpy(), layer.bias.detach().cpu().numpy())
+        for layer in _linear_layers(model.q_net)
+    ]
+    return MLPQPolicy(weights, observation_mode, meta)
+
+
+def import_policy(model: Any, policy: MLPQPolicy) -> None:
+    """Load an :class:`MLPQPolicy`'s weights into an SB3 DQN (online and target networks).
+
+    Raises
+    ------
+    ConfigError
+        If the architectures differ.
+    """
+    import torch
+
+    for net in (model.q_net, model.q_net_target):
+        layers = _linear_layers(net)
+        if len(layers) != len(policy.layers):
+            raise ConfigError(f"the DQN has {len(layers)} layers, the policy {len(policy.layers)}")
+        with torch.no_grad():
+            for layer, (w, b) in zip(layers, policy.layers, strict=True):
+                if tuple(layer.weight.shape) != w.shape:
+                    raise ConfigError(
+                        f"layer shape {tuple(layer.weight.shape)} != policy's {w.shape}"
+                    )
+                layer.weight.copy_(torch.as_tensor(np.asarray(w, dtype=np.float32)))
+                layer.bias.copy_(torch.as_tensor(np.asarray(b, dtype=np.float32)))

@@ -1,0 +1,172 @@
+"""The common policy interface, the policy file format and :func:`load_policy`.
+
+Every agent of 000 §III-B and its baselines (random actions, tabular Q-learning per goal, the
+rule-based heuristic, the goal-conditioned DQN) implements :class:`Policy`: ``act`` maps the
+environment's Dict observation to one of the 81 actions, ``save`` writes a policy file.
+
+A policy file is a NumPy ``.npz`` archive read with ``allow_pickle=False``: a ``meta`` entry
+holding JSON (``{"kind": ..., "format": 1, ...}``) and the kind's arrays. DQN policies store
+their Q-network's weights there, so acting needs NumPy only, not PyTorch; a robot runs the
+shipped policy without the training stack installed.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import json
+import zipfile
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any, ClassVar, Protocol, runtime_checkable
+
+import numpy as np
+import numpy.typing as npt
+
+from regard.errors import ConfigError, DataFormatError
+
+__all__ = [
+    "BUILTIN_POLICIES",
+    "FORMAT_VERSION",
+    "Observation",
+    "Policy",
+    "default_policy_path",
+    "load_policy",
+    "read_policy_file",
+    "write_policy_file",
+]
+
+Observation = Mapping[str, npt.NDArray[np.float32]]
+"""The environment's Dict observation: ``observation``, ``achieved_goal``, ``desired_goal``."""
+
+FORMAT_VERSION = 1
+"""Version of the policy file layout written by :func:`write_policy_file`."""
+
+BUILTIN_POLICIES: tuple[str, ...] = ("default", "random", "heuristic")
+"""Names :func:`load_policy` accepts besides a path."""
+
+
+@runtime_checkable
+class Policy(Protocol):
+    """What the runtime and the study protocols need of a policy."""
+
+    kind: ClassVar[str]
+    """The policy's kind, as written in its file (``"dqn"``, ``"qtable"``, ...)."""
+
+    def act(self, observation: Observation) -> int:
+        """The action (0-80) for ``observation``."""
+        ...
+
+    def reset(self) -> None:
+        """Start a new session (forget any per-session state)."""
+        ...
+
+    def save(self, path: str | Path) -> Path:
+        """Write the policy to ``path`` (a ``.npz`` file) and return the path."""
+        ...
+
+
+def write_policy_file(
+    path: str | Path, meta: Mapping[str, Any], arrays: Mapping[str, npt.ArrayLike] | None = None
+) -> Path:
+    """Write a policy file: ``meta`` as JSON plus ``arrays``; the suffix ``.npz`` is added."""
+    path = Path(path)
+    if path.suffix != ".npz":
+        path = path.with_name(path.name + ".npz")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    content = {"format": FORMAT_VERSION, **meta}
+    payload: dict[str, Any] = {k: np.asarray(v) for k, v in (arrays or {}).items()}
+    payload["meta"] = np.array(json.dumps(content, sort_keys=True))
+    with path.open("wb") as handle:
+        np.savez_compressed(handle, **payload)
+    return path
+
+
+def read_policy_file(path: str | Path) -> tuple[dict[str, Any], dict[str, npt.NDArray[Any]]]:
+    """Read a policy file: (meta, arrays).
+
+    Raises
+    ------
+    DataFormatError
+        If the file is missing, not an ``.npz`` archive, or has no valid ``meta`` entry.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise DataFormatError("no such policy file", path=path)
+    try:
+        with np.load(path, allow_pickle=False) as archive:
+            arrays = {name: archive[name] for name in archive.files}
+    except (OSError, ValueError, zipfile.BadZipFile) as exc:
+        raise DataFormatError(f"not a policy file (.npz archive): {exc}", path=path) from exc
+    if "meta" not in arrays:
+        raise DataFormatError("policy file has no 'meta' entry", path=path)
+    try:
+        meta = json.loads(str(arrays.pop("meta")))
+    except json.JSONDecodeError as exc:
+        raise DataFormatError(f"policy 'meta' is not JSON: {exc}", path=path) from exc
+    if not isinstance(meta, dict) or "kind" not in meta:
+        raise DataFormatError("policy 'meta' must be a JSON object with a 'kind'", path=path)
+    if meta.get("format") != FORMAT_VERSION:
+        raise DataFormatError(
+            f"policy file format {meta.get('format')!r} is not supported "
+            f"(this regard reads format {FORMAT_VERSION})",
+            path=path,
+        )
+    return meta, arrays
+
+
+def default_policy_path() -> Path:
+    """The shipped default policy (``regard/data/policies/default.npz``)."""
+    return Path(str(importlib.resources.files("regard") / "data" / "policies" / "default.npz"))
+
+
+def _loaders() -> dict[str, Callable[[dict[str, Any], dict[str, npt.NDArray[Any]]], Policy]]:
+    from regard.behavior.modulation.heuristic import HeuristicPolicy
+    from regard.behavior.modulation.mlp import MLPQPolicy
+    from regard.behavior.modulation.qlearning import QTablePolicy
+    from regard.behavior.modulation.random_policy import RandomPolicy
+
+    return {
+        RandomPolicy.kind: RandomPolicy.from_file_content,
+        HeuristicPolicy.kind: HeuristicPolicy.from_file_content,
+        QTablePolicy.kind: QTablePolicy.from_file_content,
+        MLPQPolicy.kind: MLPQPolicy.from_file_content,
+    }
+
+
+def load_policy(name_or_path: str | Path, *, seed: int | None = None) -> Policy:
+    """A policy by name or from a file.
+
+    Parameters
+    ----------
+    name_or_path
+        ``"default"`` (the shipped goal-conditioned DQN), ``"random"`` (000's autonomous-life
+        baseline), ``"heuristic"`` (the rule-based controller with its default rules), or the
+        path of a policy file.
+    seed
+        Seed of the random policy's generator (only used by ``"random"``).
+
+    Raises
+    ------
+    DataFormatError
+        If the file cannot be read or holds an unknown kind of policy.
+    """
+    if isinstance(name_or_path, str) and name_or_path == "random":
+        from regard.behavior.modulation.random_policy import RandomPolicy
+
+        return RandomPolicy(seed=0 if seed is None else seed)
+    if isinstance(name_or_path, str) and name_or_path == "heuristic":
+        from regard.behavior.modulation.heuristic import HeuristicPolicy
+
+        return HeuristicPolicy()
+    path = default_policy_path() if name_or_path == "default" else Path(name_or_path)
+    meta, arrays = read_policy_file(path)
+    loader = _loaders().get(str(meta["kind"]))
+    if loader is None:
+        raise DataFormatError(
+            f"unknown policy kind {meta['kind']!r}; known: {', '.join(sorted(_loaders()))}",
+            path=path,
+        )
+    try:
+        return loader(meta, arrays)
+    except (KeyError, ValueError, TypeError, ConfigError) as exc:
+        raise DataFormatError(f"malformed {meta['kind']} policy: {exc}", path=path) from exc

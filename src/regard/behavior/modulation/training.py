@@ -1,0 +1,416 @@
+"""Training the goal-conditioned DQN: the loop, periodic evaluation, checkpoints, pause/resume.
+
+One loop serves simulation and the real world (000 §III-B-3 trained online for 7.5 h with
+people): the environment's :class:`~regard.behavior.modulation.loop.GazeLoop` waits for real time
+when given a wall clock, and a step changes each behaviour level by at most one unit, also while
+exploring (every action is a -1/0/+1 delta). Training can be paused (:meth:`Trainer.pause`,
+honoured after the current step) and resumed from the last checkpoint with its replay buffer.
+
+Files written under ``out_dir``:
+
+``config.toml``
+    The :class:`TrainConfig` of the run.
+``metrics.csv``
+    One row per evaluation: step, wall time, epsilon, mean training reward, and the greedy
+    policy's time-in-band per goal on the evaluation participants.
+``checkpoint/model.zip``, ``checkpoint/replay_buffer.pkl``, ``checkpoint/state.json``
+    The SB3 model, its replay buffer and the step count, every ``checkpoint_every`` steps, at a
+    pause and at the end.
+``policy.npz``
+    The final greedy policy (:class:`~regard.behavior.modulation.mlp.MLPQPolicy`).
+``tensorboard/``
+    SB3's TensorBoard log, when ``tensorboard`` is installed.
+"""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import json
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from regard.behavior.modulation.dqn import DQNConfig, build_dqn, export_policy, require_sb3
+from regard.behavior.modulation.env import OBSERVATION_MODES, make_env
+from regard.behavior.modulation.goals import Goal, GoalBands
+from regard.behavior.modulation.policy import Policy
+from regard.config import from_mapping, load_toml, to_mapping
+from regard.errors import ConfigError
+from regard.types import Clock, Participant, Robot
+
+__all__ = [
+    "TrainConfig",
+    "TrainProgress",
+    "TrainResult",
+    "Trainer",
+    "evaluate_time_in_band",
+    "load_train_config",
+]
+
+logger = logging.getLogger(__name__)
+
+METRIC_FIELDS: tuple[str, ...] = (
+    "step",
+    "wall_s",
+    "episodes",
+    "epsilon",
+    "mean_reward",
+    "tib_low",
+    "tib_medium",
+    "tib_high",
+    "tib_mean",
+)
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """A training run of the goal-conditioned policy (the TOML file of ``regard train``)."""
+
+    seed: int = 0
+    """Seeds the model, the environment and the participants' sessions."""
+    steps: int = 60_000
+    """Environment steps to train for (each ``step_s`` of simulated time)."""
+    observation: str = "rich"
+    """Observation mode: ``"paper"`` or ``"rich"``."""
+    step_s: float = 3.0
+    """Seconds each action is held (000 §III-A: W = 3 s), > 0."""
+    episode_steps: int = 20
+    """Steps per training episode (20 x 3 s = Experiment 01's 60 s per goal), >= 2."""
+    initial_levels: str = "random"
+    """``"random"`` (uniform, so the policy learns to start anywhere) or ``"inactive"``."""
+    population_size: int = 200
+    """Participants drawn from (index 0..size-1 of the population)."""
+    eval_offset: int = 10_000
+    """First index of the evaluation participants (not used in training)."""
+    eval_participants: int = 6
+    """Evaluation participants; each is evaluated on every goal."""
+    eval_every: int = 5_000
+    """Steps between evaluations (>= 1)."""
+    eval_settle_steps: int = 7
+    """Steps of each evaluation episode not scored (20 s settling at 3 s per step)."""
+    checkpoint_every: int = 20_000
+    """Steps between checkpoints (>= 1)."""
+    bands: GoalBands = field(default_factory=GoalBands)
+    """Goal bands (default: the engagement categories)."""
+    dqn: DQNConfig = field(default_factory=DQNConfig)
+    """The DQN's hyperparameters."""
+
+    def __post_init__(self) -> None:
+        if self.observation not in OBSERVATION_MODES:
+            raise ConfigError(
+                f"TrainConfig.observation={self.observation!r} is not one of {OBSERVATION_MODES}"
+            )
+        if self.initial_levels not in ("random", "inactive"):
+            raise ConfigError(
+                f"TrainConfig.initial_levels={self.initial_levels!r} is not 'random' or 'inactive'"
+            )
+        if not self.step_s > 0:
+            raise ConfigError(f"TrainConfig.step_s={self.step_s} must be > 0 s")
+        if self.episode_steps < 2:
+            raise ConfigError(f"TrainConfig.episode_steps={self.episode_steps} must be >= 2")
+        for name in ("steps", "eval_offset", "eval_settle_steps"):
+            if getattr(self, name) < 0:
+                raise ConfigError(f"TrainConfig.{name}={getattr(self, name)} must be >= 0")
+        for name in ("population_size", "eval_participants", "eval_every", "checkpoint_every"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"TrainConfig.{name}={getattr(self, name)} must be >= 1")
+        if self.eval_settle_steps >= self.episode_steps:
+            raise ConfigError(
+                f"TrainConfig.eval_settle_steps={self.eval_settle_steps} must be below "
+                f"episode_steps={self.episode_steps}"
+            )
+
+
+def load_train_config(path: str | Path | None = None) -> TrainConfig:
+    """A :class:`TrainConfig` from a TOML file; ``None`` reads the shipped default."""
+    if path is None:
+        import importlib.resources
+
+        path = Path(str(importlib.resources.files("regard") / "data" / "gcrl" / "default.toml"))
+    return from_mapping(TrainConfig, load_toml(path), source=str(path))
+
+
+def evaluate_time_in_band(
+    policy: Policy,
+    participant: Participant,
+    config: TrainConfig,
+    *,
+    sessions: int,
+    seed: int,
+) -> dict[Goal, float]:
+    """The greedy policy's time-in-band per goal, each goal for ``sessions`` episodes.
+
+    Each episode starts at random levels (as training does), runs ``episode_steps`` steps and
+    scores the steps after ``eval_settle_steps``.
+    """
+    env = make_env(
+        participant,
+        max_episode_steps=config.episode_steps,
+        observation=config.observation,
+        step_s=config.step_s,
+        bands=config.bands,
+        initial_levels="random" if config.initial_levels == "random" else None,
+    )
+    result: dict[Goal, float] = {}
+    for goal in Goal:
+        hits: list[bool] = []
+        for session in range(sessions):
+            policy.reset()
+            obs, _ = env.reset(seed=seed + session, options={"goal": goal})
+            for k in range(config.episode_steps):
+                obs, _, _, _, info = env.step(policy.act(obs))
+                if k >= config.eval_settle_steps:
+                    hits.append(bool(info["in_band"]))
+        result[goal] = float(np.mean(hits))
+    return result
+
+
+@dataclass(frozen=True)
+class TrainProgress:
+    """What the progress hook of :class:`Trainer` is told after every step."""
+
+    step: int
+    total: int
+    episodes: int
+    epsilon: float
+    metrics: dict[str, float] | None
+    """The latest evaluation row, when one was just written."""
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """The outcome of :meth:`Trainer.train`."""
+
+    steps: int
+    """Environment steps trained in total (all sessions of this run)."""
+    wall_s: float
+    """Wall time of this call, seconds."""
+    paused: bool
+    """Whether training stopped at a pause rather than at the step budget."""
+    policy_path: Path
+    """Where the greedy policy was written."""
+    metrics: list[dict[str, float]]
+    """The evaluation rows of this call."""
+
+
+class Trainer:
+    """Train a goal-conditioned DQN on a participant (a population or one person).
+
+    Parameters
+    ----------
+    config
+        The run's configuration.
+    participant
+        Trained against; a :class:`~regard.behavior.modulation.participants.SampledParticipant`
+        for a population.
+    out_dir
+        Where the metrics, checkpoints and policy go; an existing checkpoint there is resumed by
+        :meth:`train` (``resume=True``).
+    eval_participant
+        Evaluated on every ``eval_every`` steps; ``None`` skips evaluation.
+    clock, robot
+        For online training against the real world (wall clock, live robot).
+    progress
+        Called after every step with a :class:`TrainProgress`.
+    """
+
+    def __init__(
+        self,
+        config: TrainConfig,
+        participant: Participant,
+        out_dir: str | Path,
+        *,
+        eval_participant: Participant | None = None,
+        clock: Clock | None = None,
+        robot: Robot | None = None,
+        progress: Callable[[TrainProgress], None] | None = None,
+    ) -> None:
+        require_sb3()
+        self.config = config
+        self.out_dir = Path(out_dir)
+        self.eval_participant = eval_participant
+        self.progress = progress
+        self.env = make_env(
+            participant,
+            max_episode_steps=config.episode_steps,
+            observation=config.observation,
+            step_s=config.step_s,
+            bands=config.bands,
+            initial_levels="random" if config.initial_levels == "random" else None,
+            clock=clock,
+            robot=robot,
+        )
+        self.env.reset(seed=config.seed)
+        tensorboard = (
+            str(self.out_dir / "tensorboard")
+            if importlib.util.find_spec("tensorboard") is not None
+            else None
+        )
+        self.model = build_dqn(self.env, config.dqn, seed=config.seed, tensorboard_log=tensorboard)
+        self._pause_requested = False
+
+    # -- files -------------------------------------------------------------------------------
+
+    @property
+    def checkpoint_dir(self) -> Path:
+        """``out_dir/checkpoint``."""
+        return self.out_dir / "checkpoint"
+
+    @property
+    def steps_done(self) -> int:
+        """Environment steps trained so far (including resumed ones)."""
+        return int(self.model.num_timesteps)
+
+    def has_checkpoint(self) -> bool:
+        """Whether ``out_dir`` holds a checkpoint to resume."""
+        return (self.checkpoint_dir / "state.json").is_file()
+
+    def save_checkpoint(self) -> Path:
+        """Write the model, its replay buffer and the step count."""
+        self.checkpoint_dir.mkdir(parents=True, exist_ok=True)
+        self.model.save(self.checkpoint_dir / "model.zip")
+        self.model.save_replay_buffer(self.checkpoint_dir / "replay_buffer.pkl")
+        state = {"steps": self.steps_done, "config": to_mapping(self.config)}
+        (self.checkpoint_dir / "state.json").write_text(json.dumps(state, indent=2))
+        logger.info("checkpoint at step %d in %s", self.steps_done, self.checkpoint_dir)
+        return self.checkpoint_dir
+
+    def load_checkpoint(self) -> int:
+        """Resume from ``out_dir/checkpoint``; return the step count reached there."""
+        sb3 = require_sb3()
+        state = json.loads((self.checkpoint_dir / "state.json").read_text())
+        model = sb3.DQN.load(
+            self.checkpoint_dir / "model.zip", env=self.model.get_env(), device="cpu"
+        )
+        model.load_replay_buffer(self.checkpoint_dir / "replay_buffer.pkl")
+        self.model = model
+        logger.info("resumed at step %d", state["steps"])
+        return int(state["steps"])
+
+    def policy(self) -> Policy:
+        """The current greedy policy (NumPy)."""
+        return export_policy(
+            self.model,
+            self.config.observation,
+            {
+                "steps": self.steps_done,
+                "seed": self.config.seed,
+                "train_config": to_mapping(self.config),
+            },
+        )
+
+    # -- the loop ----------------------------------------------------------------------------
+
+    def pause(self) -> None:
+        """Stop after the current step, writing a checkpoint (resume with :meth:`train`)."""
+        self._pause_requested = True
+
+    def evaluate(self) -> dict[Goal, float]:
+        """Time-in-band per goal of the current greedy policy on the evaluation participants."""
+        if self.eval_participant is None:
+            return {}
+        return evaluate_time_in_band(
+            self.policy(),
+            self.eval_participant,
+            self.config,
+            sessions=self.config.eval_participants,
+            seed=self.config.seed + 1_000_003,
+        )
+
+    def train(self, steps: int | None = None, *, resume: bool = True) -> TrainResult:
+        """Train until ``steps`` in total (default ``config.steps``) or a pause.
+
+        With ``resume`` and a checkpoint in ``out_dir``, training continues from it (model and
+        replay buffer); the step budget counts the resumed steps.
+        """
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        total = self.config.steps if steps is None else steps
+        if total < 0:
+            raise ConfigError(f"steps must be >= 0, got {total}")
+        if resume and self.has_checkpoint():
+            self.load_checkpoint()
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self._write_config()
+        metrics_path = self.out_dir / "metrics.csv"
+        new_file = not metrics_path.exists()
+        rows: list[dict[str, float]] = []
+        trainer = self
+        started = time.perf_counter()
+        self._pause_requested = False
+        rewards: list[float] = []
+        episodes = [0]
+
+        class _Hook(BaseCallback):
+            def _on_step(self) -> bool:
+                step = int(self.num_timesteps)
+                rewards.extend(float(r) for r in self.locals.get("rewards", ()))
+                episodes[0] += int(np.sum(self.locals.get("dones", ())))
+                row = None
+                if step % trainer.config.eval_every == 0 or step == total:
+                    row = trainer._metrics_row(step, started, episodes[0], rewards)
+                    rewards.clear()
+                    rows.append(row)
+                    trainer._append_metrics(metrics_path, row)
+                if step % trainer.config.checkpoint_every == 0:
+                    trainer.save_checkpoint()
+                if trainer.progress is not None:
+                    trainer.progress(
+                        TrainProgress(step, total, episodes[0], trainer._epsilon(), row)
+                    )
+                return not trainer._pause_requested
+
+        if new_file:
+            with metrics_path.open("w", newline="") as handle:
+                csv.writer(handle).writerow(METRIC_FIELDS)
+        remaining = max(0, total - self.steps_done)
+        if remaining:
+            self.model.learn(
+                total_timesteps=remaining,
+                callback=_Hook(),
+                reset_num_timesteps=False,
+                tb_log_name="dqn",
+            )
+        paused = self._pause_requested
+        self.save_checkpoint()
+        policy_path = self.policy().save(self.out_dir / "policy.npz")
+        return TrainResult(
+            self.steps_done, time.perf_counter() - started, paused, policy_path, rows
+        )
+
+    # -- internals ---------------------------------------------------------------------------
+
+    def _epsilon(self) -> float:
+        return float(getattr(self.model, "exploration_rate", 0.0))
+
+    def _metrics_row(
+        self, step: int, started: float, episodes: int, rewards: list[float]
+    ) -> dict[str, float]:
+        tib = self.evaluate()
+        row: dict[str, float] = {
+            "step": step,
+            "wall_s": round(time.perf_counter() - started, 3),
+            "episodes": episodes,
+            "epsilon": round(self._epsilon(), 4),
+            "mean_reward": round(float(np.mean(rewards)), 3) if rewards else float("nan"),
+        }
+        for goal in Goal:
+            row[f"tib_{goal.name.lower()}"] = round(tib.get(goal, float("nan")), 4)
+        row["tib_mean"] = round(float(np.mean(list(tib.values()))), 4) if tib else float("nan")
+        return row
+
+    @staticmethod
+    def _append_metrics(path: Path, row: dict[str, Any]) -> None:
+        with path.open("a", newline="") as handle:
+            csv.writer(handle).writerow([row[k] for k in METRIC_FIELDS])
+
+    def _write_config(self) -> None:
+        import tomli_w
+
+        (self.out_dir / "config.toml").write_text(tomli_w.dumps(to_mapping(self.config)))

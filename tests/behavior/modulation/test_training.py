@@ -1,0 +1,100 @@
+"""Training: a short DQN run beats random, checkpoints resume with the replay buffer, pause."""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from regard.behavior.modulation.dqn import DQNConfig
+from regard.behavior.modulation.goals import Goal
+from regard.behavior.modulation.policy import load_policy
+from regard.behavior.modulation.random_policy import RandomPolicy
+from regard.behavior.modulation.training import (
+    TrainConfig,
+    Trainer,
+    TrainProgress,
+    evaluate_time_in_band,
+    load_train_config,
+)
+from regard.errors import ConfigError
+from tests.behavior.modulation.doubles import ScriptedParticipant
+
+pytest.importorskip("stable_baselines3")
+
+TINY = TrainConfig(
+    seed=0,
+    steps=2_500,
+    episode_steps=10,
+    eval_every=2_500,
+    eval_participants=2,
+    eval_settle_steps=3,
+    checkpoint_every=1_000,
+    dqn=DQNConfig(
+        learning_starts=200, buffer_size=5_000, batch_size=32, target_update_interval=200
+    ),
+)
+
+
+def test_shipped_config_loads() -> None:
+    config = load_train_config()
+    assert config.observation == "rich"
+    assert config.dqn.her
+
+
+def test_bad_config_raises() -> None:
+    with pytest.raises(ConfigError, match=r"TrainConfig.observation='full' is not one of"):
+        TrainConfig(observation="full")
+    with pytest.raises(ConfigError, match=r"eval_settle_steps=20 must be below episode_steps=20"):
+        TrainConfig(eval_settle_steps=20)
+    with pytest.raises(ConfigError, match=r"DQNConfig.gamma=1.5 is outside 0..1"):
+        DQNConfig(gamma=1.5)
+
+
+def test_short_training_beats_random_and_writes_its_files(tmp_path: Path) -> None:
+    seen: list[TrainProgress] = []
+    trainer = Trainer(
+        TINY,
+        ScriptedParticipant(),
+        tmp_path,
+        eval_participant=ScriptedParticipant(),
+        progress=seen.append,
+    )
+    result = trainer.train()
+    assert result.steps == TINY.steps and not result.paused
+    assert len(seen) == TINY.steps and seen[-1].step == TINY.steps
+    with (tmp_path / "metrics.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert [int(r["step"]) for r in rows] == [2_500]
+    assert (tmp_path / "checkpoint" / "replay_buffer.pkl").is_file()
+    assert (tmp_path / "config.toml").is_file()
+    policy = load_policy(result.policy_path)
+    trained = evaluate_time_in_band(policy, ScriptedParticipant(), TINY, sessions=4, seed=77)
+    rand = evaluate_time_in_band(RandomPolicy(3), ScriptedParticipant(), TINY, sessions=4, seed=77)
+    print("trained", trained, "random", rand)
+    assert np.mean(list(trained.values())) > np.mean(list(rand.values())) + 0.2
+    assert all(trained[g] >= rand[g] for g in Goal)
+
+
+def test_pause_checkpoints_and_resume_keeps_the_replay_buffer(tmp_path: Path) -> None:
+    config = replace(TINY, steps=600, eval_every=10_000)
+    trainer = Trainer(config, ScriptedParticipant(), tmp_path)
+
+    def pause_at_300(progress: TrainProgress) -> None:
+        if progress.step == 300:
+            trainer.pause()
+
+    trainer.progress = pause_at_300
+    first = trainer.train()
+    assert first.paused and first.steps == 300
+    buffered = trainer.model.replay_buffer.size()
+    assert buffered == 300
+
+    again = Trainer(config, ScriptedParticipant(), tmp_path)
+    assert again.has_checkpoint()
+    second = again.train()
+    assert not second.paused and second.steps == 600
+    assert again.model.replay_buffer.size() == 600
