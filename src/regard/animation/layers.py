@@ -21,6 +21,10 @@ the layer is activated or released, and every rule above is applied with that we
 change makes the target jump. User code adds its own layer at any level (a scripted gesture at
 level 6, a correction at 3.5) without switching the others off.
 
+Eyes compose in **gaze space** (eye + head): what an eye value means is where the eyes look,
+so they stay on their target while the head is blended, nodded or moved by a layer above
+(:meth:`LayerStack.compose`).
+
 Bad values: a non-finite value from a layer is replaced by that layer's last finite value for
 the DOF (or skipped when it has none) and counted in :attr:`LayerStack.dropped`.
 """
@@ -133,9 +137,10 @@ class Layer:
     def _set_active(self, active: bool, t: float, dofs: frozenset[str]) -> None:
         if active == self.active:
             return
-        self._from = {"": self._linear(t, "")}
+        now = {"": self._linear(t, "")}
         for dof in dofs | frozenset(self.dof_blend_s):
-            self._from[dof] = self._linear(t, dof)
+            now[dof] = self._linear(t, dof)
+        self._from = now
         self.active = active
         self._changed_at = t
 
@@ -166,6 +171,13 @@ class LayerStack:
         self._neutral = model.neutral_pose()
         self._last_pose = dict(self._neutral)
         self.dropped = 0
+        # (eye DOF, head DOF, gain): the eyes compose in gaze space, gaze = eye + gain * head.
+        self._pairs: list[tuple[str, str, float]] = []
+        for eye_role, head_role in (("eyes_lr", "head_lr"), ("eyes_ud", "head_ud")):
+            eyes, heads = model.role(eye_role), model.role(head_role)
+            if len(eyes) == 1 and len(heads) == 1:
+                self._pairs.append((eyes[0][0], heads[0][0], eyes[0][1] * heads[0][1]))
+        self._head_of = {e: (h, g) for e, h, g in self._pairs}
 
     @property
     def layers(self) -> tuple[Layer, ...]:
@@ -223,8 +235,17 @@ class LayerStack:
 
     def compose(self, t: float) -> dict[str, float]:
         """The full target pose at ``t``: every DOF of the model (values may be out of limits;
-        the motor filter clips them)."""
+        the motor filter clips them).
+
+        Eye DOFs compose in gaze space: a layer's eye value means "eye relative to this layer's
+        own head value" (or to the head composed below it when the layer gives none), and the
+        final eye target is the composed gaze minus the final head, so eyes keep their target
+        while a layer above moves the head (a nod, a user gesture, breathing).
+        """
         base = dict(self._neutral)
+        head_of = self._head_of
+        for eye, (head, gain) in head_of.items():
+            base[eye] += gain * base[head]
         offsets: dict[str, float] = {}
         for layer in self._layers:
             if layer.release_when_done and layer.active and isinstance(layer.source, Show):
@@ -239,6 +260,7 @@ class LayerStack:
             else:
                 values = layer.source.sample(local, base)
             last = layer._last
+            clean: dict[str, float] = {}
             for dof, value in values.items():
                 if not math.isfinite(value):
                     self.dropped += 1
@@ -247,24 +269,35 @@ class LayerStack:
                     value = last[dof]
                 else:
                     last[dof] = value
+                clean[dof] = value
+            heads_below = {h: base[h] for h, _ in head_of.values()}
+            for dof, value in clean.items():
                 w = layer.weight(t, dof)
                 if w <= 0.0:
                     continue
                 mode = layer.modes.get(dof, layer.mode)
                 if mode is Mode.ADD:
                     offsets[dof] = offsets.get(dof, 0.0) + w * value
-                else:
-                    b = base[dof]
-                    base[dof] = b + w * (value - b)
-                    if mode is Mode.EXCLUSIVE and dof in offsets:
-                        offsets[dof] *= 1.0 - w
+                    continue
+                pair = head_of.get(dof)
+                if pair is not None:
+                    value += pair[1] * clean.get(pair[0], heads_below[pair[0]])
+                b = base[dof]
+                base[dof] = b + w * (value - b)
+                if mode is Mode.EXCLUSIVE and dof in offsets:
+                    offsets[dof] *= 1.0 - w
             for dof in layer.suppress:
                 w = layer.weight(t, dof)
+                zero = self._neutral[dof]
+                if dof in head_of:
+                    zero += head_of[dof][1] * base[head_of[dof][0]]
                 b = base[dof]
-                base[dof] = b + w * (self._neutral[dof] - b)
+                base[dof] = b + w * (zero - b)
                 if dof in offsets:
                     offsets[dof] *= 1.0 - w
         for dof, value in offsets.items():
             base[dof] += value
+        for eye, (head, gain) in head_of.items():
+            base[eye] -= gain * base[head]
         self._last_pose = base
         return base
