@@ -41,9 +41,10 @@ class SessionConfig:
     Attributes
     ----------
     source
-        Where perception comes from: ``sim:seated`` (simulated seated participants of 000, the
-        default), ``sim:SCENE`` (a scene of :mod:`regard.sim.scenes` when installed), or the
-        path of a recording (``.mcap``) whose inputs are replayed.
+        Where perception comes from: ``sim:seated`` (only the simulated seated participants of
+        000, the default), ``sim:SCENE`` (a scene of :mod:`regard.sim.scenes`, ``reading``,
+        ``shop`` or ``crowd``, seen through the robot's camera, plus the seated participants),
+        or the path of a recording (``.mcap``) whose gaze is replayed.
     robot
         The robot adapter spec (:func:`regard.robots.base.make_robot`): ``sim``,
         ``sim:MODEL``, ``pepper:URL``.
@@ -56,7 +57,7 @@ class SessionConfig:
     speed
         Wall-clock speed-up (1 = real time); only with ``clock = "wall"``.
     participants
-        Number of simulated seated participants (the first is the one modulated).
+        Number of simulated seated participants, 0-100 (the first is the one modulated).
     policy
         The modulation policy: ``default``, ``heuristic``, ``random`` or a policy file path.
     goals
@@ -107,8 +108,10 @@ class SessionConfig:
         _range("flush_interval_s", self.flush_interval_s, 0.01, 1.0, " s")
         if self.clock not in ("simulated", "wall"):
             raise ConfigError(f"SessionConfig.clock={self.clock!r} is not 'simulated' or 'wall'")
-        if not 1 <= self.participants <= 100:
-            raise ConfigError(f"SessionConfig.participants={self.participants} is outside 1..100")
+        if not 0 <= self.participants <= 100:
+            raise ConfigError(f"SessionConfig.participants={self.participants} is outside 0..100")
+        if self.participants == 0 and self.source == "sim:seated":
+            raise ConfigError("SessionConfig: source 'sim:seated' needs participants >= 1")
         if self.seed < 0:
             raise ConfigError(f"SessionConfig.seed={self.seed} must be >= 0")
         if not self.goals:

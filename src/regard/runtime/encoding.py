@@ -15,9 +15,9 @@ import enum
 import math
 import types
 import typing
-from collections.abc import Mapping
+from collections.abc import Hashable, Mapping
 from functools import cache
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -35,18 +35,28 @@ def to_json(value: Any) -> Any:
     >>> to_json(GazeSample(t=0.5, person_id="p1"))["yaw"] is None
     True
     """
-    if value is None or isinstance(value, (bool, str, int)):
+    kind = type(value)
+    if value is None or kind is bool or kind is str or kind is int:
         return value
-    if isinstance(value, float):
+    if kind is float:
         return value if math.isfinite(value) else None
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: to_json(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    names = _field_names(cast(Hashable, kind))
+    if names is not None:
+        return {name: to_json(getattr(value, name)) for name in names}
     if isinstance(value, enum.Enum):
         return to_json(value.value)
     if isinstance(value, np.ndarray):
-        return to_json(value.tolist())
+        if value.dtype.kind == "f":
+            finite = np.isfinite(value)
+            if not finite.all():
+                cells = value.astype(object)
+                cells[~finite] = None
+                return cells.tolist()
+        return value.tolist()
     if isinstance(value, np.generic):
         return to_json(value.item())
+    if isinstance(value, (bool, str, int, float)):  # subclasses
+        return _scalar(value)
     if isinstance(value, Mapping):
         return {str(k): to_json(v) for k, v in value.items()}
     if isinstance(value, (set, frozenset)):
@@ -54,6 +64,23 @@ def to_json(value: Any) -> Any:
     if isinstance(value, (list, tuple)):
         return [to_json(v) for v in value]
     raise TypeError(f"cannot record a {type(value).__name__} as JSON: {value!r}")
+
+
+def _scalar(value: bool | str | int | float) -> bool | str | int | float | None:
+    if isinstance(value, bool):
+        return bool(value)
+    if isinstance(value, str):
+        return str(value)
+    if isinstance(value, int):
+        return int(value)
+    return float(value) if math.isfinite(value) else None
+
+
+@cache
+def _field_names(cls: Hashable) -> tuple[str, ...] | None:
+    if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)):
+        return None
+    return tuple(f.name for f in dataclasses.fields(cls))
 
 
 def schema_name(value: Any) -> str:

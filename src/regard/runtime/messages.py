@@ -8,11 +8,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from regard.attention.engine import PersonAttention
+from regard.engagement.detection import PersonEngagement
 from regard.types import PersonObservation
 
 __all__ = [
     "TOPICS",
     "ActionRecord",
+    "AttentionSnapshot",
+    "EngagementSnapshot",
     "GoalChange",
     "HealthEvent",
     "ObservationFrame",
@@ -40,6 +44,22 @@ class ObservationFrame:
 
     t: float
     observations: tuple[PersonObservation, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class EngagementSnapshot:
+    """002's engagement HMM for everyone tracked after the frame at ``t`` (s)."""
+
+    t: float
+    people: tuple[PersonEngagement, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class AttentionSnapshot:
+    """001's curiosity score and habituation of everyone in the guestbase at ``t`` (s)."""
+
+    t: float
+    people: tuple[PersonAttention, ...]
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,9 +1,11 @@
-"""Replay: re-run the engagement stage on a recording's inputs and compare with its outputs.
+"""Replay: re-run the engagement and attention stages on a recording's inputs and compare.
 
-A recording holds the inputs (``/gaze``) and what the stages made of them (``/dgei``). Replay
-feeds the recorded samples, in recorded order, to a fresh DGEI bank built from the recorded
-configuration, and compares every score with the recorded one field by field, through the same
-JSON encoding, so "equal" means bit-for-bit equal floats. A difference is a regression (or a
+A recording holds the inputs (``/gaze``, ``/observations``) and what the stages made of them
+(``/dgei``; ``/engagement``, ``/attention``, ``/selection``). Replay feeds the recorded inputs,
+in recorded order, to fresh stages built from the recorded configuration and seed (DGEI 2.0;
+002's engagement HMM; 001's attention engine and selection machine), and compares every output
+with the recorded one field by field, through the same JSON encoding, so "equal" means
+bit-for-bit equal floats. A difference is a regression (or a
 changed configuration) and is reported with the message index and the first field that
 differs.
 """
@@ -15,6 +17,8 @@ import logging
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from regard.config import from_mapping
 from regard.engagement.dgei import DGEIBank, DGEIConfig
@@ -78,32 +82,83 @@ def dgei_config_from(metadata: dict[str, dict[str, str]], path: Path) -> DGEICon
         raise DataFormatError(f"engagement.dgei metadata is not JSON: {exc}", path=path) from exc
 
 
+def _seed(metadata: dict[str, dict[str, str]]) -> int:
+    text = metadata.get("session", {}).get("config")
+    return int(json.loads(text).get("seed", 0)) if text else 0
+
+
+def _compare(
+    result: ReplayResult, topic: str, recorded: list[Any], replayed: list[Any], limit: int
+) -> None:
+    if not result.complete:
+        # the crash may have cut the outputs of the last inputs: compare the common prefix
+        replayed = replayed[: len(recorded)]
+    result.compared[topic] = (len(recorded), len(replayed))
+    for index, (a, b) in enumerate(zip(recorded, replayed, strict=False)):
+        if len(result.mismatches) >= limit:
+            return
+        diff = _first_difference(a, b)
+        if diff is not None:
+            result.mismatches.append(f"{topic} message {index}: {diff}")
+
+
+def _replay_scene(recording: Any, result: ReplayResult, limit: int) -> None:
+    from regard.attention.engine import AttentionEngine
+    from regard.behavior.selection import SelectionMachine
+    from regard.engagement.detection import EngagementDetector
+    from regard.runtime.messages import AttentionSnapshot, EngagementSnapshot
+    from regard.runtime.scene_stages import frame_from_json
+
+    frames = [frame_from_json(m.data) for m in recording.of("/observations")]
+    detector = EngagementDetector()
+    engine = AttentionEngine(rng=np.random.default_rng([_seed(recording.metadata), 1]))
+    machine = SelectionMachine()
+    engagement: list[Any] = []
+    attention: list[Any] = []
+    selection: list[Any] = []
+    for frame in frames:
+        detected = detector.update(frame.observations, frame.t)
+        people = tuple(detected[pid] for pid in sorted(detected))
+        engagement.append(to_json(EngagementSnapshot(frame.t, people)))
+        scores = engine.update(frame.observations, frame.t, machine.person_of_interest)
+        output = machine.tick(scores, frame.t)
+        attention.append(to_json(AttentionSnapshot(frame.t, tuple(scores[p] for p in scores))))
+        selection.append(to_json(output))
+    for topic, replayed in (
+        ("/engagement", engagement),
+        ("/attention", attention),
+        ("/selection", selection),
+    ):
+        _compare(result, topic, [m.data for m in recording.of(topic)], replayed, limit)
+
+
 def replay_recording(path: str | Path, limit: int = 20) -> ReplayResult:
-    """Re-run DGEI 2.0 on the recorded ``/gaze`` and compare with the recorded ``/dgei``.
+    """Re-run the engagement and attention stages on a recording and compare their outputs.
+
+    ``/gaze`` is replayed through DGEI 2.0 against ``/dgei``; ``/observations``, when recorded,
+    through the engagement HMM, the attention engine and the selection machine against
+    ``/engagement``, ``/attention`` and ``/selection``.
 
     Raises
     ------
     DataFormatError
-        If ``path`` is not a readable recording or holds no ``/gaze`` messages.
+        If ``path`` is not a readable recording or holds no inputs to replay.
     """
     path = Path(path)
-    recording = read_recording(path, {"/gaze", "/dgei"})
+    topics = {"/gaze", "/dgei", "/observations", "/engagement", "/attention", "/selection"}
+    recording = read_recording(path, topics)
     result = ReplayResult(path, complete=recording.complete)
     samples = [gaze_from_json(m.data) for m in recording.of("/gaze")]
-    if not samples:
-        raise DataFormatError("the recording has no /gaze messages to replay", path=path)
-    recorded = [m.data for m in recording.of("/dgei")]
-    bank = DGEIBank(dgei_config_from(recording.metadata, path))
-    replayed = [to_json(score) for score in bank.update_many(samples)]
-    if not recording.complete:
-        # the crash may have cut the outputs of the last inputs: compare the common prefix
-        replayed = replayed[: len(recorded)]
-    result.compared["/dgei"] = (len(recorded), len(replayed))
-    for index, (a, b) in enumerate(zip(recorded, replayed, strict=False)):
-        diff = _first_difference(a, b)
-        if diff is not None:
-            result.mismatches.append(f"/dgei message {index}: {diff}")
-            if len(result.mismatches) >= limit:
-                break
+    frames = recording.of("/observations")
+    if not samples and not frames:
+        raise DataFormatError(
+            "the recording has no /gaze or /observations messages to replay", path=path
+        )
+    if samples:
+        bank = DGEIBank(dgei_config_from(recording.metadata, path))
+        replayed = [to_json(score) for score in bank.update_many(samples)]
+        _compare(result, "/dgei", [m.data for m in recording.of("/dgei")], replayed, limit)
+    if frames:
+        _replay_scene(recording, result, limit)
     logger.info("replayed %s: %s", path, result.compared)
     return result

@@ -43,6 +43,7 @@ from regard.runtime.clock import SimulatedClock, WallClock
 from regard.runtime.config import SessionConfig
 from regard.runtime.messages import HealthEvent
 from regard.runtime.recorder import Recorder, read_recording
+from regard.runtime.scene_stages import AttentionStage, DetectionStage, SceneSource
 from regard.runtime.stages import (
     EngagementStage,
     GoalTimeline,
@@ -77,7 +78,9 @@ class SessionSummary:
     goal_time_s
         Goal -> session seconds it was in force.
     people
-        Everyone seen (person ids).
+        Everyone seen (person ids): seated participants and people in the scene.
+    states
+        Selection state (001 §IV-B) -> session seconds spent in it (scene sources only).
     messages
         Messages published per topic.
     ticks
@@ -100,6 +103,7 @@ class SessionSummary:
     time_in_band: dict[str, float] = field(default_factory=dict)
     goal_time_s: dict[str, float] = field(default_factory=dict)
     people: list[str] = field(default_factory=list)
+    states: dict[str, float] = field(default_factory=dict)
     messages: dict[str, int] = field(default_factory=dict)
     ticks: dict[str, int] = field(default_factory=dict)
     deadline_misses: int = 0
@@ -125,6 +129,9 @@ class _Monitor:
         topic, payload = envelope.topic, envelope.payload
         if topic == "/gaze":
             self.people.setdefault(payload.person_id, None)
+        elif topic == "/observations":
+            for observation in payload.observations:
+                self.people.setdefault(observation.person_id, None)
         elif topic == "/dgei" and payload.person_id == self.person_id and self.goal:
             counts = self.in_band.setdefault(self.goal, [0, 0])
             counts[0] += int(self.bands.contains(Goal[self.goal.upper()], payload.score))
@@ -190,22 +197,52 @@ class Session:
         self.deadline_misses = 0
         rng = np.random.default_rng(cfg.seed)
         period = 1.0 / cfg.camera_hz
-        source: Stage
-        if cfg.source == "sim:seated":
-            people = list(participants) if participants is not None else self._population(rng)
-            person_id = str(getattr(people[0], "person_id", "p0"))
-            source = ParticipantSource(
-                self.bus, people, rng, period_s=period, outages=cfg.outages, on_data=self.stall.feed
-            )
+        sources: list[Stage] = []
+        watchers: list[Stage] = []
+        person_id = "p0"
+        kind, _, scene_name = cfg.source.partition(":")
+        if kind == "sim":
+            if cfg.participants:
+                people = list(participants) if participants is not None else self._population()
+                person_id = str(getattr(people[0], "person_id", "p0"))
+                sources.append(
+                    ParticipantSource(
+                        self.bus,
+                        people,
+                        rng,
+                        period_s=period,
+                        outages=cfg.outages,
+                        on_data=self.stall.feed,
+                    )
+                )
+            if scene_name != "seated":
+                from regard.sim.scenes import build_scene
+
+                scene = build_scene(scene_name, cfg.seed, fps=cfg.camera_hz)
+                sources.append(
+                    SceneSource(
+                        self.bus,
+                        scene,
+                        self.robot,
+                        period_s=period,
+                        outages=cfg.outages,
+                        on_data=self.stall.feed,
+                    )
+                )
+                watchers = [
+                    DetectionStage(self.bus, period_s=period),
+                    AttentionStage(self.bus, np.random.default_rng([cfg.seed, 1]), period_s=period),
+                ]
         elif cfg.source.endswith(".mcap"):
             messages = read_recording(cfg.source, {"/gaze"}).messages
             person_id = messages[0].data["person_id"] if messages else "p0"
-            source = RecordedGazeSource(
-                self.bus, messages, period_s=period, on_data=self.stall.feed
+            sources.append(
+                RecordedGazeSource(self.bus, messages, period_s=period, on_data=self.stall.feed)
             )
-        else:
+        if not sources:
             raise ConfigError(
-                f"unknown source {cfg.source!r}; use 'sim:seated' or the path of a .mcap recording"
+                f"unknown source {cfg.source!r}; use 'sim:seated', 'sim:SCENE' "
+                "(with participants >= 0) or the path of a .mcap recording"
             )
         self.person_id = person_id
         self.modulation = ModulationStage(
@@ -224,7 +261,14 @@ class Session:
             is_stalled=lambda: self.stall.stalled,
         )
         self.engagement = EngagementStage(self.bus, period_s=period)
-        self.stages: list[Stage] = [source, self.engagement, self.modulation, self.robot_stage]
+        self._n_sources = len(sources)
+        self.stages: list[Stage] = [
+            *sources,
+            self.engagement,
+            *watchers,
+            self.modulation,
+            self.robot_stage,
+        ]
         self._monitor = _Monitor(person_id, self.bands)
         self.bus.tap(self._monitor)
         self.recorder: Recorder | None = None
@@ -235,7 +279,7 @@ class Session:
             )
             self.bus.tap(self.recorder.record)
 
-    def _population(self, rng: np.random.Generator) -> list[Participant]:
+    def _population(self) -> list[Participant]:
         from regard.sim.population import ParticipantPopulation
 
         population = ParticipantPopulation(self.config.seed)
@@ -326,7 +370,7 @@ class Session:
                         ticks[i] += int(late / periods[i])
                 self._run(stage, t)
                 ticks[i] += 1
-                if i == 0:
+                if i == self._n_sources - 1:
                     self._check_stall(t)
         return min(t, duration)
 
@@ -359,6 +403,7 @@ class Session:
             time_in_band={g: n / max(total, 1) for g, (n, total) in monitor.in_band.items()},
             goal_time_s=dict(monitor.goal_time),
             people=list(monitor.people),
+            states=self._states(t),
             messages=dict(self.bus.counts),
             ticks={name: h.steps for name, h in self.supervisor.health.items()},
             deadline_misses=self.deadline_misses,
@@ -367,6 +412,12 @@ class Session:
             dropped=self.bus.dropped,
             interrupted=self._stop.is_set(),
         )
+
+    def _states(self, t: float) -> dict[str, float]:
+        for stage in self.stages:
+            if isinstance(stage, AttentionStage):
+                return stage.time_in_states(t)
+        return {}
 
     def __repr__(self) -> str:
         return f"Session(source={self.config.source!r}, robot={self.config.robot!r})"

@@ -120,7 +120,9 @@ class Supervisor:
             health.last_error = f"{type(exc).__name__}: {exc}"
             if len(health.errors) < 100:
                 health.errors.append((t, health.last_error))
-            logger.exception(
+            # The first failure of a stage gets its traceback; repeats get one line each.
+            log = logger.exception if health.failures == 1 else logger.error
+            log(
                 "stage %s failed at t=%.3f s (failure %d): %s",
                 stage.name,
                 t,

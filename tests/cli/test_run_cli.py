@@ -1,0 +1,85 @@
+"""``regard run / demo / replay / export`` through the console script and typer's runner."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from regard.cli.main import build_app
+
+runner = CliRunner()
+REGARD = Path(sys.executable).with_name("regard")
+
+
+def _run(*args: str) -> tuple[int, str]:
+    result = runner.invoke(build_app(), list(args))
+    return result.exit_code, result.output
+
+
+def test_run_help_documents_the_flags() -> None:
+    code, out = _run("run", "--help")
+    assert code == 0
+    for flag in ("--config", "--source", "--robot", "--clock", "--goal", "--outage", "--out"):
+        assert flag in out
+
+
+def test_run_records_and_replay_and_export_read_it(tmp_path: Path) -> None:
+    code, out = _run(
+        "run",
+        "--policy",
+        "heuristic",
+        "--duration",
+        "12",
+        "--goal",
+        "0:high",
+        "--out",
+        str(tmp_path),
+        "--seed",
+        "5",
+    )
+    assert code == 0, out
+    assert "DGEI in band" in out
+    recordings = list(tmp_path.glob("session-*-seed5.mcap"))
+    assert len(recordings) == 1
+    code, out = _run("replay", str(recordings[0]))
+    assert code == 0, out
+    assert "reproduces the recorded outputs exactly" in out
+    code, out = _run("export", str(recordings[0]), "--to", "csv", "--out", str(tmp_path / "csv"))
+    assert code == 0, out
+    assert (tmp_path / "csv" / "dgei.csv").read_text().startswith("log_time_s,")
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        pytest.param(["run", "--goal", "soon:high"], "is not START:GOAL", id="goal"),
+        pytest.param(["run", "--robot", "nao", "--no-record"], "unknown robot 'nao'", id="robot"),
+        pytest.param(["run", "--duration", "-3", "--no-record"], "duration_s=-3.0", id="range"),
+        pytest.param(["replay", "missing.mcap"], "cannot open recording", id="replay"),
+        pytest.param(["export", "missing.mcap"], "cannot open recording", id="export"),
+    ],
+)
+def test_bad_input_is_a_clear_error(args: list[str], message: str) -> None:
+    code, out = _run(*args)
+    assert code == 2
+    assert message in " ".join(out.split())
+
+
+def test_demo_through_the_console_script(tmp_path: Path) -> None:
+    """What ``make demo`` runs, shortened: table, recording and report."""
+    result = subprocess.run(
+        [str(REGARD), "demo", "--duration", "18", "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "DGEI in band" in result.stdout
+    assert "states visited" in result.stdout
+    assert len(list(tmp_path.glob("*.mcap"))) == 1
+    assert len(list(tmp_path.glob("*.html"))) == 1

@@ -1,0 +1,57 @@
+"""The HTML session report: one section per stage that ran, plots embedded."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from regard.errors import DataFormatError
+from regard.runtime.config import SessionConfig
+from regard.runtime.session import Session
+from regard.study.report import write_report
+
+
+@pytest.fixture(scope="module")
+def scene_session(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, object]:
+    path = tmp_path_factory.mktemp("report") / "s.mcap"
+    cfg = SessionConfig(
+        source="sim:reading",
+        policy="heuristic",
+        duration_s=24.0,
+        step_s=1.0,
+        goals=((0.0, "low"), (12.0, "high")),
+        outages=((5.0, 6.0),),
+    )
+    summary = Session(cfg, recording=path).run()
+    return path, summary
+
+
+def test_report_has_a_plot_per_stage(scene_session: tuple[Path, object]) -> None:
+    path, summary = scene_session
+    report = write_report(path, summary=summary)
+    assert report == path.with_suffix(".html")
+    text = report.read_text()
+    titles = re.findall(r"<h2>(.*?)</h2>", text)
+    assert titles == [
+        "Engagement modulation (000)",
+        "Attention and selection (001)",
+        "Engagement detection (002)",
+    ]
+    assert text.count("data:image/png;base64,") == 3
+    assert "DGEI in band, goal low" in text
+    assert "stalls / stage failures</th><td>1 / 0" in text
+
+
+def test_report_of_a_seated_only_session_leaves_out_the_scene(tmp_path: Path) -> None:
+    path = tmp_path / "s.mcap"
+    Session(SessionConfig(policy="heuristic", duration_s=10.0), recording=path).run()
+    out = write_report(path, tmp_path / "r" / "report.html")
+    titles = re.findall(r"<h2>(.*?)</h2>", out.read_text())
+    assert titles == ["Engagement modulation (000)"]
+
+
+def test_report_of_a_missing_recording(tmp_path: Path) -> None:
+    with pytest.raises(DataFormatError, match="cannot open recording"):
+        write_report(tmp_path / "nope.mcap")
