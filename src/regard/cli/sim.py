@@ -1,9 +1,209 @@
-"""``regard sim``: simulated participants and scenes."""
+"""``regard sim``: run a simulated participant or scene, print what happened, write the samples.
+
+``regard sim participant --levels H,N,G,V --seconds 60`` runs one seated participant of 000
+(the population's median person, or individual ``--person I`` of population ``--seed``) while the
+robot holds the levels, prints the gaze shares and the DGEI 2.0 score every ``--every`` seconds
+and writes the samples as a gaze CSV that ``regard dgei`` reads.
+
+``regard sim scene NAME --seconds 60`` runs a scene (``reading``, ``shop``, ``crowd``) with a
+still robot, prints who came by and what they did, and writes each person's observed eye gaze as
+a gaze CSV (AOI ``robot_head`` when the gaze points within ``--robot-cone`` degrees of the
+camera, ``elsewhere`` otherwise; rows without a visible face are dropouts).
+"""
 
 from __future__ import annotations
 
+import math
+from collections import Counter, defaultdict
+from pathlib import Path
+
 import typer
+from rich.console import Console
+from rich.table import Table
+
+from regard.errors import RegardError
+from regard.types import BehaviorLevels, GazeSample, PersonObservation, is_robot_aoi
+
+__all__ = ["parse_levels", "register", "scene_samples"]
+
+
+def parse_levels(text: str) -> BehaviorLevels:
+    """``"H,N,G,V"`` -> :class:`BehaviorLevels` (head 0-2, navigation 0-4, gesture/volume 0-10).
+
+    Raises
+    ------
+    typer.BadParameter
+        Naming the expected form and the bad value.
+    """
+    parts = [p.strip() for p in text.split(",")]
+    try:
+        values = [int(p) for p in parts]
+    except ValueError:
+        raise typer.BadParameter(
+            f"{text!r} is not four integers H,N,G,V (e.g. 1,2,5,5)", param_hint="--levels"
+        ) from None
+    try:
+        return BehaviorLevels.from_tuple(values)
+    except RegardError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--levels") from None
+
+
+def scene_samples(
+    observations: list[PersonObservation], robot_cone_rad: float = math.radians(12.0)
+) -> list[GazeSample]:
+    """Gaze samples of a scene's observations, one per observed person and frame.
+
+    A person whose eye gaze is estimated gives a valid sample labelled ``robot_head`` when the
+    gaze points within ``robot_cone_rad`` of the camera (which sits just under the robot's head),
+    ``elsewhere`` otherwise; a person seen without gaze gives a dropout (``valid=False``).
+    """
+    out = []
+    for o in observations:
+        if o.gaze is None:
+            out.append(GazeSample(o.t, o.person_id, confidence=0.0, valid=False))
+            continue
+        on_robot = math.hypot(o.gaze.yaw, o.gaze.pitch) <= robot_cone_rad
+        out.append(
+            GazeSample(
+                o.t, o.person_id, o.gaze.yaw, o.gaze.pitch, "robot_head" if on_robot else "elsewhere"
+            )
+        )
+    return out
 
 
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to ``app``."""
+    """Add the ``sim`` command group to ``app``."""
+    sim = typer.Typer(
+        help="The built-in simulated world: participants and scenes.", no_args_is_help=True
+    )
+    app.add_typer(sim, name="sim")
+
+    @sim.command("participant")
+    def participant(
+        levels: str = typer.Option(
+            "1,2,5,5", "--levels", help="Behaviour levels H,N,G,V (head 0-2, navigation 0-4, "
+            "gesture 0-10, volume 0-10)."
+        ),
+        seconds: float = typer.Option(60.0, "--seconds", min=0.1, help="Simulated seconds."),
+        seed: int = typer.Option(0, "--seed", min=0, help="Population seed."),
+        person: int | None = typer.Option(
+            None, "--person", min=0, help="Individual of the population (default: the median)."
+        ),
+        every: float = typer.Option(10.0, "--every", min=1.0, help="Report period, seconds."),
+        out: Path = typer.Option(
+            Path("sim_participant.csv"), "--out", help="Gaze CSV to write (readable by "
+            "regard dgei)."
+        ),
+    ) -> None:
+        """Run one seated participant (000 Fig. 2) under fixed behaviour levels."""
+        from regard.engagement.dgei import DGEI
+        from regard.perception.recorded import write_gaze_csv
+        from regard.sim.population import ParticipantPopulation
+
+        console = Console()
+        behavior = parse_levels(levels)
+        population = ParticipantPopulation(seed)
+        who = population.median() if person is None else population(person)
+        dgei = DGEI()
+        samples: list[GazeSample] = []
+        table = Table(title=f"participant {who.person_id}, levels {behavior.as_tuple()}")
+        for column in ("t (s)", "robot", "screen", "elsewhere", "dropped", "DGEI", "band"):
+            table.add_column(column, justify="right")
+        t = 0.0
+        while t < seconds - 1e-9:
+            dt = min(every, seconds - t)
+            chunk = who.respond(behavior, t, dt)
+            scores = dgei.update_many(chunk)
+            samples.extend(chunk)
+            counts = Counter(s.aoi if s.valid else None for s in chunk)
+            n = max(1, len(chunk))
+            robot = sum(v for k, v in counts.items() if is_robot_aoi(k))
+            score = scores[-1] if scores else dgei.latest
+            table.add_row(
+                f"{t + dt:.0f}",
+                f"{robot / n:.0%}",
+                f"{counts['screen'] / n:.0%}",
+                f"{counts['elsewhere'] / n:.0%}",
+                f"{counts[None] / n:.0%}",
+                f"{score.score:.0f}" if score else "-",
+                score.category.name.lower() if score else "-",
+            )
+            t += dt
+        console.print(table)
+        write_gaze_csv(out, samples)
+        console.print(
+            f"{len(samples)} samples ({who.n_dropped} without a face) written to {out}; "
+            f"score them with: regard dgei {out}"
+        )
+
+    @sim.command("scene")
+    def scene(
+        name: str = typer.Argument(..., help="Scene: reading, shop or crowd."),
+        seconds: float = typer.Option(60.0, "--seconds", min=0.1, help="Simulated seconds."),
+        seed: int = typer.Option(0, "--seed", min=0, help="Scene seed."),
+        fps: float = typer.Option(15.0, "--fps", min=1.0, max=240.0, help="Camera frame rate."),
+        robot_cone: float = typer.Option(
+            12.0, "--robot-cone", min=0.0, help="Gaze within this many degrees of the camera "
+            "counts as on the robot, in the CSV."
+        ),
+        out: Path = typer.Option(
+            Path("sim_scene.csv"), "--out", help="Gaze CSV to write (readable by regard dgei)."
+        ),
+    ) -> None:
+        """Run a scene with a still robot and report who came by and what they did."""
+        from regard.perception.recorded import write_gaze_csv
+        from regard.sim.scenes import build_scene
+
+        console = Console()
+        errors = Console(stderr=True)
+        try:
+            world = build_scene(name, seed, fps=fps)
+        except RegardError as exc:
+            errors.print(f"[red]error:[/red] {exc}", highlight=False)
+            raise typer.Exit(code=2) from None
+        frames: Counter[str] = Counter()
+        engaged: Counter[str] = Counter()
+        actions: defaultdict[str, Counter[str]] = defaultdict(Counter)
+        first: dict[str, float] = {}
+        last: dict[str, float] = {}
+        key_of: dict[str, str] = {}
+        samples: list[GazeSample] = []
+        events: list[tuple[float, str, str]] = []
+        n_frames = round(seconds * fps)
+        for _ in range(n_frames):
+            observations = world.step()
+            samples.extend(scene_samples(observations, math.radians(robot_cone)))
+            for o in observations:
+                pid = o.person_id
+                frames[pid] += 1
+                first.setdefault(pid, o.t)
+                last[pid] = o.t
+                key_of.setdefault(pid, world.sensor.id_of.get(pid, "?"))
+                if o.truth is not None and o.truth.engaged:
+                    engaged[pid] += 1
+                for a in o.actions:
+                    actions[pid][a] += 1
+                if o.utterance:
+                    events.append((o.t, pid, f"says {o.utterance!r}"))
+        table = Table(title=f"scene {name!r}, seed {seed}, {seconds:g} s at {fps:g} fps")
+        for column in ("track", "person", "seen (s)", "frames", "engaged", "actions"):
+            table.add_column(column)
+        for pid in sorted(frames, key=lambda p: first[p]):
+            acts = ", ".join(f"{a} x{c}" for a, c in actions[pid].most_common())
+            table.add_row(
+                pid,
+                key_of[pid],
+                f"{first[pid]:.1f}-{last[pid]:.1f}",
+                str(frames[pid]),
+                f"{engaged[pid] / frames[pid]:.0%}",
+                acts or "-",
+            )
+        console.print(table)
+        for t, pid, what in events:
+            console.print(f"{t:6.1f} s  {pid} ({key_of.get(pid, '?')}) {what}")
+        console.print(
+            f"camera: {world.sensor.misses} missed detections, {world.sensor.switches} id switches"
+        )
+        write_gaze_csv(out, samples)
+        console.print(f"{len(samples)} gaze samples written to {out}; score them with: "
+                      f"regard dgei {out}")

@@ -42,7 +42,7 @@ import math
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
-from itertools import islice, repeat
+from itertools import repeat
 
 import numpy as np
 import numpy.typing as npt
@@ -225,25 +225,21 @@ class RandomPool:
         ``normal()`` is one draw from N(0, 1).
     """
 
-    __slots__ = ("_normal_stream", "_rng", "normal", "uniform")
+    __slots__ = ("_rng", "normal", "uniform")
 
     def __init__(self, rng: np.random.Generator, chunk: int = 4096) -> None:
         if chunk < 1:
             raise ConfigError(f"RandomPool.chunk={chunk} must be >= 1")
         self._rng = rng
         uniforms = _stream(rng.random, chunk)
-        self._normal_stream = _stream(rng.standard_normal, chunk)
+        normals = _stream(rng.standard_normal, chunk)
         self.uniform: Callable[[], float] = uniforms.__next__
-        self.normal: Callable[[], float] = self._normal_stream.__next__
+        self.normal: Callable[[], float] = normals.__next__
 
     @property
     def rng(self) -> np.random.Generator:
         """The generator behind the pool (for vectorised draws that bypass it)."""
         return self._rng
-
-    def normals(self, n: int) -> list[float]:
-        """``n`` draws from N(0, 1) as a list (the same stream as :attr:`normal`)."""
-        return list(islice(self._normal_stream, n))
 
 
 def make_samples(

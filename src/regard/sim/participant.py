@@ -24,14 +24,16 @@ The response model, each mechanism a documented parameter of :class:`SeatedParti
 4. **Habituation.** Unchanging stimulation loses its pull: the drive is scaled by ``1 - H`` with
    H rising towards ``habituation_max`` with time constant ``habituation_tau_s``; a change
    dishabituates in proportion to its size.
-5. **The video pulls gaze back.** Gaze is a semi-Markov sequence of fixations over AOIs: after
-   each fixation the person stays on the AOI with a probability set by its mean dwell time
-   (robot dwells lengthen from ``robot_dwell_min_s`` to ``robot_dwell_s`` = 3.3 s, the preferred
-   mutual-gaze duration of Binetti et al. 2016, as attraction grows; screen dwells last
-   ``screen_dwell_s`` and shorten when the robot pulls hard), otherwise picks the next AOI with
-   probabilities chosen so that the long-run share of time on the robot equals ``a``. Between the
-   robot's AOIs, the head draws more of the gaze when the robot looks at the person (head level
-   2: mutual gaze), the body more when it gestures.
+5. **The video pulls gaze back.** Whatever the robot does not win goes to the video: gaze
+   alternates between robot and screen as an alternating renewal process of fixations, with
+   mean dwells ``a' C`` on the robot and ``(1 - a') C`` on the video (``a'`` the robot's share
+   of the time not spent elsewhere), so the long-run share is exactly ``a``. The cycle ``C`` is
+   short (``balanced_cycle_s``, about a second on each) when the two pull equally and long
+   (``max_cycle_s``) when one dominates: sustained looking under high intensity, brisk partial
+   looking under intermediate intensity. Short excursions "elsewhere" take ``elsewhere_share``
+   of the time. Between the robot's AOIs, the head draws more of the gaze when the robot looks
+   at the person (head level 2: mutual gaze), the body more when it gestures; bouts on one part
+   last ~3.3 s (Binetti et al. 2016).
 6. **Noise and dropouts**, from :mod:`regard.sim.gaze_process`: fixation durations, saccades,
    per-sample angular noise, blinks and lost faces (``valid=False``, a few percent of samples),
    rare wrong labels.
@@ -46,6 +48,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from itertools import repeat
+from operator import add, truediv
 
 import numpy as np
 
@@ -120,16 +123,16 @@ class SeatedParticipantParams:
     """Time constant with which habituation builds up under unchanged levels, s."""
     dishabituation: float = 2.0
     """A change of weighted size c removes a fraction min(1, dishabituation x c) of habituation."""
-    robot_dwell_min_s: float = 0.6
-    """Mean dwell on the robot when barely attracted, s: a brief glance."""
-    robot_dwell_s: float = 3.3
-    """Mean dwell on the robot when fully attracted, s: the preferred eye-contact duration of
-    3.3 s (Binetti et al. 2016)."""
-    screen_dwell_s: float = 4.0
-    """Mean dwell on the video when the robot does not pull, s: the video's hold on the person."""
-    screen_shortening: float = 0.75
-    """Fraction by which screen dwells shorten under full attraction (quick checks of the video
-    between long looks at the robot)."""
+    balanced_cycle_s: float = 2.0
+    """Mean time for one look at the robot plus one at the video when the two pull equally, s:
+    about a second on each, so a 3-s DGEI window sees sustained *partial* robot-directed gaze
+    (MGM, 000 §IV-B: "momentarily attending to the video before re-engaging")."""
+    max_cycle_s: float = 8.0
+    """The same cycle when one side dominates, s: under strong attraction the person looks at
+    the robot for several seconds at a time with quick checks of the video (HGM, 000 §IV-B:
+    "intermittently attending to the video"), and vice versa."""
+    cycle_exponent: float = 2.0
+    """Shape of the cycle between the two: ``balanced + (max - balanced) |2 a' - 1|^k``."""
     elsewhere_share: float = 0.03
     """Share of time looking at neither robot nor screen."""
     elsewhere_dwell_s: float = 0.6
@@ -139,7 +142,8 @@ class SeatedParticipantParams:
     draw gaze more than bodies do."""
     part_switch_prob: float = 0.1
     """Per-fixation probability of re-choosing between the robot's head and body during a look
-    at the robot."""
+    at the robot: with ~0.33 s per fixation a bout on one part lasts ~3.3 s on average, the
+    preferred eye-contact duration (Binetti et al. 2016)."""
     fixation: FixationParams = field(default_factory=FixationParams)
     """Fixation and saccade timing, estimator noise."""
     dropout: DropoutParams = field(default_factory=DropoutParams)
@@ -169,10 +173,9 @@ class SeatedParticipantParams:
         _check("habituation_max", self.habituation_max, 0.0, 1.0)
         _check("habituation_tau_s", self.habituation_tau_s, 0.01, 1e5)
         _check("dishabituation", self.dishabituation, 0.0, 100.0)
-        _check("robot_dwell_min_s", self.robot_dwell_min_s, 0.05, 60.0)
-        _check("robot_dwell_s", self.robot_dwell_s, self.robot_dwell_min_s, 60.0)
-        _check("screen_dwell_s", self.screen_dwell_s, 0.05, 600.0)
-        _check("screen_shortening", self.screen_shortening, 0.0, 0.95)
+        _check("balanced_cycle_s", self.balanced_cycle_s, 0.2, 60.0)
+        _check("max_cycle_s", self.max_cycle_s, self.balanced_cycle_s, 600.0)
+        _check("cycle_exponent", self.cycle_exponent, 0.1, 10.0)
         _check("elsewhere_share", self.elsewhere_share, 0.0, 0.5)
         _check("elsewhere_dwell_s", self.elsewhere_dwell_s, 0.05, 60.0)
         _check("head_bias", self.head_bias, 0.0, 1.0)
@@ -230,6 +233,9 @@ def attraction(drive: float, params: SeatedParticipantParams) -> float:
     g = max(0.0, (lz - l0) / (1.0 - l0))
     return params.attention_min + (params.attention_max - params.attention_min) * g
 
+
+_STAY_REFRESH_S = 0.2
+"""How often the dwell (stay) probabilities follow the changing attention, seconds."""
 
 # AOI indices inside the participant (the layout is reordered into this order).
 _HEAD, _BODY, _SCREEN, _ELSE = 0, 1, 2, 3
@@ -309,6 +315,10 @@ class SeatedParticipant:
             fix.min_s,
         )
         self._p_head = p.head_bias
+        # Excursions elsewhere: per-fixation probability that gives the share elsewhere_share.
+        e = p.elsewhere_share
+        self._p_excursion = e * self._mean_interval / (p.elsewhere_dwell_s * (1.0 - e))
+        self._share_scale = 1.0 / (1.0 - e)
         self._pool: RandomPool | None = None
         if rng is not None:
             self.reset(rng)
@@ -323,6 +333,12 @@ class SeatedParticipant:
         self._uniform = self._pool.uniform
         self._normal = self._pool.normal
         self._p_head = self.params.head_bias
+        self._home = _SCREEN
+        self._noise: list[float] = []
+        self._noise_at = 0
+        self._stay_until = -math.inf
+        self._stay_robot = 0.0
+        self._stay_screen = 0.0
         self._levels: BehaviorLevels | None = None
         self._x = (0.0, 0.0, 0.0, 0.0)
         self._drive = 0.0
@@ -457,6 +473,7 @@ class SeatedParticipant:
             self._habituation = habituation * (1.0 - min(1.0, p.dishabituation * change))
             self._t_ref = t
         self._levels = levels
+        self._stay_until = -math.inf
         self._x = x
         self._drive = stimulus_drive(x, self._weights)
         # Head or body: mutual gaze (head level) draws the eyes to the face, gestures the body.
@@ -484,6 +501,26 @@ class SeatedParticipant:
         g = (1.0 / (1.0 + math.exp(-z)) - l0) * inv_norm if z > -700.0 else 0.0
         return a_min + span * g if g > 0.0 else a_min
 
+    def _update_stay(self, t: float) -> None:
+        """Per-fixation stay probabilities on robot and video from the attention at ``t``.
+
+        Robot and video alternate as an alternating renewal process: mean dwells ``a' C`` and
+        ``(1 - a') C`` give the robot the share ``a'`` of the time not spent elsewhere. They are
+        re-evaluated every ``_STAY_REFRESH_S`` (novelty and habituation change over seconds).
+        """
+        p = self.params
+        f = self._mean_interval
+        share = self._attention(t) * self._share_scale
+        share = min(1.0 - 1e-9, max(1e-9, share))
+        cycle = p.balanced_cycle_s + (p.max_cycle_s - p.balanced_cycle_s) * abs(
+            2.0 * share - 1.0
+        ) ** p.cycle_exponent
+        # No dwell is shorter than one fixation: stretch the cycle, keeping the ratio.
+        cycle = max(cycle, f / share, f / (1.0 - share))
+        self._stay_robot = 1.0 - f / (share * cycle)
+        self._stay_screen = 1.0 - f / ((1.0 - share) * cycle)
+        self._stay_until = t + _STAY_REFRESH_S
+
     def _next_fixation(
         self, onset: float, cur: tuple[float, float, int, float, float]
     ) -> tuple[tuple[float, float, int, float, float], float]:
@@ -494,45 +531,38 @@ class SeatedParticipant:
         """
         p = self.params
         uniform = self._uniform
-        a = self._attention(onset)
-        span = p.attention_max - p.attention_min
-        r = (a - p.attention_min) / span if span > 0 else 0.0
-        dwell_robot = p.robot_dwell_min_s + (p.robot_dwell_s - p.robot_dwell_min_s) * r
-        dwell_screen = p.screen_dwell_s * (1.0 - p.screen_shortening * r)
+        f = self._mean_interval
         current = cur[2]
-        on_robot = current <= _BODY
-        if on_robot:
-            dwell = dwell_robot
-        elif current == _SCREEN:
-            dwell = dwell_screen
-        else:
-            dwell = p.elsewhere_dwell_s
-        stay = 1.0 - self._mean_interval / dwell
         u = uniform()
-        if u < stay:
-            # Stay on the AOI; during a look at the robot, now and then re-choose head or body.
-            aoi = current
-            if on_robot and u < stay * p.part_switch_prob:
-                aoi = _HEAD if u / (stay * p.part_switch_prob) < self._p_head else _BODY
-        else:
-            # Choice probabilities proportional to target share / mean dwell make the long-run
-            # share of time on each group (robot, screen, elsewhere) equal its target share:
-            # the stationary distribution of this semi-Markov chain.
-            e = p.elsewhere_share
-            w_robot = a / dwell_robot
-            w_screen = max(0.0, 1.0 - a - e) / dwell_screen
-            w_else = e / p.elsewhere_dwell_s
-            u = (
-                (u - stay) / (1.0 - stay) * (w_robot + w_screen + w_else)
-                if stay > 0
-                else (u * (w_robot + w_screen + w_else))
-            )
-            if u < w_robot:
-                aoi = current if on_robot else _HEAD if u / w_robot < self._p_head else _BODY
-            elif u < w_robot + w_screen:
-                aoi = _SCREEN
+        if current == _ELSE:
+            # A look elsewhere ends after elsewhere_dwell_s on average and returns to where the
+            # person was looking before (robot or video).
+            if u < f / p.elsewhere_dwell_s:
+                aoi = self._home if self._home != _ELSE else _SCREEN
+                if aoi <= _BODY:
+                    aoi = _HEAD if uniform() < self._p_head else _BODY
             else:
                 aoi = _ELSE
+        elif u < self._p_excursion:
+            self._home = current
+            aoi = _ELSE
+        else:
+            # Robot and video alternate as an alternating renewal process: mean dwells
+            # a' C and (1 - a') C give the robot the share a' of the time not spent elsewhere.
+            u = (u - self._p_excursion) / (1.0 - self._p_excursion)
+            if onset >= self._stay_until:
+                self._update_stay(onset)
+            on_robot = current <= _BODY
+            stay = self._stay_robot if on_robot else self._stay_screen
+            if u < stay:
+                aoi = current
+                # During a look at the robot, now and then re-choose head or body.
+                if on_robot and u < stay * p.part_switch_prob:
+                    aoi = _HEAD if u / (stay * p.part_switch_prob) < self._p_head else _BODY
+            elif on_robot:
+                aoi = _SCREEN
+            else:
+                aoi = _HEAD if (u - stay) / (1.0 - stay) < self._p_head else _BODY
         (cy, cp), (hy, hp) = self._centre[aoi], self._half[aoi]
         yaw = cy + hy * (2.0 * uniform() - 1.0)
         pitch = cp + hp * (2.0 * uniform() - 1.0)
@@ -567,7 +597,7 @@ class SeatedParticipant:
         n = k1 - k0
         if n <= 0:
             return []
-        ts = [k / rate for k in range(k0, k1)]
+        ts = list(map(truediv, range(k0, k1), repeat(rate)))
         labels = self._label_names
         yaw: list[float] = []
         pitch: list[float] = []
@@ -591,10 +621,9 @@ class SeatedParticipant:
             pitch.extend(repeat(p1, m))
             aoi.extend(repeat(labels[target], m))
         pool = self._require_pool()
-        sd = self._noise_rad
-        noise = pool.normals(2 * n)
-        yaw = [y + sd * z for y, z in zip(yaw, noise[:n], strict=True)]
-        pitch = [v + sd * z for v, z in zip(pitch, noise[n:], strict=True)]
+        noise = self._angle_noise(2 * n)
+        yaw = list(map(add, yaw, noise[:n]))
+        pitch = list(map(add, pitch, noise[n:]))
         # Wrong labels: a Bernoulli process over the sample grid, walked by geometric gaps.
         while self._next_flip < k1:
             i = self._next_flip - k0
@@ -619,6 +648,17 @@ class SeatedParticipant:
         self.n_samples += n
         self.n_dropped += lost
         return make_samples(ts, self.person_id, yaw, pitch, aoi, confidence, valid)
+
+    def _angle_noise(self, n: int) -> list[float]:
+        """``n`` draws of the per-sample angular noise, radians, from a pre-scaled buffer."""
+        if self._noise_at + n > len(self._noise):
+            chunk = max(4096, n)
+            rng = self._require_pool().rng
+            self._noise = (rng.standard_normal(chunk) * self._noise_rad).tolist()
+            self._noise_at = 0
+        values = self._noise[self._noise_at : self._noise_at + n]
+        self._noise_at += n
+        return values
 
     def _flip_gap(self) -> int:
         """Samples until the next wrong label: geometric with the flip probability."""

@@ -12,7 +12,7 @@ modulation"; a fixed behaviour level must not reach every goal for everyone):
   1.5: profiles range from "reacts mostly to voice" to "reacts mostly to motion").
 - **Threshold** of the attraction curve varies around the median person's (normal, sd 0.1): the
   same intermediate level is medium for one person, low or high for another.
-- **Width, novelty gain and time constant, habituation, dwell times and blink rates** vary
+- **Width, novelty gain and time constant, habituation, gaze tempo and blink rates** vary
   log-normally around the median person's values (positive, right-skewed quantities; blink rates
   are log-normal across people per Bentivoglio et al. 1997).
 
@@ -62,7 +62,7 @@ class PopulationConfig:
     habituation_range: tuple[float, float] = (0.05, 0.35)
     """Uniform range of the maximal habituation."""
     dwell_log_sd: float = 0.3
-    """Log-normal spread of the mean robot and screen dwell times."""
+    """Log-normal spread of the gaze tempo (balanced and maximal robot/video cycle)."""
     head_bias_sd: float = 0.1
     """Standard deviation of the head share of robot-directed gaze (clipped to [0.2, 0.9])."""
     blink_log_sd: float = 0.4
@@ -138,8 +138,8 @@ class ParticipantPopulation:
         novelty_gain = lognormal(m.novelty_gain, c.novelty_log_sd)
         novelty_tau = float(np.clip(lognormal(m.novelty_tau_s, c.novelty_log_sd), 2.0, 15.0))
         habituation = float(rng.uniform(*c.habituation_range))
-        robot_dwell = float(np.clip(lognormal(m.robot_dwell_s, c.dwell_log_sd), 1.0, 10.0))
-        screen_dwell = float(np.clip(lognormal(m.screen_dwell_s, c.dwell_log_sd), 1.0, 20.0))
+        balanced = float(np.clip(lognormal(m.balanced_cycle_s, c.dwell_log_sd), 0.8, 6.0))
+        longest = float(np.clip(lognormal(m.max_cycle_s, c.dwell_log_sd), 3.0, 30.0))
         head_bias = float(np.clip(m.head_bias + c.head_bias_sd * rng.standard_normal(), 0.2, 0.9))
         blink = lognormal(m.dropout.blink_rate_per_min, c.blink_log_sd)
         dropout: DropoutParams = replace(m.dropout, blink_rate_per_min=min(blink, 60.0))
@@ -153,8 +153,8 @@ class ParticipantPopulation:
             novelty_gain=min(novelty_gain, 10.0),
             novelty_tau_s=novelty_tau,
             habituation_max=habituation,
-            robot_dwell_s=max(robot_dwell, m.robot_dwell_min_s),
-            screen_dwell_s=screen_dwell,
+            balanced_cycle_s=balanced,
+            max_cycle_s=max(longest, balanced),
             head_bias=head_bias,
             dropout=dropout,
             fixation=fixation,

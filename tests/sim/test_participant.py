@@ -1,0 +1,322 @@
+"""The seated participant of regard.sim.participant: each documented mechanism, pinned."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from regard.errors import ConfigError
+from regard.sim.participant import (
+    SeatedParticipant,
+    SeatedParticipantParams,
+    attraction,
+    change_magnitude,
+    normalized_levels,
+    robot_share,
+    stimulus_drive,
+)
+from regard.types import BehaviorLevels, GazeSample, Participant, is_robot_aoi
+
+ZERO = BehaviorLevels(0, 0, 0, 0)
+MID = BehaviorLevels(1, 2, 5, 5)
+MAX = BehaviorLevels(2, 4, 10, 10)
+
+
+def run(p: SeatedParticipant, levels: BehaviorLevels, seconds: float, t0: float = 0.0,
+        dt: float = 3.0) -> list[GazeSample]:
+    out: list[GazeSample] = []
+    t = t0
+    while t < t0 + seconds - 1e-9:
+        out.extend(p.respond(levels, t, dt))
+        t += dt
+    return out
+
+
+def share(samples: list[GazeSample]) -> float:
+    return robot_share(samples)
+
+
+# -- the pure functions ----------------------------------------------------------------------
+
+
+def test_normalized_levels_divide_by_each_maximum() -> None:
+    """000 §III-B-1 ranges: head 0-2, navigation 0-4, gesture 0-10, volume 0-10."""
+    assert normalized_levels(BehaviorLevels(1, 3, 5, 10)) == (0.5, 0.75, 0.5, 1.0)
+
+
+def test_stimulus_drive_is_the_weighted_mean() -> None:
+    # (1 * 1.0 + 3 * 0.5) / (1 + 3) = 0.625
+    assert stimulus_drive((1.0, 0.0, 0.0, 0.5), (1.0, 0.0, 0.0, 3.0)) == pytest.approx(0.625)
+
+
+def test_change_magnitude_by_hand() -> None:
+    # (2 * |0.5 - 0| + 1 * 0 + 2 * |1 - 0.5| + 0) / (2 + 1 + 2 + 0) = 2 / 5
+    got = change_magnitude((0.0, 0.0, 0.5, 0.0), (0.5, 0.0, 1.0, 0.0), (2.0, 1.0, 2.0, 0.0))
+    assert got == pytest.approx(0.4)
+
+
+def test_attraction_is_exactly_the_floor_at_zero_drive() -> None:
+    params = SeatedParticipantParams()
+    assert attraction(0.0, params) == params.attention_min
+
+
+def test_attraction_at_the_threshold_by_hand() -> None:
+    params = SeatedParticipantParams(threshold=0.4, width=0.1, attention_min=0.0,
+                                     attention_max=0.9)
+    l0 = 1.0 / (1.0 + math.exp(4.0))
+    expected = 0.9 * (0.5 - l0) / (1.0 - l0)
+    assert attraction(0.4, params) == pytest.approx(expected)
+
+
+def test_attraction_saturates_at_the_ceiling() -> None:
+    params = SeatedParticipantParams()
+    assert attraction(3.0, params) == pytest.approx(params.attention_max, abs=1e-6)
+
+
+@given(st.floats(0.0, 2.0), st.floats(0.0, 2.0))
+@settings(max_examples=60, deadline=None)
+def test_attraction_is_monotone_and_bounded(d1: float, d2: float) -> None:
+    params = SeatedParticipantParams()
+    lo, hi = sorted((d1, d2))
+    a_lo, a_hi = attraction(lo, params), attraction(hi, params)
+    assert params.attention_min <= a_lo <= a_hi <= params.attention_max
+
+
+# -- the protocol, the sample grid, determinism ---------------------------------------------------
+
+
+def test_implements_the_participant_protocol() -> None:
+    assert isinstance(SeatedParticipant(), Participant)
+
+
+def test_one_three_second_step_is_ninety_samples_on_the_30_hz_grid(rng: np.random.Generator) -> None:
+    p = SeatedParticipant(rng=rng)
+    samples = p.respond(MID, 0.0, 3.0)
+    assert len(samples) == 90
+    assert [s.t for s in samples] == [k / 30 for k in range(90)]
+    assert {s.aoi for s in samples if s.valid} <= {"robot_head", "robot_body", "screen",
+                                                   "elsewhere"}
+    more = p.respond(MID, 3.0, 3.0)
+    assert more[0].t == pytest.approx(3.0) and len(more) == 90
+
+
+def test_small_steps_give_the_same_grid_as_one_big_step(seed: int) -> None:
+    small = run(SeatedParticipant(rng=np.random.default_rng(seed)), MID, 6.0, dt=0.05)
+    big = SeatedParticipant(rng=np.random.default_rng(seed)).respond(MID, 0.0, 6.0)
+    assert [s.t for s in small] == pytest.approx([s.t for s in big])
+    assert len(small) == 180
+
+
+def test_same_seed_same_samples_different_seed_different(seed: int) -> None:
+    def session(s: int) -> list[GazeSample]:
+        p = SeatedParticipant(rng=np.random.default_rng(s))
+        return run(p, MID, 30.0) + run(p, MAX, 30.0, t0=30.0)
+
+    a, b, c = session(seed), session(seed), session(seed + 1)
+    assert [(x.t, x.aoi, x.valid) for x in a] == [(x.t, x.aoi, x.valid) for x in b]
+    assert [x.yaw for x in a if x.valid] == [x.yaw for x in b if x.valid]
+    assert [x.aoi for x in a] != [x.aoi for x in c]
+
+
+def test_reset_starts_over(seed: int) -> None:
+    p = SeatedParticipant(rng=np.random.default_rng(seed))
+    first = run(p, MID, 9.0)
+    p.reset(np.random.default_rng(seed))
+    again = run(p, MID, 9.0)
+    assert [(s.t, s.aoi) for s in first] == [(s.t, s.aoi) for s in again]
+
+
+def test_a_gap_in_time_is_allowed_and_skips_samples(rng: np.random.Generator) -> None:
+    p = SeatedParticipant(rng=rng)
+    p.respond(MID, 0.0, 3.0)
+    later = p.respond(MID, 10.0, 3.0)
+    assert later[0].t == pytest.approx(10.0) and len(later) == 90
+
+
+# -- the response mechanisms --------------------------------------------------------------------
+
+
+def test_robot_gaze_rises_with_intensity_for_the_median_person(seed: int) -> None:
+    """Issue 3: more intense behaviour draws more robot-directed gaze, saturating."""
+    shares = [share(run(SeatedParticipant(rng=np.random.default_rng(seed)), lv, 120.0))
+              for lv in (ZERO, BehaviorLevels(1, 2, 3, 3), MID, MAX)]
+    assert shares == sorted(shares)
+    assert shares[0] < 0.03  # "suppressed visual engagement to near zero levels" (000 §IV-B)
+    assert shares[-1] > 0.85  # sustained looking (000 §IV-B, HGM)
+
+
+def test_long_run_share_matches_the_attention_target(seed: int) -> None:
+    """The alternating renewal process gives the robot exactly the share a (no habituation)."""
+    params = SeatedParticipantParams(habituation_max=0.0)
+    p = SeatedParticipant(params, rng=np.random.default_rng(seed))
+    samples = run(p, MID, 900.0, dt=30.0)
+    target = p.attention_at(900.0)
+    assert 0.3 < target < 0.8
+    assert share(samples) == pytest.approx(target, abs=0.04)
+    elsewhere = sum(s.aoi == "elsewhere" for s in samples if s.valid) / sum(
+        s.valid for s in samples
+    )
+    assert elsewhere == pytest.approx(params.elsewhere_share, abs=0.02)
+
+
+def test_the_inner_loop_attention_equals_the_readable_formula(rng: np.random.Generator) -> None:
+    p = SeatedParticipant(rng=rng)
+    run(p, MID, 30.0)
+    p.respond(MAX, 30.0, 3.0)
+    for t in (30.0, 31.5, 45.0, 200.0):
+        assert p.attention_at(t) == pytest.approx(attraction(p._effective_drive(t), p.params))
+
+
+def test_novelty_surge_after_a_change_fades_within_about_20_s(rng: np.random.Generator) -> None:
+    """000 §IV-A: "an initial spike in gaze engagement during the first 10-20 seconds"."""
+    p = SeatedParticipant(SeatedParticipantParams(habituation_max=0.0), rng=rng)
+    run(p, BehaviorLevels(0, 1, 1, 1), 60.0)
+    steady_before = p.attention_at(60.0)
+    p.respond(BehaviorLevels(1, 2, 3, 3), 60.0, 3.0)
+    after = [p.attention_at(60.0 + d) for d in (0.0, 5.0, 10.0, 20.0, 60.0)]
+    assert after == sorted(after, reverse=True)
+    steady_after = after[-1]
+    assert after[0] > steady_after + 0.2  # a clear spike
+    assert after[3] - steady_after < 0.25 * (after[0] - steady_after)  # mostly gone by 20 s
+    assert steady_after > steady_before
+
+
+def test_novelty_surge_shows_in_the_samples_over_a_population(seed: int) -> None:
+    early, late = [], []
+    for i in range(12):
+        p = SeatedParticipant(SeatedParticipantParams(habituation_max=0.0),
+                              rng=np.random.default_rng([seed, i]))
+        run(p, ZERO, 30.0)
+        early.append(share(run(p, BehaviorLevels(1, 2, 3, 3), 9.0, t0=30.0)))
+        run(p, BehaviorLevels(1, 2, 3, 3), 30.0, t0=39.0)
+        late.append(share(run(p, BehaviorLevels(1, 2, 3, 3), 30.0, t0=69.0)))
+    assert np.mean(early) > np.mean(late) + 0.1
+
+
+def test_habituation_lowers_attention_under_unchanging_levels(rng: np.random.Generator) -> None:
+    params = SeatedParticipantParams(habituation_max=0.3, habituation_tau_s=60.0)
+    p = SeatedParticipant(params, rng=rng)
+    p.respond(MID, 0.0, 3.0)
+    a0, a60, a600 = (p.attention_at(t) for t in (0.0, 60.0, 600.0))
+    assert a0 > a60 > a600
+    drive = stimulus_drive(normalized_levels(MID), params.sensitivity)
+    assert a600 == pytest.approx(attraction(drive * (1 - 0.3), params), abs=1e-4)
+
+
+def test_a_change_dishabituates(rng: np.random.Generator) -> None:
+    params = SeatedParticipantParams(habituation_max=0.3, habituation_tau_s=60.0, novelty_gain=0)
+    p = SeatedParticipant(params, rng=rng)
+    run(p, MID, 300.0, dt=30.0)
+    habituated = p.attention_at(300.0)
+    p.respond(BehaviorLevels(1, 2, 5, 6), 300.0, 3.0)  # a small change
+    p.respond(MID, 303.0, 3.0)  # and back
+    assert p.attention_at(306.0) > habituated
+
+
+def test_sensitivities_make_people_react_to_different_channels(seed: int) -> None:
+    voice = SeatedParticipantParams(sensitivity=(0.05, 0.05, 0.05, 1.0))
+    motion = SeatedParticipantParams(sensitivity=(0.05, 0.05, 1.0, 0.05))
+    loud_still = BehaviorLevels(0, 0, 0, 10)
+    for params, expected_high in ((voice, True), (motion, False)):
+        p = SeatedParticipant(params, rng=np.random.default_rng(seed))
+        assert (share(run(p, loud_still, 60.0)) > 0.5) is expected_high
+
+
+def test_mutual_gaze_draws_the_eyes_to_the_robot_head(seed: int) -> None:
+    def head_share(levels: BehaviorLevels) -> float:
+        samples = run(SeatedParticipant(rng=np.random.default_rng(seed)), levels, 300.0)
+        robot = [s for s in samples if s.valid and is_robot_aoi(s.aoi)]
+        return sum(s.aoi == "robot_head" for s in robot) / len(robot)
+
+    assert head_share(BehaviorLevels(2, 2, 4, 6)) > head_share(BehaviorLevels(0, 2, 8, 8)) + 0.15
+
+
+def test_dropouts_are_a_few_percent_and_carry_no_gaze(rng: np.random.Generator) -> None:
+    p = SeatedParticipant(rng=rng)
+    samples = run(p, MID, 300.0)
+    lost = [s for s in samples if not s.valid]
+    assert 0.01 < len(lost) / len(samples) < 0.08
+    assert p.n_dropped == len(lost) and p.n_samples == len(samples)
+    assert all(s.aoi is None and math.isnan(s.yaw) and s.confidence == 0.0 for s in lost)
+    assert all(s.confidence == 1.0 and math.isfinite(s.yaw) for s in samples if s.valid)
+
+
+def test_angles_lie_in_the_labelled_area(rng: np.random.Generator) -> None:
+    samples = run(SeatedParticipant(SeatedParticipantParams(
+        fixation=dataclasses.replace(SeatedParticipantParams().fixation, noise_deg=0.0),
+        dropout=dataclasses.replace(SeatedParticipantParams().dropout, label_flip_prob=0.0),
+    ), rng=rng), MID, 60.0)
+    screen = [s for s in samples if s.aoi == "screen"]
+    head = [s for s in samples if s.aoi == "robot_head"]
+    # Screen centre -32 deg, half width 14 deg; robot head at 0 +- 5 deg (saccade samples may
+    # lie on the way, so compare medians).
+    assert -46 < math.degrees(float(np.median([s.yaw for s in screen]))) < -18
+    assert abs(math.degrees(float(np.median([s.yaw for s in head])))) < 5
+
+
+# -- errors --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        pytest.param(lambda p: p.respond((1, 2, 3, 4), 0.0, 3.0), "respond needs BehaviorLevels",
+                     id="not-levels"),
+        pytest.param(lambda p: p.respond(MID, float("nan"), 3.0), r"t=nan must be a finite",
+                     id="nan-time"),
+        pytest.param(lambda p: p.respond(MID, 0.0, 0.0), r"dt=0.0 must be a finite duration > 0",
+                     id="zero-dt"),
+        pytest.param(lambda p: p.respond(MID, 0.0, -1.0), r"dt=-1.0", id="negative-dt"),
+    ],
+)
+def test_invalid_calls_raise_clear_errors(call: object, message: str,
+                                          rng: np.random.Generator) -> None:
+    p = SeatedParticipant(rng=rng)
+    with pytest.raises(ConfigError, match=message):
+        call(p)  # type: ignore[operator]
+
+
+def test_time_must_not_run_backwards(rng: np.random.Generator) -> None:
+    p = SeatedParticipant(rng=rng)
+    p.respond(MID, 0.0, 3.0)
+    with pytest.raises(ConfigError, match=r"t=1.0 s lies before the end of the previous call"):
+        p.respond(MID, 1.0, 3.0)
+
+
+def test_respond_before_reset_is_an_error() -> None:
+    with pytest.raises(ConfigError, match=r"respond called before reset\(rng\)"):
+        SeatedParticipant().respond(MID, 0.0, 3.0)
+
+
+def test_invalid_levels_are_refused_by_behavior_levels() -> None:
+    with pytest.raises(ConfigError, match="BehaviorLevels.gesture=11 is outside its range 0..10"):
+        BehaviorLevels(1, 2, 11, 0)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        pytest.param({"threshold": -0.1},
+                     r"SeatedParticipantParams.threshold=-0.1 is outside its allowed range",
+                     id="threshold"),
+        pytest.param({"sensitivity": (0.0, 0.0, 0.0, 0.0)}, "must have a positive sum",
+                     id="sensitivity-sum"),
+        pytest.param({"sensitivity": (1.0, 1.0)}, "needs 4 weights", id="sensitivity-len"),
+        pytest.param({"attention_max": 0.99}, "must not exceed 1", id="no-time-for-screen"),
+        pytest.param({"max_cycle_s": 1.0}, r"max_cycle_s=1.0 is outside", id="cycle-order"),
+        pytest.param({"layout": ()}, "must hold exactly the AOIs", id="layout"),
+    ],
+)
+def test_bad_participant_parameters(kwargs: dict[str, object], message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        SeatedParticipantParams(**kwargs)  # type: ignore[arg-type]
+
+
+def test_bad_rate() -> None:
+    with pytest.raises(ConfigError, match=r"rate_hz=0.5 is outside \[1, 1000\] Hz"):
+        SeatedParticipant(rate_hz=0.5)
