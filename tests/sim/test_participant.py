@@ -94,7 +94,7 @@ def test_implements_the_participant_protocol() -> None:
     assert isinstance(SeatedParticipant(), Participant)
 
 
-def test_one_three_second_step_is_ninety_samples_on_the_30_hz_grid(rng: np.random.Generator) -> None:
+def test_one_three_second_step_is_ninety_samples_at_30_hz(rng: np.random.Generator) -> None:
     p = SeatedParticipant(rng=rng)
     samples = p.respond(MID, 0.0, 3.0)
     assert len(samples) == 90

@@ -63,11 +63,8 @@ def scene_samples(
             out.append(GazeSample(o.t, o.person_id, confidence=0.0, valid=False))
             continue
         on_robot = math.hypot(o.gaze.yaw, o.gaze.pitch) <= robot_cone_rad
-        out.append(
-            GazeSample(
-                o.t, o.person_id, o.gaze.yaw, o.gaze.pitch, "robot_head" if on_robot else "elsewhere"
-            )
-        )
+        label = "robot_head" if on_robot else "elsewhere"
+        out.append(GazeSample(o.t, o.person_id, o.gaze.yaw, o.gaze.pitch, label))
     return out
 
 
@@ -90,8 +87,8 @@ def register(app: typer.Typer) -> None:
             None, "--person", min=0, help="Individual of the population (default: the median)."
         ),
         every: float = typer.Option(10.0, "--every", min=1.0, help="Report period, seconds."),
-        out: Path = typer.Option(
-            Path("sim_participant.csv"), "--out", help="Gaze CSV to write (readable by "
+        out: str = typer.Option(
+            "sim_participant.csv", "--out", help="Gaze CSV to write (readable by "
             "regard dgei)."
         ),
     ) -> None:
@@ -130,7 +127,7 @@ def register(app: typer.Typer) -> None:
             )
             t += dt
         console.print(table)
-        write_gaze_csv(out, samples)
+        write_gaze_csv(Path(out), samples)
         console.print(
             f"{len(samples)} samples ({who.n_dropped} without a face) written to {out}; "
             f"score them with: regard dgei {out}"
@@ -146,8 +143,8 @@ def register(app: typer.Typer) -> None:
             12.0, "--robot-cone", min=0.0, help="Gaze within this many degrees of the camera "
             "counts as on the robot, in the CSV."
         ),
-        out: Path = typer.Option(
-            Path("sim_scene.csv"), "--out", help="Gaze CSV to write (readable by regard dgei)."
+        out: str = typer.Option(
+            "sim_scene.csv", "--out", help="Gaze CSV to write (readable by regard dgei)."
         ),
     ) -> None:
         """Run a scene with a still robot and report who came by and what they did."""
@@ -204,6 +201,6 @@ def register(app: typer.Typer) -> None:
         console.print(
             f"camera: {world.sensor.misses} missed detections, {world.sensor.switches} id switches"
         )
-        write_gaze_csv(out, samples)
+        write_gaze_csv(Path(out), samples)
         console.print(f"{len(samples)} gaze samples written to {out}; score them with: "
                       f"regard dgei {out}")
