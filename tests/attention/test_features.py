@@ -61,9 +61,9 @@ def test_head_point_falls_back_when_the_nose_is_missing() -> None:
 def test_lateral_axis_from_shoulders_or_robot_y() -> None:
     joints = _joints(2)
     joints[1, LEFT_SHOULDER] = np.nan
-    np.testing.assert_allclose(lateral_axis(joints), [[0.0, 1.0, 0.0], [0.0, 1.0, 0.0]])
+    np.testing.assert_allclose(lateral_axis(joints), [[0.0, 1.0], [0.0, 1.0]])
     joints[0, LEFT_SHOULDER] = (2.2, -0.2, 1.4)  # shoulders along x: the axis turns with them
-    np.testing.assert_allclose(lateral_axis(joints)[0], [1.0, 0.0, 0.0])
+    np.testing.assert_allclose(lateral_axis(joints)[0], [1.0, 0.0])
 
 
 def test_normaliser_averages_window_maxima_by_hand() -> None:
@@ -99,6 +99,15 @@ def test_wave_detected_from_lateral_oscillation_of_a_raised_hand() -> None:
     out = [waves.update(v, raised, 1 / 30.0)[0, 0] for v in _lateral_wave(2.0, 1.5)]
     assert not out[0]
     assert all(out[20:])  # two reversals (0.25 s apart at 2 Hz) are enough
+
+
+def test_unknown_lateral_velocity_has_no_direction() -> None:
+    waves = WaveDetector(capacity=1)
+    raised = np.array([[True, True]])
+    waves.update(np.array([[0.5, 0.5]]), raised, 0.1)
+    waves.update(np.array([[np.nan, -0.5]]), raised, 0.1)
+    np.testing.assert_array_equal(waves.sign[0], [1.0, -1.0])
+    np.testing.assert_allclose(waves.count[0], [0.0, 1.0])
 
 
 def test_no_wave_when_the_hand_is_down() -> None:

@@ -196,10 +196,11 @@ def curiosity_score(
     0.1353
     """
     f = np.asarray(f_distance, dtype=np.float64)
+    # np.add with a float dtype counts booleans (True + True = 2) instead of or-ing them.
+    hands_raised = np.add(raised_right, raised_left, dtype=np.float64)
     inner = (
-        profile.w_raised_hand * (np.asarray(raised_right, dtype=np.float64)
-                                 + np.asarray(raised_left, dtype=np.float64))
-        + profile.w_hand * (np.asarray(v_right) + np.asarray(v_left))
+        profile.w_raised_hand * hands_raised
+        + profile.w_hand * np.add(v_right, v_left)
         + profile.w_nose * np.asarray(v_nose)
         + profile.w_distance * f
     )

@@ -33,10 +33,12 @@ from regard.attention.curiosity import (
 from regard.attention.features import (
     HAND_FEATURE,
     LEFT_EYE,
+    LEFT_SHOULDER,
     LEFT_WRIST,
     NOSE,
     NOSE_FEATURE,
     RIGHT_EYE,
+    RIGHT_SHOULDER,
     RIGHT_WRIST,
     TRACKED_INDEX,
     TRACKED_JOINTS,
@@ -47,7 +49,6 @@ from regard.attention.features import (
     distance_factor,
     head_point,
     lateral_axis,
-    raised_hands,
 )
 from regard.attention.filters import OneEuroConfig, OneEuroFilter
 from regard.attention.frames import CameraExtrinsics
@@ -67,6 +68,9 @@ BoolArray = npt.NDArray[np.bool_]
 
 _FACE_ROWS = np.array([LEFT_EYE, RIGHT_EYE, NOSE])
 _SPEED_ROWS = np.array([RIGHT_WRIST, LEFT_WRIST, NOSE])
+_REFERENCE_OF_SPEED = np.array([HAND_FEATURE, HAND_FEATURE, NOSE_FEATURE])
+_WRISTS = np.array([RIGHT_WRIST, LEFT_WRIST])
+_SHOULDERS = np.array([RIGHT_SHOULDER, LEFT_SHOULDER])
 
 
 @dataclass(frozen=True, slots=True)
@@ -243,6 +247,30 @@ class AttentionFrame(Mapping[str, PersonAttention]):
         self.face = np.full((n, 3, 3), np.nan) if face is None else np.asarray(face)
         self._index: dict[str, int] | None = None
 
+    @classmethod
+    def _trusted(
+        cls,
+        t: float,
+        ids: Sequence[str],
+        phi: FloatArray,
+        theta: FloatArray,
+        present: BoolArray,
+        familiar: BoolArray,
+        been_poi: BoolArray,
+        distance_m: FloatArray,
+        raised: BoolArray,
+        waving: BoolArray,
+        speeds: FloatArray,
+        face: FloatArray,
+    ) -> AttentionFrame:
+        """The engine's constructor: arrays already of the right shapes and types, not copied."""
+        frame = cls.__new__(cls)
+        frame.t, frame.ids, frame.phi, frame.theta = t, list(ids), phi, theta
+        frame.present, frame.familiar, frame.been_poi = present, familiar, been_poi
+        frame.distance_m, frame.raised, frame.waving = distance_m, raised, waving
+        frame.speeds, frame.face, frame._index = speeds, face, None
+        return frame
+
     def row(self, person_id: str) -> int | None:
         """Row of ``person_id`` in the arrays, or ``None``."""
         if self._index is None:
@@ -404,27 +432,26 @@ class AttentionEngine:
         # _ingest filled measured[rows]; every other row stays NaN, which the filter holds.
         measured = self._scratch.measured[:n]
         valid = self._filter.update(measured, t, rows=n)
-        measured[rows] = np.nan
+        if rows:
+            measured[rows] = np.nan
+            self.stats.empty_skeletons += len(rows) - int(np.count_nonzero(valid[rows].any(1)))
 
         joints = self._filter.position[:n]
         velocity = self._filter.velocity[:n]
         moving = velocity[:, _SPEED_ROWS]
         speed = np.sqrt(np.einsum("ijk,ijk->ij", moving, moving))
-        fresh = valid[:, _SPEED_ROWS]
-        if fresh.any():
-            hand = np.where(fresh[:, :2], speed[:, :2], 0.0)
-            nose = np.where(fresh[:, 2], speed[:, 2], 0.0)
-            self._normaliser.observe(float(hand.max()), float(nose.max()), t)
+        if rows:
+            # Only fresh samples count towards the running maxima (speeds are >= 0).
+            sampled = speed * valid[:, _SPEED_ROWS]
+            self._normaliser.observe(float(sampled[:, :2].max()), float(sampled[:, 2].max()), t)
         else:
             self._normaliser.observe(math.nan, math.nan, t)
         ref = self._normaliser.reference_mps
-        cap = self.config.velocity.cap
-        speeds = np.clip(np.nan_to_num(speed / ref[[HAND_FEATURE, HAND_FEATURE, NOSE_FEATURE]]),
-                         0.0, cap)
+        speeds = np.minimum(speed / ref[_REFERENCE_OF_SPEED], self.config.velocity.cap)
 
-        raised = np.stack(raised_hands(joints, self.config.raised_hand_margin_m), axis=1)
-        axis = lateral_axis(joints)
-        lateral = np.einsum("ijk,ik->ij", velocity[:, [RIGHT_WRIST, LEFT_WRIST]], axis)
+        z = joints[:, :, 2]
+        raised = z[:, _WRISTS] > z[:, _SHOULDERS] + self.config.raised_hand_margin_m
+        lateral = np.einsum("ijk,ik->ij", velocity[:, _WRISTS, :2], lateral_axis(joints))
         waving = self._waves.update(lateral, raised, dt)
 
         head = head_point(joints) - self._robot_point
@@ -450,24 +477,16 @@ class AttentionEngine:
             theta, f, raised[:, 0], raised[:, 1], speeds[:, 0], speeds[:, 1], speeds[:, 2],
             prof, extra,
         )
-        phi = np.clip(np.nan_to_num(phi, nan=0.0), 0.0, self.phi_max) * present
+        # Bounded by construction; the clip is a guard against a misbehaving extra term.
+        phi = np.minimum(phi, self.phi_max)
+        phi *= present
         gb.phi[:n] = phi
         face = joints[:, _FACE_ROWS]
         gb.face[:n] = face
 
-        frame = AttentionFrame(
-            t,
-            gb.ids,
-            phi,
-            theta=theta,
-            present=present,
-            familiar=gb.familiar[:n].copy(),
-            been_poi=gb.been_poi[:n].copy(),
-            distance_m=distance,
-            raised=raised,
-            waving=waving,
-            speeds=speeds,
-            face=face,
+        frame = AttentionFrame._trusted(
+            t, gb.ids, phi, theta, present, gb.familiar[:n].copy(), gb.been_poi[:n].copy(),
+            distance, raised, waving, speeds, face,
         )
         self.latest = frame
         return frame
@@ -475,34 +494,32 @@ class AttentionEngine:
     def _ingest(self, observations: Sequence[PersonObservation], t: float) -> list[int]:
         """Register this frame's people and write their joints into the scratch buffer."""
         gb = self.guestbase
-        stats = self.stats
+        get_row = gb.get_row
+        observed: list[int] = []
         rows: list[int] = []
-        seen: set[str] = set()
         positions = []
         for obs in observations:
-            stats.observations += 1
-            pid = obs.person_id
-            if pid in seen:
-                stats.duplicate_ids += 1
-            seen.add(pid)
-            row = gb.get_row(pid)
+            row = get_row(obs.person_id)
             if row is None:
-                row = gb.add(pid, t)
-                logger.debug("guest %s appeared at t=%.3f", pid, t)
-            gb.last_seen[row] = t
+                row = gb.add(obs.person_id, t)
+                logger.debug("guest %s appeared at t=%.3f", obs.person_id, t)
+            observed.append(row)
             gb.observation[row] = obs
-            if obs.skeleton is None:
-                stats.without_skeleton += 1
-                continue
-            gb.skeleton[row] = obs.skeleton
-            rows.append(row)
-            positions.append(obs.skeleton.positions)
+            skeleton = obs.skeleton
+            if skeleton is not None:
+                gb.skeleton[row] = skeleton
+                rows.append(row)
+                positions.append(skeleton.positions)
+        stats = self.stats
+        stats.observations += len(observed)
+        stats.without_skeleton += len(observed) - len(rows)
+        stats.duplicate_ids += len(observed) - len(set(observed))
+        if observed:
+            gb.last_seen[observed] = t
         if rows:
             tracked = np.stack(positions)[:, TRACKED_INDEX]
             if self._cam_r is not None:
                 tracked = tracked @ self._cam_r + self._cam_t
-            finite = np.isfinite(tracked).all(axis=-1)
-            stats.empty_skeletons += int((~finite.any(axis=1)).sum())
             # A later duplicate of an id overwrites the earlier one: the last one wins.
             self._scratch.measured[rows] = tracked
         return rows

@@ -61,6 +61,8 @@ TRACKED_INDEX = np.array([JOINTS.index(name) for name in TRACKED_JOINTS])
 
 NOSE, LEFT_EYE, RIGHT_EYE, LEFT_SHOULDER, RIGHT_SHOULDER, LEFT_WRIST, RIGHT_WRIST = range(7)
 
+_ROBOT_Y = np.array([0.0, 1.0])
+
 HAND_FEATURE, NOSE_FEATURE = 0, 1
 """Indices of the two velocity features whose average maximum is estimated separately."""
 
@@ -81,8 +83,10 @@ def distance_factor(distance_m: FloatArray | float, decay_per_m: float) -> Float
         :math:`f(d)` in (0, 1] for d >= 0; 0 where the distance is unknown.
     """
     d = np.asarray(distance_m, dtype=np.float64)
-    f = np.exp(-decay_per_m * np.where(np.isfinite(d), np.maximum(d, 0.0), 0.0))
-    return np.asarray(np.where(np.isfinite(d), f, 0.0))
+    f = np.exp(-decay_per_m * np.maximum(d, 0.0))  # NaN stays NaN
+    if np.isnan(f).any():
+        f = np.where(np.isnan(f), 0.0, f)
+    return np.asarray(f)
 
 
 def raised_hands(joints: FloatArray, margin_m: float = 0.0) -> tuple[BoolArray, BoolArray]:
@@ -111,24 +115,25 @@ def head_point(joints: FloatArray) -> FloatArray:
     Returns shape (n, 3); rows with none of these joints are NaN.
     """
     point = joints[:, NOSE]
+    if not np.isnan(point[:, 0]).any():
+        return np.asarray(point)
     for fallback in (LEFT_EYE, RIGHT_EYE, LEFT_SHOULDER, RIGHT_SHOULDER):
-        missing = ~np.isfinite(point).all(axis=-1, keepdims=True)
+        missing = np.isnan(point[:, :1])
         point = np.where(missing, joints[:, fallback], point)
     return np.asarray(point)
 
 
 def lateral_axis(joints: FloatArray) -> FloatArray:
-    """Each person's left-right axis in the horizontal plane, unit vectors of shape (n, 3).
+    """Each person's left-right axis in the horizontal plane, unit vectors of shape (n, 2).
 
-    The direction from the right to the left shoulder projected on the floor; the robot's y axis
-    where the shoulders are missing or vertically aligned.
+    The direction from the right to the left shoulder projected on the floor (x, y); the robot's
+    y axis where the shoulders are missing or vertically aligned.
     """
-    axis = joints[:, LEFT_SHOULDER] - joints[:, RIGHT_SHOULDER]
-    axis = np.concatenate([axis[:, :2], np.zeros((axis.shape[0], 1))], axis=1)
-    norm = np.sqrt(np.einsum("ij,ij->i", axis, axis))
-    ok = np.isfinite(norm) & (norm > 1e-6)
+    axis = joints[:, LEFT_SHOULDER, :2] - joints[:, RIGHT_SHOULDER, :2]
+    norm = np.hypot(axis[:, 0], axis[:, 1])
+    ok = norm > 1e-6  # False for NaN too
     unit = axis / np.where(ok, norm, 1.0)[:, None]
-    return np.asarray(np.where(ok[:, None], unit, np.array([0.0, 1.0, 0.0])))
+    return np.asarray(np.where(ok[:, None], unit, _ROBOT_Y))
 
 
 @dataclass(frozen=True, slots=True)
@@ -299,11 +304,12 @@ class WaveDetector:
         """
         n = lateral_velocity_mps.shape[0]
         cfg = self.config
-        v = np.nan_to_num(lateral_velocity_mps, nan=0.0)
-        direction = np.where(v > cfg.deadband_mps, 1.0, np.where(v < -cfg.deadband_mps, -1.0, 0.0))
+        v = lateral_velocity_mps
+        # -1, 0 or +1; NaN compares False, so an unknown velocity has no direction.
+        direction = np.where(np.abs(v) > cfg.deadband_mps, np.sign(v), 0.0)
         sign = self.sign[:n]
-        reversal = raised & (direction != 0.0) & (sign != 0.0) & (direction != sign)
-        count = self.count[:n] * math.exp(-max(dt_s, 0.0) / cfg.decay_s) + reversal
-        self.count[:n] = np.where(raised, count, 0.0)
-        self.sign[:n] = np.where(raised, np.where(direction != 0.0, direction, sign), 0.0)
-        return np.asarray(self.count[:n] >= cfg.threshold)
+        reversal = raised & (direction * sign < 0.0)  # both known and opposite
+        count = (self.count[:n] * math.exp(-max(dt_s, 0.0) / cfg.decay_s) + reversal) * raised
+        self.count[:n] = count
+        self.sign[:n] = np.where(direction != 0.0, direction, sign) * raised
+        return np.asarray(count >= cfg.threshold)

@@ -33,6 +33,9 @@ from regard.errors import ConfigError
 
 __all__ = ["OneEuroConfig", "OneEuroFilter", "smoothing_factor"]
 
+_MIN_DT_S = 1e-4
+"""Two samples of one joint closer than this in time are treated as this far apart, s."""
+
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 
@@ -113,13 +116,17 @@ class OneEuroFilter:
             raise ConfigError(f"OneEuroFilter needs n_points >= 1, got {n_points}")
         self.config = config if config is not None else OneEuroConfig()
         self.n_points = n_points
+        cfg = self.config
+        self._two_pi_d_cutoff = 2.0 * math.pi * cfg.derivative_cutoff_hz
+        self._two_pi_min_cutoff = 2.0 * math.pi * cfg.min_cutoff_hz
+        self._two_pi_beta = 2.0 * math.pi * cfg.beta_s_per_m
         self.position = np.full((0, n_points, 3), np.nan)
         """Filtered positions, shape (rows, points, 3), NaN where never seen."""
         self.velocity = np.zeros((0, n_points, 3))
         """Filtered velocities, m/s, shape (rows, points, 3)."""
         self.last_t = np.full((0, n_points), -np.inf)
         """Time of each point's last valid sample, s."""
-        self.raw = np.full((0, n_points, 3), np.nan)
+        self.raw = np.zeros((0, n_points, 3))
         """Each point's last valid sample: Casiez et al.'s reference implementation takes the
         velocity from consecutive raw samples (a difference to the lagging estimate would
         overstate the speed of a steady motion)."""
@@ -137,7 +144,7 @@ class OneEuroFilter:
         position = np.full((capacity, self.n_points, 3), np.nan)
         velocity = np.zeros((capacity, self.n_points, 3))
         last_t = np.full((capacity, self.n_points), -np.inf)
-        raw = np.full((capacity, self.n_points, 3), np.nan)
+        raw = np.zeros((capacity, self.n_points, 3))
         position[:keep] = self.position[:keep]
         velocity[:keep] = self.velocity[:keep]
         last_t[:keep] = self.last_t[:keep]
@@ -149,7 +156,7 @@ class OneEuroFilter:
         self.position[row] = np.nan
         self.velocity[row] = 0.0
         self.last_t[row] = -np.inf
-        self.raw[row] = np.nan
+        self.raw[row] = 0.0
 
     def move_row(self, src: int, dst: int) -> None:
         """Copy row ``src`` into row ``dst`` (compaction after a person leaves)."""
@@ -177,29 +184,31 @@ class OneEuroFilter:
         """
         n = measured.shape[0] if rows is None else rows
         cfg = self.config
-        x = self.position[:n]
-        dx = self.velocity[:n]
-        last = self.last_t[:n]
-        raw = self.raw[:n]
-        valid = np.isfinite(measured[:n]).all(axis=-1)
+        meas = measured[:n]
+        x, dx, last, raw = self.position[:n], self.velocity[:n], self.last_t[:n], self.raw[:n]
+        valid = np.isfinite(meas).all(axis=-1)
         dt = t - last
-        fresh = valid & ~(dt <= cfg.reinit_after_s)
-        step = valid & ~fresh & (dt > 0.0)
-        if step.any():
-            dt_s = np.where(step, dt, 1.0)
-            raw_velocity = np.where(step[..., None], (measured[:n] - raw) / dt_s[..., None], 0.0)
-            a_d = smoothing_factor(cfg.derivative_cutoff_hz, dt_s)[..., None]
-            new_dx = dx + a_d * (raw_velocity - dx)
-            speed = np.sqrt(np.einsum("ijk,ijk->ij", new_dx, new_dx))
-            a = smoothing_factor(cfg.min_cutoff_hz + cfg.beta_s_per_m * speed, dt_s)[..., None]
-            new_x = x + a * (np.where(step[..., None], measured[:n], x) - x)
-            step3 = step[..., None]
-            np.copyto(x, new_x, where=step3)
-            np.copyto(dx, new_dx, where=step3)
+        recent = dt <= cfg.reinit_after_s
+        fresh = valid & ~recent
         if fresh.any():
             fresh3 = fresh[..., None]
-            np.copyto(x, measured[:n], where=fresh3)
+            np.copyto(x, meas, where=fresh3)
+            np.copyto(raw, meas, where=fresh3)
             np.copyto(dx, 0.0, where=fresh3)
+        step = valid & recent & (dt > 0.0)
+        # Masked arithmetic instead of gathers: points that do not step get a zero gain, and
+        # their inputs are replaced so that no NaN or infinity enters (alpha = k / (1 + k)
+        # with k = 2 pi fc dt is eq. 4 of Casiez et al. rearranged).
+        step3 = step[..., None]
+        dt_c = np.minimum(np.maximum(dt, _MIN_DT_S), cfg.reinit_after_s)
+        k_d = self._two_pi_d_cutoff * dt_c
+        gain_d = (k_d / (1.0 + k_d) * step)[..., None]
+        raw_velocity = (np.where(step3, meas, raw) - raw) / dt_c[..., None]
+        dx += gain_d * (raw_velocity - dx)
+        speed = np.sqrt(np.einsum("ijk,ijk->ij", dx, dx))
+        k = (self._two_pi_min_cutoff + self._two_pi_beta * speed) * dt_c
+        gain = (k / (1.0 + k) * step)[..., None]
+        x += gain * (np.where(step3, meas, x) - x)
+        np.copyto(raw, meas, where=valid[..., None])
         np.copyto(last, t, where=valid)
-        np.copyto(raw, measured[:n], where=valid[..., None])
         return valid

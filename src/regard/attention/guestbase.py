@@ -278,7 +278,7 @@ class Guestbase:
     def expire(self, t: float) -> list[str]:
         """Remove the guests unseen for more than ``forget_after_s`` at ``t``; returns them."""
         n = len(self._ids)
-        if n == 0:
+        if n == 0 or t - self.last_seen[:n].min() <= self.config.forget_after_s:
             return []
         stale = np.flatnonzero(t - self.last_seen[:n] > self.config.forget_after_s)
         gone = [self._ids[i] for i in stale]

@@ -56,4 +56,5 @@ def habituation_step(
     0.6
     """
     rate = np.where(looked_at, m_hab_per_s, m_rest_per_s)
-    return np.asarray(np.clip(np.asarray(theta, dtype=np.float64) + rate * dt_s, 0.0, 1.0))
+    # minimum/maximum rather than np.clip: the same result at a fraction of the call overhead.
+    return np.asarray(np.minimum(np.maximum(np.add(theta, rate * dt_s), 0.0), 1.0))

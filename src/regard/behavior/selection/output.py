@@ -48,8 +48,8 @@ class GazeTargets:
     @classmethod
     def from_face(cls, face: FloatArray) -> GazeTargets | None:
         """From smoothed (left eye, right eye, nose) of shape (3, 3); ``None`` if all unknown."""
-        rows = [tuple(float(v) for v in face[i]) for i in range(3)]
-        ok = [all(math.isfinite(v) for v in row) for row in rows]
+        rows = [tuple(row) for row in np.asarray(face, dtype=np.float64).tolist()]
+        ok = [all(map(math.isfinite, row)) for row in rows]
         if not any(ok):
             return None
         left, right, nose = rows
@@ -61,7 +61,7 @@ class GazeTargets:
             right = left
         if not ok[2]:
             nose = tuple((a + b) / 2.0 for a, b in zip(left, right, strict=True))
-        return cls(left_eye=left, right_eye=right, nose=nose)  # type: ignore[arg-type]
+        return cls(left_eye=left, right_eye=right, nose=nose)
 
 
 class EventKind(enum.Enum):
