@@ -229,3 +229,17 @@ def test_batch_drops_bad_symbols(n_states: int) -> None:
     assert out.states.tolist() == [0, 1, 0]
     np.testing.assert_allclose(out.posterior[:, :2], [[1, 0], [0, 1], [1, 0]])
     assert batch.n_dropped == 3
+
+
+def test_batch_fast_path_drops_out_of_range_symbols() -> None:
+    """The published model cannot rule an observation out, so rows take the fast path."""
+    batch = PUBLISHED.batch(3)
+    single = PUBLISHED.online()
+    batch.step([7, 7, 7])
+    single.step(7)
+    out = batch.step([50, -7, -1])
+    expected = single.step(None)
+    for row in range(3):
+        assert out.states[row] == expected.state
+        np.testing.assert_allclose(out.posterior[row], expected.posterior, atol=1e-12)
+    assert batch.n_dropped == 2

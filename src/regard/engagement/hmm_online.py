@@ -17,14 +17,17 @@ observation that is impossible in every state is handled the same way and counte
 (:attr:`OnlineDecoder.n_dropped`), since a real-time loop must not crash on one bad frame.
 
 hmmlearn has no streaming decoder, hence this module. Two-state models (002's engagement HMM)
-take a scalar fast path; any other size uses numpy. :class:`BatchDecoder` advances many people
-at once with whole-array operations.
+take a fast path that carries two scalars per person: ``p = P(state 1)``, whose forward update is
+the ratio ``(c1 + c2 p) / (c3 + c4 p)`` of per-symbol constants, and ``x = delta(1) - delta(0)``,
+whose max-product update is ``max(L01, x + L11) - max(L00, x + L10)``. A state ruled out by a
+zero probability makes ``x`` infinite; ``x`` is capped at a bound beyond which the update no
+longer depends on it, so the recursion stays exact. Any other size uses numpy.
+:class:`BatchDecoder` advances many people at once with whole-array operations.
 """
 
 from __future__ import annotations
 
-import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -75,6 +78,41 @@ def _log(x: FloatArray) -> FloatArray:
         return np.log(x)
 
 
+def _two_state_table(A: FloatArray, B1: FloatArray) -> FloatArray:
+    """Per-symbol constants of the two-state recursions, shape ``(n_columns, 8)``.
+
+    Columns: ``c1, c3`` and ``c2, c4`` of ``p' = (c1 + c2 p) / (c3 + c4 p)``, then ``L01, L00``
+    and ``L11, L10`` of ``x' = max(L01, x + L11) - max(L00, x + L10)`` with
+    ``Lij = log A_ij + log B_j(k)``. The pairs sit side by side so that the batched update
+    handles each pair in one array operation.
+    """
+    (a00, a01), (a10, a11) = A.tolist()
+    b0, b1 = B1[0], B1[1]
+    c1 = b1 * a01
+    c2 = b1 * (a11 - a01)
+    c3 = c1 + b0 * a00
+    c4 = c2 + b0 * (a10 - a00)
+    la = _log(A)
+    lb0, lb1 = _log(b0), _log(b1)
+    return np.stack(
+        [c1, c3, c2, c4, la[0, 1] + lb1, la[0, 0] + lb0, la[1, 1] + lb1, la[1, 0] + lb0], axis=1
+    )
+
+
+def _x_cap(table: FloatArray) -> float:
+    """A bound on ``x = delta(1) - delta(0)`` beyond which ``x'`` no longer depends on ``x``.
+
+    Once ``x + L1j >= L0j`` for every finite pair, ``x' = L11 - L10`` whatever ``x`` is, so capping
+    ``x`` there (state 0 ruled out, ``x = +inf``) keeps the recursion exact and free of
+    ``inf - inf``.
+    """
+    spreads = [0.0]
+    for l0, l1 in ((table[:, 4], table[:, 6]), (table[:, 5], table[:, 7])):
+        finite = np.isfinite(l0) & np.isfinite(l1)
+        spreads.extend((l0[finite] - l1[finite]).tolist())
+    return float(max(spreads)) + 50.0
+
+
 class OnlineDecoder:
     """Per-frame forward filter and Viterbi decoder for one sequence.
 
@@ -90,7 +128,6 @@ class OnlineDecoder:
     __slots__ = (
         "_A",
         "_B",
-        "_d",
         "_delta",
         "_first",
         "_log_A",
@@ -102,6 +139,8 @@ class OnlineDecoder:
         "_state",
         "_table",
         "_two",
+        "_x",
+        "_x_cap",
         "n_dropped",
         "n_missing",
         "n_steps",
@@ -140,7 +179,7 @@ class OnlineDecoder:
         self._first = True
         self._state: int | None = None
         self._p = float(self._pi[1]) if self._two else 0.0
-        self._d = (0.0, 0.0)
+        self._x = 0.0
         self._posterior: tuple[float, ...] = tuple(float(v) for v in self._pi)
         self._delta = np.zeros(self.n_states)
         self.n_steps = 0
@@ -198,39 +237,27 @@ class OnlineDecoder:
         self._two = self._A.shape[0] == 2
         self._table: list[tuple[float, ...]] = []
         if self._two:
-            (a00, a01), (a10, a11) = self._A.tolist()
-            la = self._log_A.tolist()
-            for k in range(B1.shape[1]):
-                b0, b1 = float(B1[0, k]), float(B1[1, k])
-                lb0, lb1 = float(self._log_B[0, k]), float(self._log_B[1, k])
-                # p' = (c1 + c2 p) / (c3 + c4 p) with p = P(state 1), then the max-product terms.
-                c1, c2 = b1 * a01, b1 * (a11 - a01)
-                c3, c4 = c1 + b0 * a00, c2 + b0 * (a10 - a00)
-                self._table.append(
-                    (c1, c2, c3, c4, la[0][0] + lb0, la[1][0] + lb0, la[0][1] + lb1,
-                     la[1][1] + lb1)
-                )
+            rows = _two_state_table(self._A, B1)
+            self._table = [tuple(float(v) for v in row) for row in rows]
+            self._x_cap = _x_cap(rows)
 
     def _step_two(self, k: int) -> Decoded:
-        c1, c2, c3, c4, l00, l10, l01, l11 = self._table[k]
+        c1, c3, c2, c4, l01, l00, l11, l10 = self._table[k]
         p = self._p
         den = c3 + c4 * p
-        d0, d1 = self._d
-        e0 = max(d0 + l00, d1 + l10)
-        e1 = max(d0 + l01, d1 + l11)
-        if den <= _IMPOSSIBLE or e0 == e1 == -math.inf:
+        x = self._x
+        a = x + l11
+        b = x + l10
+        x = (l01 if l01 > a else a) - (l00 if l00 > b else b)
+        if den <= _IMPOSSIBLE or x != x:  # probability 0 in both states (x is NaN)
             self.n_dropped += 1
             return self._step_two(self.n_symbols)
         p = (c1 + c2 * p) / den
         # Clip rounding excursions; the recursion itself stays in [0, 1].
         p = 0.0 if p < 0.0 else 1.0 if p > 1.0 else p
-        if e1 > e0:
-            state = 1
-            self._d = (e0 - e1, 0.0)
-        else:
-            state = 0
-            self._d = (0.0, e1 - e0)
+        self._x = x if x < self._x_cap else self._x_cap
         self._p = p
+        state = 1 if x > 0.0 else 0
         self._state = state
         return Decoded(state, (1.0 - p, p))
 
@@ -254,7 +281,7 @@ class OnlineDecoder:
         self._posterior = posterior
         if self._two:
             self._p = posterior[1]
-            self._d = (float(self._delta[0]), float(self._delta[1]))
+            self._x = min(float(self._delta[1] - self._delta[0]), self._x_cap)
         self._first = False
         self._state = state
         return Decoded(state, posterior)
@@ -298,18 +325,27 @@ class BatchDecoder:
         self._can_fail = bool(np.any(A == 0.0) or np.any(B.max(axis=0) == 0.0))
         self._two = S == 2
         if self._two:
-            (a00, a01), (a10, a11) = A.tolist()
-            b0, b1 = B1[0], B1[1]
-            la = _log(A)
-            c1 = b1 * a01
-            c2 = b1 * (a11 - a01)
-            self._table2 = np.stack(
-                [c1, c2, c1 + b0 * a00, c2 + b0 * (a10 - a00),
-                 la[0, 0] + _log(b0), la[1, 0] + _log(b0), la[0, 1] + _log(b1),
-                 la[1, 1] + _log(b1)],
-                axis=1,
-            )  # (M + 2, 8)
-        self._posterior = np.empty((self.n, S))
+            table = _two_state_table(A, B1)  # rows 0..M-1 symbols, M missing, M+1 dropped
+            self._x_cap2 = _x_cap(table)
+            # Indexed by symbol + 2 with clipping: row 0 for < -1 (dropped), 1 for -1
+            # (missing), then the symbols, then >= M (dropped); column 8 flags dropped rows.
+            flags = np.zeros((M + 3, 1))
+            flags[[0, M + 2]] = 1.0
+            self._table2 = np.ascontiguousarray(
+                np.hstack([np.vstack([table[M + 1], table[M], table[:M], table[M + 1]]), flags])
+            )
+            # The same, transposed: a gather along axis 1 gives contiguous (2, N) pairs, on
+            # which numpy's loops run far faster than on strided (N, 2) columns.
+            self._table2_t = np.ascontiguousarray(self._table2.T)
+            self._x = np.zeros(self.n)
+            self._pair = np.empty((2, self.n))
+            self._g = np.empty((9, self.n))
+            self._above = np.empty(self.n, dtype=bool)
+            self._cap = np.array(self._x_cap2)
+            self._zero = np.array(0.0)
+            self._one = np.array(1.0)
+        self._posterior_t = np.empty((S, self.n))  # (S, N) contiguous; exposed as (N, S)
+        self._posterior = self._posterior_t.T
         self._delta = np.zeros((self.n, S))
         self._states = np.zeros(self.n, dtype=np.int64)
         self._fresh = np.ones(self.n, dtype=bool)
@@ -350,65 +386,84 @@ class BatchDecoder:
         BatchDecoded
             Views of the current states and posteriors (overwritten by the next step).
         """
-        rows = self._lut.take(np.add(symbols, 2), mode="clip")
-        if rows.shape != (self.n,):
-            raise ConfigError(f"step needs one symbol per row, shape ({self.n},), got {rows.shape}")
+        shifted = np.add(symbols, 2)
+        if shifted.shape != (self.n,):
+            raise ConfigError(
+                f"step needs one symbol per row, shape ({self.n},), got {shifted.shape}"
+            )
+        if self._two and not self._any_fresh and not self._can_fail:
+            self._step_two_fast(shifted)
+            return BatchDecoded(self._states, self._posterior)
+        rows = self._lut.take(shifted, mode="clip")
         self.n_dropped += int(np.count_nonzero(rows > self.n_symbols))
         if self._two:
-            self._step_two(rows)
+            self._step_two(rows, shifted)
         else:
             self._step_general(rows)
         if self._any_fresh:
             self._start(rows)
+        if self._two:
+            np.subtract(self._delta[:, 1], self._delta[:, 0], out=self._x)
+            np.nan_to_num(self._x, copy=False, nan=0.0, posinf=self._x_cap2, neginf=-np.inf)
+            np.minimum(self._x, self._x_cap2, out=self._x)
         self._steps += 1
         if self._steps % 64 == 0:  # keep delta near 0 for precision; argmax is unchanged
             self._delta -= self._delta.max(axis=1, keepdims=True)
         return BatchDecoded(self._states, self._posterior)
 
-    def _step_two(self, rows: npt.NDArray[np.intp]) -> None:
-        g = self._table2.take(rows, axis=0)
+    def _step_two_fast(self, shifted: npt.NDArray[np.integer[Any]]) -> None:
+        """Two states, every row started, no zero that could rule an observation out: the
+        whole update in a dozen array operations (see the module docstring)."""
+        g = self._g
+        self._table2_t.take(shifted, axis=1, mode="clip", out=g)
+        self.n_dropped += int(np.count_nonzero(g[8]))
+        post = self._posterior_t
+        p = post[1]
+        pair = self._pair
+        np.multiply(g[2:4], p, out=pair)
+        pair += g[0:2]
+        np.divide(pair[0], pair[1], out=p)
+        np.subtract(self._one, p, out=post[0])
+        x = self._x
+        np.add(g[6:8], x, out=pair)
+        np.maximum(pair, g[4:6], out=pair)
+        np.subtract(pair[0], pair[1], out=x)
+        np.minimum(x, self._cap, out=x)
+        np.greater(x, self._zero, out=self._above)
+        self._states[:] = self._above
+
+    def _step_two(self, rows: npt.NDArray[np.intp], shifted: npt.NDArray[np.integer[Any]]
+                  ) -> None:
+        """Two states on the delta pair, with impossible observations handled row by row."""
+        self._delta[:, 0] = 0.0  # the pair (0, x) has the same max-product differences
+        self._delta[:, 1] = self._x
+        g = self._table2.take(shifted, axis=0, mode="clip")
         post = self._posterior
         p = post[:, 1]
-        d = self._delta
-        d0 = d[:, 0]
-        d1 = d[:, 1]
-        num = g[:, 1] * p
-        num += g[:, 0]
-        den = g[:, 3] * p
-        den += g[:, 2]
-        e0 = np.maximum(d0 + g[:, 4], d1 + g[:, 5])
-        e1 = np.maximum(d0 + g[:, 6], d1 + g[:, 7])
-        if self._can_fail:
-            bad = (den <= _IMPOSSIBLE) | ((e0 == -np.inf) & (e1 == -np.inf))
-            if self._any_fresh:
-                bad &= ~self._fresh
-            if bad.any():
-                self._redo_as_missing(rows, bad, num, den, e0, e1)
-        np.divide(num, den, out=p)
+        d0 = self._delta[:, 0]
+        d1 = self._delta[:, 1]
+        num = g[:, 0] + g[:, 2] * p
+        den = g[:, 1] + g[:, 3] * p
+        e0 = np.maximum(d0 + g[:, 5], d1 + g[:, 7])
+        e1 = np.maximum(d0 + g[:, 4], d1 + g[:, 6])
+        bad = (den <= _IMPOSSIBLE) | ((e0 == -np.inf) & (e1 == -np.inf))
+        if self._any_fresh:
+            bad &= ~self._fresh
+        if bad.any():
+            self.n_dropped += int(bad.sum())
+            m = self._table2[0]  # a dropped row: transition only
+            pb = p[bad]
+            num[bad] = m[0] + m[2] * pb
+            den[bad] = m[1] + m[3] * pb
+            e0[bad] = np.maximum(d0[bad] + m[5], d1[bad] + m[7])
+            e1[bad] = np.maximum(d0[bad] + m[4], d1[bad] + m[6])
+            rows[bad] = self.n_symbols + 1
+        with np.errstate(invalid="ignore", divide="ignore"):
+            np.divide(num, den, out=p)
         np.subtract(1.0, p, out=post[:, 0])
         np.greater(e1, e0, out=self._states, casting="unsafe")
-        d[:, 0] = e0
-        d[:, 1] = e1
-
-    def _redo_as_missing(
-        self,
-        rows: npt.NDArray[np.intp],
-        bad: npt.NDArray[np.bool_],
-        num: FloatArray,
-        den: FloatArray,
-        e0: FloatArray,
-        e1: FloatArray,
-    ) -> None:
-        self.n_dropped += int(bad.sum())
-        g = self._table2[self.n_symbols + 1]
-        p = self._posterior[bad, 1]
-        d0 = self._delta[bad, 0]
-        d1 = self._delta[bad, 1]
-        num[bad] = g[0] + g[1] * p
-        den[bad] = g[2] + g[3] * p
-        e0[bad] = np.maximum(d0 + g[4], d1 + g[5])
-        e1[bad] = np.maximum(d0 + g[6], d1 + g[7])
-        rows[bad] = self.n_symbols + 1
+        self._delta[:, 0] = e0
+        self._delta[:, 1] = e1
 
     def _step_general(self, rows: npt.NDArray[np.intp]) -> None:
         kernel = self._kernel[rows]  # (N, S, S)
