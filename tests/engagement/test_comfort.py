@@ -125,3 +125,25 @@ def test_bad_times_are_dropped() -> None:
 def test_comfort_config_ranges(kwargs: dict[str, float], message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         ComfortConfig(**kwargs)
+
+
+def test_monitor_follows_each_person_and_reports_a_departure() -> None:
+    from regard.engagement.comfort import ComfortMonitor
+    from regard.engagement.detection import EngagementState, PersonEngagement
+
+    def result(t: float, **engaged: bool) -> dict[str, PersonEngagement]:
+        return {
+            p: PersonEngagement(
+                p, t, EngagementState.ENGAGED if e else EngagementState.DISENGAGED, 0.5, 0.0,
+                True, 0,
+            )
+            for p, e in engaged.items()
+        }
+
+    monitor = ComfortMonitor()
+    for i in range(50):
+        out = monitor.update(result(i / 15, a=True, b=False), i / 15)
+    assert out["a"].stage is ComfortStage.PERIOD and out["b"].stage is ComfortStage.DISENGAGED
+    gone = monitor.update(result(50 / 15, b=False), 50 / 15)
+    assert gone["a"].events == (ComfortEvent.DISENGAGEMENT,)
+    assert "a" not in monitor.update(result(51 / 15, b=False), 51 / 15)

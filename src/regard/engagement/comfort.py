@@ -20,7 +20,9 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -30,6 +32,7 @@ from regard.errors import ConfigError
 __all__ = [
     "ComfortConfig",
     "ComfortEvent",
+    "ComfortMonitor",
     "ComfortReading",
     "ComfortStage",
     "ComfortTracker",
@@ -248,3 +251,44 @@ class ComfortTracker:
         )
         self.latest = reading
         return reading
+
+
+class _Engagement(Protocol):
+    """What :class:`ComfortMonitor` reads of a detector's per-person result."""
+
+    @property
+    def engaged(self) -> bool: ...
+
+
+class ComfortMonitor:
+    """One :class:`ComfortTracker` per tracked person, fed with a detector's result each frame.
+
+    A person missing from the result (out of view and forgotten by the detector) counts as
+    disengaged for this frame and is dropped once their stage is disengaged, so a disengagement
+    event is still reported for them.
+
+    Examples
+    --------
+    >>> from regard.engagement.detection import EngagementDetector
+    >>> from regard.types import GazeAngles, HeadPose, PersonObservation
+    >>> detector, monitor = EngagementDetector(), ComfortMonitor()
+    >>> face = PersonObservation(0.0, "p1", head_pose=HeadPose(0, 0), gaze=GazeAngles(0, 0))
+    >>> monitor.update(detector.update([face], 0.0), 0.0)["p1"].stage.value
+    'onset'
+    """
+
+    def __init__(self, config: ComfortConfig | None = None) -> None:
+        self.config = config if config is not None else ComfortConfig()
+        self._trackers: dict[str, ComfortTracker] = {}
+
+    def update(self, engagement: Mapping[str, _Engagement], t: float) -> dict[str, ComfortReading]:
+        """Advance every person to time ``t`` (s) and return their readings."""
+        out: dict[str, ComfortReading] = {}
+        for person_id, person in engagement.items():
+            tracker = self._trackers.get(person_id)
+            if tracker is None:
+                tracker = self._trackers[person_id] = ComfortTracker(self.config)
+            out[person_id] = tracker.update(person.engaged, t)
+        for person_id in [p for p in self._trackers if p not in engagement]:
+            out[person_id] = self._trackers.pop(person_id).update(False, t)
+        return out
