@@ -98,6 +98,25 @@ def test_stream_equals_components_hypothesis(gaps: list[float], labels: list[str
         assert 0.0 <= score.score <= 100.0
 
 
+@settings(max_examples=60, deadline=None)
+@given(
+    gaps=st.lists(st.sampled_from([0.0, 0.02, 0.3, 1.1, -0.5, math.nan, math.inf]), max_size=120),
+    labels=st.lists(st.sampled_from([*AOIS, None, "window"]), min_size=120, max_size=120),
+)
+def test_update_one_by_one_equals_update_many(gaps: list[float], labels: list[str | None]) -> None:
+    """The single-sample path and the batch loop give the same scores and the same counters."""
+    times = np.cumsum(gaps) if gaps else np.zeros(0)
+    samples = [
+        sample(float(t), label, valid=label is not None)
+        for t, label in zip(times, labels, strict=False)
+    ]
+    one, many = DGEI(DGEIConfig(emit_hz=2.0)), DGEI(DGEIConfig(emit_hz=2.0))
+    singles = [s for s in map(one.update, samples) if s is not None]
+    assert singles == many.update_many(samples)
+    assert one.stats == many.stats
+    assert one.components() == many.components()
+
+
 def test_ema_smoothing_eq1() -> None:
     """Eq. (1): score_t = gamma raw_t + (1 - gamma) score_(t-1); the first score is raw."""
     gamma = 0.3
@@ -188,9 +207,11 @@ def test_bank_routes_by_person(rng: np.random.Generator) -> None:
     b = [dataclasses.replace(s, person_id="q") for s in random_stream(rng, 600)]
     merged = sorted(a + b, key=lambda s: s.t)
     bank = DGEIBank()
-    scores = bank.update_many(merged)
+    scores = bank.update_many(merged[:500]) + [bank.update(s) for s in merged[500:]]
     alone = DGEI(person_id="q").update_many(b)
-    assert [s for s in scores if s.person_id == "q"] == alone
+    assert [s for s in scores if s is not None and s.person_id == "q"] == alone
+    times = [s.t for s in scores[:100] if s is not None]
+    assert times == sorted(times)
     assert set(bank.latest()) == {"p", "q"} and len(bank) == 2 and "q" in bank
     bank.forget("q")
     assert "q" not in bank

@@ -32,6 +32,7 @@ from regard.engagement.dgei_formula import (
     Fusion,
     categorize,
     components_from_counts,
+    components_from_entropies,
     describe,
     dgei_components,
     fuse_gated,
@@ -55,6 +56,7 @@ __all__ = [
     "Fusion",
     "categorize",
     "components_from_counts",
+    "components_from_entropies",
     "describe",
     "dgei_components",
     "fuse_gated",
@@ -161,9 +163,11 @@ class DGEI:
         "_invalid",
         "_last_t",
         "_latest",
+        "_log2_n",
         "_n",
         "_n_accepted",
         "_n_robot",
+        "_out",
         "_person_id",
         "_robot",
         "_slot",
@@ -185,6 +189,7 @@ class DGEI:
         self._person_id = person_id
         self._codes: dict[str | None, int] = {a: i for i, a in enumerate(self._config.aois)}
         self._n = self._config.n_aois
+        self._log2_n = math.log2(self._n)
         self._robot = robot_mask(self._config)
         self._window_s = self._config.window_s
         self._hz = self._config.emit_hz
@@ -197,6 +202,7 @@ class DGEI:
         self._window: deque[tuple[float, int]] = deque()
         self._counts = [0] * n
         self._trans = [0] * (n * n)
+        self._out = [0] * n
         self._changes = 0
         self._n_robot = 0
         self._last_t = -math.inf
@@ -230,7 +236,9 @@ class DGEI:
         """Take one sample; return a score when one is due (the first sample of a new slot).
 
         Samples must come in time order; one whose time is not finite or earlier than the
-        previous is dropped and counted in :attr:`stats`.
+        previous is dropped and counted in :attr:`stats`. This is :meth:`update_many` for one
+        sample, written out on attributes because interleaved callers (one sample per person
+        per camera frame) pay its set-up on every call.
         """
         t = sample.t
         if not self._last_t <= t < math.inf:  # also rejects NaN
@@ -239,64 +247,153 @@ class DGEI:
         self._last_t = t
         self._n_accepted += 1
         window = self._window
-        horizon = t - self._window_s
-        if window and window[0][0] <= horizon:
-            self._expire(horizon)
+        if window and window[0][0] <= t - self._window_s:
+            self._expire(t - self._window_s)
         if sample.valid:
-            code = self._codes.get(sample.aoi)
-            if code is None:
-                code = self._map(sample)
-            if code is None:
+            label = self._codes.get(sample.aoi)
+            if label is None:
+                label = self._map(sample)
+            if label is None:
                 self._unknown += 1
             else:
-                counts = self._counts
                 if window:
                     previous = window[-1][1]
-                    self._trans[previous * self._n + code] += 1
-                    if previous != code:
+                    self._trans[previous * self._n + label] += 1
+                    self._out[previous] += 1
+                    if previous != label:
                         self._changes += 1
-                window.append((t, code))
-                counts[code] += 1
-                if self._robot[code]:
+                window.append((t, label))
+                self._counts[label] += 1
+                if self._robot[label]:
                     self._n_robot += 1
         else:
             self._invalid += 1
-        slot = math.floor(t * self._hz)
-        if slot != self._slot:
-            self._slot = slot
+        current = math.floor(t * self._hz)
+        if current != self._slot:
+            self._slot = current
             return self._emit(t)
         return None
 
     def update_many(self, samples: Sequence[GazeSample]) -> list[DGEIScore]:
-        """Take samples in time order; return the scores that became due, in order."""
-        update = self.update
-        out = []
-        for sample in samples:
-            score = update(sample)
-            if score is not None:
-                out.append(score)
+        """Take samples in time order; return the scores that became due, in order.
+
+        The hot path of every caller, so the loop keeps its state in locals: per sample a few
+        list updates on plain ints (amortised O(1)); per emitted score O(N^2).
+        """
+        out: list[DGEIScore] = []
+        window = self._window
+        append = window.append
+        popleft = window.popleft
+        counts = self._counts
+        trans = self._trans
+        row_sums = self._out
+        robot = self._robot
+        codes = self._codes
+        n = self._n
+        span = self._window_s
+        hz = self._hz
+        floor = math.floor
+        inf = math.inf
+        last_t = self._last_t
+        slot = self._slot
+        n_robot = self._n_robot
+        changes = self._changes
+        accepted = invalid = unknown = bad = 0
+        try:
+            for sample in samples:
+                t = sample.t
+                if not last_t <= t < inf:  # also rejects NaN
+                    bad += 1
+                    continue
+                last_t = t
+                accepted += 1
+                horizon = t - span
+                while window and window[0][0] <= horizon:
+                    code = popleft()[1]
+                    counts[code] -= 1
+                    if robot[code]:
+                        n_robot -= 1
+                    if window:
+                        following = window[0][1]
+                        trans[code * n + following] -= 1
+                        row_sums[code] -= 1
+                        if code != following:
+                            changes -= 1
+                if sample.valid:
+                    label = codes.get(sample.aoi)
+                    if label is None:
+                        label = self._map(sample)
+                    if label is None:
+                        unknown += 1
+                    else:
+                        if window:
+                            previous = window[-1][1]
+                            trans[previous * n + label] += 1
+                            row_sums[previous] += 1
+                            if previous != label:
+                                changes += 1
+                        append((t, label))
+                        counts[label] += 1
+                        if robot[label]:
+                            n_robot += 1
+                else:
+                    invalid += 1
+                current = floor(t * hz)
+                if current != slot:
+                    slot = current
+                    self._n_robot = n_robot
+                    self._changes = changes
+                    out.append(self._emit(t))
+        finally:
+            self._last_t = last_t
+            self._slot = slot
+            self._n_robot = n_robot
+            self._changes = changes
+            self._n_accepted += accepted
+            self._invalid += invalid
+            self._unknown += unknown
+            self._bad_time += bad
         return out
 
     def components(self) -> DGEIComponents:
-        """The components of the current window (the samples of ``(t_last - W, t_last]``)."""
-        n = self._n
-        trans = self._trans
+        """The components of the current window (the samples of ``(t_last - W, t_last]``).
+
+        The same arithmetic as :func:`components_from_counts`, on the running counts.
+        """
+        total = len(self._window)
+        if total == 0:
+            return components_from_entropies(0, 0, 0.0, 0.0, 0, self._n, self._config)
+        log2 = math.log2
         counts = self._counts
-        rows = [(counts[i], trans[i * n : (i + 1) * n]) for i in range(n) if counts[i]]
-        return components_from_counts(
-            n_valid=len(self._window),
-            n_robot=self._n_robot,
-            aoi_counts=counts,
-            transition_rows=rows,
-            n_changes=self._changes,
-            n_aois=n,
-            config=self._config,
+        trans = self._trans
+        row_sums = self._out
+        n = self._n
+        h_sge = 0.0
+        h_gte = 0.0
+        for i in range(n):
+            n_i = counts[i]
+            if not n_i:
+                continue
+            p = n_i / total
+            h_sge -= p * log2(p)
+            row_total = row_sums[i]
+            if row_total:
+                h_row = 0.0
+                for n_ij in trans[i * n : i * n + n]:
+                    if n_ij:
+                        q = n_ij / row_total
+                        h_row -= q * log2(q)
+                h_gte += p * h_row
+        return components_from_entropies(
+            total, self._n_robot, h_sge, h_gte, self._changes, n, self._config
         )
 
     def _expire(self, horizon: float) -> None:
+        """Drop the samples at or before ``horizon`` (the same steps as in update_many)."""
         window = self._window
         counts = self._counts
         trans = self._trans
+        row_sums = self._out
         robot = self._robot
         n = self._n
         while window and window[0][0] <= horizon:
@@ -307,6 +404,7 @@ class DGEI:
             if window:
                 following = window[0][1]
                 trans[code * n + following] -= 1
+                row_sums[code] -= 1
                 if code != following:
                     self._changes -= 1
 
@@ -378,16 +476,32 @@ class DGEIBank:
         return estimator.update(sample)
 
     def update_many(self, samples: Sequence[GazeSample]) -> list[DGEIScore]:
-        """Route samples (time order per person); return the scores that became due."""
-        estimators = self._estimators
-        out = []
+        """Route samples (time order per person); return the scores that became due.
+
+        Samples are grouped by person and each group goes through its estimator's
+        :meth:`DGEI.update_many` at once; the scores come back in time order (ties in the
+        order of each person's first sample in ``samples``).
+        """
+        groups: dict[str, list[GazeSample]] = {}
         for sample in samples:
-            estimator = estimators.get(sample.person_id)
-            if estimator is None:
-                estimator = self.estimator(sample.person_id)
-            score = estimator.update(sample)
-            if score is not None:
-                out.append(score)
+            group = groups.get(sample.person_id)
+            if group is None:
+                groups[sample.person_id] = [sample]
+            else:
+                group.append(sample)
+        if len(groups) == 1:
+            (person_id, group), = groups.items()
+            return self.estimator(person_id).update_many(group)
+        out: list[DGEIScore] = []
+        for person_id, group in groups.items():
+            estimator = self.estimator(person_id)
+            if len(group) == 1:
+                score = estimator.update(group[0])
+                if score is not None:
+                    out.append(score)
+            else:
+                out.extend(estimator.update_many(group))
+        out.sort(key=_score_time)
         return out
 
     def latest(self) -> dict[str, DGEIScore]:
@@ -403,3 +517,7 @@ class DGEIBank:
     def reset(self) -> None:
         """Forget every person."""
         self._estimators.clear()
+
+
+def _score_time(score: DGEIScore) -> float:
+    return score.t

@@ -53,6 +53,7 @@ __all__ = [
     "Fusion",
     "categorize",
     "components_from_counts",
+    "components_from_entropies",
     "describe",
     "dgei_components",
     "fuse_gated",
@@ -407,9 +408,8 @@ def components_from_counts(
         ``alpha``, ``t_min``, ``weights`` and ``fusion``.
     """
     if n_valid <= 0:
-        return DGEIComponents(0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return components_from_entropies(0, 0, 0.0, 0.0, 0, n_aois, config)
     t = n_valid
-    ar = n_robot / t
     h_sge = 0.0
     for n in aoi_counts:
         if n > 0:
@@ -427,6 +427,40 @@ def components_from_counts(
                 q = n_ij / out
                 h_row -= q * math.log2(q)
         h_gte += (n_i / t) * h_row
+    return components_from_entropies(t, n_robot, h_sge, h_gte, n_changes, n_aois, config)
+
+
+def components_from_entropies(
+    n_valid: int,
+    n_robot: int,
+    h_sge: float,
+    h_gte: float,
+    n_changes: int,
+    n_aois: int,
+    config: DGEIConfig,
+) -> DGEIComponents:
+    """The rest of 000 §III-A once a window's entropies are known: AR, H_comb, H_norm, C, D,
+    S_raw and the score (the shared last step of every DGEI path).
+
+    Parameters
+    ----------
+    n_valid
+        T, valid samples in the window (0 gives the all-zero window).
+    n_robot
+        Samples on a robot AOI.
+    h_sge, h_gte
+        The window's stationary and transition entropies, bits.
+    n_changes
+        Transitions between different AOIs.
+    n_aois
+        N.
+    config
+        ``alpha``, ``t_min``, ``weights`` and ``fusion``.
+    """
+    if n_valid <= 0:
+        return DGEIComponents(0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    t = n_valid
+    ar = n_robot / t
     alpha = config.alpha
     h_comb = alpha * h_sge + (1.0 - alpha) * h_gte
     h_norm = min(1.0, max(0.0, h_comb / math.log2(n_aois))) if n_aois > 1 else 0.0

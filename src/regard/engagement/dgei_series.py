@@ -253,22 +253,28 @@ def _check_inputs(times: FloatArray, symbols: IntArray, n_aois: int) -> None:
 def _range_counts(
     symbols: IntArray, n_symbols: int, first: IntArray, last: IntArray
 ) -> IntArray:
-    """``out[k, s] = #{m in [first[k], last[k]) : symbols[m] == s}``, by binary search."""
+    """``out[k, s] = #{m in [first[k], last[k]) : symbols[m] == s}``, by binary search.
+
+    The keys ``symbol * L + position`` are sorted, so the count of symbol s in a range is
+    the difference of two ``searchsorted``. The queries go symbol by symbol with ``first``
+    non-decreasing, i.e. in sorted order, which NumPy's binary search exploits.
+    """
     length = symbols.shape[0] + 1
-    order = np.argsort(symbols, kind="stable")
+    # a stable sort of small integers is a radix sort in NumPy: O(n)
+    small = symbols.astype(np.int16) if n_symbols <= np.iinfo(np.int16).max else symbols
+    order = np.argsort(small, kind="stable")
     keys = symbols[order] * length + order
-    offsets = np.arange(n_symbols, dtype=np.int64) * length
-    low = np.searchsorted(keys, offsets[None, :] + first[:, None], side="left")
-    high = np.searchsorted(keys, offsets[None, :] + last[:, None], side="left")
-    return (high - low).astype(np.int64)
+    offsets = np.arange(n_symbols, dtype=np.int64)[:, None] * length
+    low = np.searchsorted(keys, offsets + first[None, :], side="left")
+    high = np.searchsorted(keys, offsets + last[None, :], side="left")
+    return (high - low).T.astype(np.int64)
 
 
 def _plogp(p: FloatArray) -> FloatArray:
     """``p log2 p`` elementwise with ``0 log 0 = 0``, without a floating-point warning."""
-    out = np.zeros_like(p)
-    mask = p > 0
-    out[mask] = p[mask] * np.log2(p[mask])
-    return out
+    logs = np.zeros_like(p)
+    np.log2(p, out=logs, where=p > 0)
+    return p * logs
 
 
 def _ema(raw: FloatArray, gamma: float) -> FloatArray:
