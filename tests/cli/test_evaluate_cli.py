@@ -41,6 +41,20 @@ def test_bad_options() -> None:
     assert code == 2 and "decision='coin'" in stderr
 
 
+def test_config_file(tmp_path: Path) -> None:
+    config = tmp_path / "regard.toml"
+    config.write_text("[detection]\nforget_after_s = 1.0\n[detection.observation]\n"
+                      "head_pitch_max = 0.5\n")
+    code, stdout, _ = run("detection", "--subjects", "1", "--seconds", "20", "--config",
+                          str(config))
+    assert code == 0 and "Average" in stdout
+    config.write_text("[detection]\nthreshold = 2.0\n")
+    code, _, stderr = run("detection", "--subjects", "1", "--config", str(config))
+    assert code == 2 and "[detection]: DetectorConfig.threshold=2.0 is outside (0, 1)" in stderr
+    code, _, stderr = run("detection", "--config", str(tmp_path / "none.toml"))
+    assert code == 2 and "no such configuration file" in stderr
+
+
 def test_console_script() -> None:
     result = subprocess.run(
         [str(REGARD), "evaluate", "detection", "--subjects", "1", "--seconds", "20"],

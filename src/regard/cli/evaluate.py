@@ -8,12 +8,14 @@ interaction time, precision, recall and F1 per subject and their mean.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 from typing import Annotated
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from regard.errors import RegardError
@@ -55,8 +57,17 @@ def register(app: typer.Typer) -> None:
         json_out: Annotated[
             Path | None, typer.Option("--json", help="Also write the report as JSON here.")
         ] = None,
+        config_file: Annotated[
+            Path | None,
+            typer.Option(
+                "--config",
+                help="TOML file whose [detection] table sets DetectorConfig fields (matrices, "
+                "thresholds in radians, forgetting, adaptation); --decision/--adapt override it.",
+            ),
+        ] = None,
     ) -> None:
         """002 §4.2, Table 5: per-subject F1 of the engagement model on simulated people."""
+        from regard.config import load_toml_section
         from regard.engagement.detection import DetectorConfig
         from regard.study.detection import evaluate_scenario
 
@@ -70,7 +81,14 @@ def register(app: typer.Typer) -> None:
             )
             raise typer.Exit(code=2)
         try:
-            config = DetectorConfig(decision=decision, adapt=adapt)  # type: ignore[arg-type]
+            base = (
+                DetectorConfig()
+                if config_file is None
+                else load_toml_section(DetectorConfig, config_file, "detection")
+            )
+            config = dataclasses.replace(
+                base, decision=decision, adapt=adapt  # type: ignore[arg-type]
+            )
             with console.status(f"simulating {subjects} subject(s) in {scenario!r}"):
                 report = evaluate_scenario(
                     scenario,
@@ -82,7 +100,7 @@ def register(app: typer.Typer) -> None:
                     undetected=undetected,  # type: ignore[arg-type]
                 )
         except RegardError as exc:
-            errors.print(f"[red]error:[/red] {exc}", highlight=False)
+            errors.print(f"[red]error:[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
             raise typer.Exit(code=2) from None
         table = Table(
             title=f"engagement detection, {scenario!r}, {subjects} subject(s), seeds "
