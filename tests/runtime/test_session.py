@@ -234,3 +234,52 @@ def test_config_errors_name_the_field(tmp_path: Path, text: str, message: str) -
 def test_unknown_source() -> None:
     with pytest.raises(ConfigError, match="unknown source 'camera:0'"):
         Session(_config(source="camera:0", record=False))
+
+
+def test_scene_session_streams_and_replay(tmp_path: Path) -> None:
+    """A reading scene: camera frames, 002's HMM, 001's attention and selection, all replayed."""
+    path = tmp_path / "scene.mcap"
+    summary = Session(_config(source="sim:reading", duration_s=25.0), recording=path).run()
+    assert len(summary.people) > 1  # the participant and people of the scene
+    assert sum(summary.states.values()) == pytest.approx(25.0, abs=0.2)
+    rec = read_recording(path)
+    n_frames = len(rec.of("/observations"))
+    assert n_frames == summary.ticks["scene"]
+    for topic in ("/engagement", "/attention", "/selection"):
+        assert len(rec.of(topic)) == n_frames
+    for message in rec.of("/engagement"):
+        assert all(0.0 <= p["p_engaged"] <= 1.0 for p in message.data["people"])
+    states = {m.data["state"] for m in rec.of("/selection")}
+    assert states <= {"read", "glance", "engage", "acknowledge"}
+    result = replay_recording(path)
+    assert result.equal, result.mismatches
+    assert set(result.compared) == {"/dgei", "/engagement", "/attention", "/selection"}
+
+
+class SlowPolicy(HeuristicPolicy):
+    """Blocks for half a second once, and notes how far the robot loop got meanwhile."""
+
+    kind: ClassVar[str] = "slow"
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.session: Session | None = None
+        self.robot_steps_while_blocked: int | None = None
+
+    def act(self, observation: Observation) -> int:
+        if self.robot_steps_while_blocked is None and self.session is not None:
+            before = self.session.supervisor.health["robot"].steps
+            time.sleep(0.5)
+            self.robot_steps_while_blocked = self.session.supervisor.health["robot"].steps - before
+        return super().act(observation)
+
+
+def test_on_the_wall_a_slow_stage_does_not_stop_the_animation_loop() -> None:
+    policy = SlowPolicy()
+    session = Session(
+        _config(clock="wall", duration_s=1.5, step_s=0.5, record=False), policy=policy
+    )
+    policy.session = session
+    session.run()
+    assert policy.robot_steps_while_blocked is not None
+    assert policy.robot_steps_while_blocked >= 10  # 50 due at 100 Hz; 0 if it shared the thread

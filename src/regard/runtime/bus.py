@@ -11,11 +11,13 @@ Two reading disciplines, because the stages run at different rates (issue 8):
 Taps (:meth:`Bus.tap`) see every message as it is published, for the recorder. The interface is
 deliberately small (publish, latest, subscribe, tap) so that a transport across processes and
 machines (ROS 2 topics with keep-last QoS have the same two disciplines) can replace it without
-touching the stages. The bus is single-threaded like the session loop that owns it.
+touching the stages. Publishing (taps included), reading and draining hold one lock, so the
+wall-clock session's animation thread and its main loop can share the bus.
 """
 
 from __future__ import annotations
 
+import threading
 from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -46,10 +48,11 @@ class Subscription:
         Queue length, >= 1.
     """
 
-    def __init__(self, topic: str, maxlen: int) -> None:
+    def __init__(self, topic: str, maxlen: int, lock: threading.RLock | None = None) -> None:
         if maxlen < 1:
             raise ConfigError(f"subscription to {topic!r} needs maxlen >= 1, got {maxlen}")
         self.topic = topic
+        self._lock = lock if lock is not None else threading.RLock()
         self._queue: deque[Envelope] = deque(maxlen=maxlen)
         self.dropped = 0
         """Messages lost because the subscriber fell more than ``maxlen`` behind."""
@@ -61,22 +64,23 @@ class Subscription:
 
     def drain(self) -> list[Envelope]:
         """Every queued message, oldest first; the queue is empty afterwards."""
-        items = list(self._queue)
-        self._queue.clear()
+        with self._lock:
+            items = list(self._queue)
+            self._queue.clear()
         return items
 
     def __len__(self) -> int:
         return len(self._queue)
 
     def __iter__(self) -> Iterator[Envelope]:
-        while self._queue:
-            yield self._queue.popleft()
+        return iter(self.drain())
 
 
 class Bus:
     """Publish/subscribe by topic with latest-value and bounded-queue semantics."""
 
     def __init__(self) -> None:
+        self._lock = threading.RLock()
         self._latest: dict[str, Envelope] = {}
         self._subscriptions: dict[str, list[Subscription]] = {}
         self._taps: list[Callable[[Envelope], None]] = []
@@ -86,12 +90,13 @@ class Bus:
     def publish(self, topic: str, t: float, payload: Any) -> Envelope:
         """Publish ``payload`` on ``topic`` at session time ``t`` (s)."""
         envelope = Envelope(topic, t, payload)
-        self._latest[topic] = envelope
-        self.counts[topic] = self.counts.get(topic, 0) + 1
-        for subscription in self._subscriptions.get(topic, ()):
-            subscription._push(envelope)
-        for tap in self._taps:
-            tap(envelope)
+        with self._lock:
+            self._latest[topic] = envelope
+            self.counts[topic] = self.counts.get(topic, 0) + 1
+            for subscription in self._subscriptions.get(topic, ()):
+                subscription._push(envelope)
+            for tap in self._taps:
+                tap(envelope)
         return envelope
 
     def latest(self, topic: str) -> Envelope | None:
@@ -100,13 +105,15 @@ class Bus:
 
     def subscribe(self, topic: str, maxlen: int = 256) -> Subscription:
         """A bounded queue receiving every later message on ``topic``."""
-        subscription = Subscription(topic, maxlen)
-        self._subscriptions.setdefault(topic, []).append(subscription)
+        subscription = Subscription(topic, maxlen, self._lock)
+        with self._lock:
+            self._subscriptions.setdefault(topic, []).append(subscription)
         return subscription
 
     def tap(self, callback: Callable[[Envelope], None]) -> None:
         """Call ``callback`` with every message published from now on, on any topic."""
-        self._taps.append(callback)
+        with self._lock:
+            self._taps.append(callback)
 
     @property
     def dropped(self) -> int:

@@ -349,10 +349,34 @@ class Session:
         return self._summary(t, time.perf_counter() - wall_start)
 
     def _loop(self, duration: float) -> float:
-        periods = [stage.period_s for stage in self.stages]
-        ticks = [0] * len(self.stages)
-        wall = isinstance(self.clock, WallClock)
-        robot_index = self.stages.index(self.robot_stage)
+        if not isinstance(self.clock, WallClock):
+            return self._schedule(self.stages, duration, wall=False)
+        # On the wall, the animation and robot loop runs on its own thread, so a slow stage
+        # (a heavy camera frame) cannot delay a motor tick; they meet only on the bus.
+        realtime = [self.robot_stage]
+        others = [stage for stage in self.stages if stage not in realtime]
+        thread = threading.Thread(
+            target=self._schedule,
+            args=(realtime, duration),
+            kwargs={"wall": True, "count_misses": True},
+            name="regard-animation",
+            daemon=True,
+        )
+        thread.start()
+        try:
+            return self._schedule(others, duration, wall=True)
+        finally:
+            self._stop.set()
+            thread.join()
+
+    def _schedule(
+        self, stages: Sequence[Stage], duration: float, *, wall: bool, count_misses: bool = False
+    ) -> float:
+        """Run ``stages`` at their periods until ``duration`` or a stop; the last time run."""
+        periods = [stage.period_s for stage in stages]
+        ticks = [0] * len(stages)
+        # the sources lead every pipeline; the stall check follows the last of them
+        last_source = -1 if count_misses else self._n_sources - 1
         t = 0.0
         while not self._stop.is_set():
             due = [k * p for k, p in zip(ticks, periods, strict=True)]
@@ -360,17 +384,19 @@ class Session:
             if t > duration:
                 break
             self.clock.sleep_until(t)
-            for i, stage in enumerate(self.stages):
+            for i, stage in enumerate(stages):
                 if due[i] > t + 1e-9:
                     continue
-                if wall and i == robot_index:
+                if wall:
                     late = self.clock.now() - t
-                    if late > periods[i]:
-                        self.deadline_misses += 1
-                        ticks[i] += int(late / periods[i])
+                    if late > periods[i]:  # skip the missed ticks rather than replay them
+                        skipped = int(late / periods[i])
+                        ticks[i] += skipped
+                        if count_misses:
+                            self.deadline_misses += 1
                 self._run(stage, t)
                 ticks[i] += 1
-                if i == self._n_sources - 1:
+                if i == last_source:
                     self._check_stall(t)
         return min(t, duration)
 

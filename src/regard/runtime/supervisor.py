@@ -13,6 +13,7 @@ data arriving again ends the stall.
 from __future__ import annotations
 
 import logging
+import time
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -76,6 +77,10 @@ class StageHealth:
     """The record of one stage."""
 
     steps: int = 0
+    busy_s: float = 0.0
+    """Wall time spent in the stage's steps, s."""
+    max_step_s: float = 0.0
+    """The longest single step, wall s."""
     failures: int = 0
     restarts: int = 0
     last_error: str = ""
@@ -98,7 +103,10 @@ class Supervisor:
         self.health: dict[str, StageHealth] = {}
 
     def run(self, stage: Stage, t: float) -> bool:
-        """Step ``stage`` at ``t``; ``False`` when it is down, disabled or has just failed."""
+        """Step ``stage`` at ``t``; ``False`` when it is down, disabled or has just failed.
+
+        The step's wall time is added to the stage's health (profiling only: time on the wall
+        never changes what a stage computes)."""
         health = self.health.setdefault(stage.name, StageHealth())
         if health.disabled:
             return False
@@ -113,6 +121,7 @@ class Supervisor:
             health.down_until = None
             health.restarts += 1
             logger.warning("stage %s restarted at t=%.3f s", stage.name, t)
+        start = time.perf_counter()
         try:
             stage.step(t)
         except Exception as exc:
@@ -133,7 +142,10 @@ class Supervisor:
                 return self._disable(stage.name, health)
             health.down_until = t + self.config.restart_delay_s
             return False
+        elapsed = time.perf_counter() - start
         health.steps += 1
+        health.busy_s += elapsed
+        health.max_step_s = max(health.max_step_s, elapsed)
         return True
 
     def _disable(self, name: str, health: StageHealth) -> bool:
