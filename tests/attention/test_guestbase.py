@@ -88,3 +88,9 @@ def test_familiarity_config_errors() -> None:
         FamiliarityConfig(probability=1.5)
     with pytest.raises(ConfigError, match=r"source='maybe' is not one of"):
         FamiliarityConfig(source="maybe")  # type: ignore[arg-type]
+
+
+def test_programmatic_familiarity_source_overrides_config() -> None:
+    gb = Guestbase(GuestbaseConfig(familiarity=FamiliarityConfig(probability=1.0)),
+                   is_familiar=lambda pid: pid.startswith("friend"))
+    assert [bool(gb.familiar[gb.add(pid, 0.0)]) for pid in ("friend-1", "eve")] == [True, False]

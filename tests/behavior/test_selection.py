@@ -23,6 +23,7 @@ from regard.errors import ConfigError
 R, G, E, A = (SelectionState.READ, SelectionState.GLANCE, SelectionState.ENGAGE,
               SelectionState.ACKNOWLEDGE)
 CFG = SelectionConfig(glance_level=0.1, engage_level=0.3, glance_timeout_min_s=1.0,
+                      min_glance_s=0.0,
                       glance_timeout_max_s=3.0, min_engage_s=3.0, acknowledge_s=2.0,
                       min_read_s=0.5, switch_margin=0.05, min_dwell_s=0.5)
 
@@ -117,10 +118,38 @@ def test_read_lasts_min_read_s_before_the_next_glance() -> None:
 
 
 def test_glance_to_read_when_nobody_is_salient() -> None:
+    """N(GLANCE_LEVEL <= Φ) = 0, with the level lowered by the hysteresis (0.02)."""
     m = SelectionMachine(CFG)
     m.tick(frame(0.0, {"a": 0.2}))
-    out = m.tick(frame(0.01, {"a": 0.09}))
+    assert m.tick(frame(0.01, {"a": 0.085})).state is G  # below the level, inside the band
+    out = m.tick(frame(0.02, {"a": 0.079}))
     assert out.state is R and out.events[0].guard is Guard.NOBODY_SALIENT
+
+
+def test_engage_release_uses_the_hysteresis_band() -> None:
+    m = SelectionMachine(CFG)
+    m.tick(frame(0.0, {"a": 0.4}))
+    assert m.tick(frame(3.0, {"a": 0.29})).state is E  # below ENGAGE_LEVEL, inside the band
+    assert m.tick(frame(3.01, {"a": 0.27})).state is G
+
+
+def test_glance_lasts_its_minimum() -> None:
+    m = SelectionMachine(SelectionConfig(min_glance_s=0.8))
+    m.tick(frame(0.0, {"a": 0.2}))
+    assert m.tick(frame(0.79, {"a": 0.01})).state is G
+    assert m.tick(frame(0.8, {"a": 0.01})).state is R
+
+
+def test_a_leaving_person_ends_even_a_young_glance() -> None:
+    m = SelectionMachine(SelectionConfig(min_glance_s=0.8))
+    m.tick(frame(0.0, {"a": 0.2}))
+    assert m.tick(frame(0.1, {"a": 0.2}, absent={"a"})).state is R
+
+
+def test_level_hysteresis_zero_is_the_paper_exactly() -> None:
+    m = SelectionMachine(SelectionConfig(level_hysteresis=0.0, min_glance_s=0.0))
+    m.tick(frame(0.0, {"a": 0.2}))
+    assert m.tick(frame(0.01, {"a": 0.099})).state is R
 
 
 def test_glance_to_engage_when_another_guest_reaches_engage_level() -> None:
@@ -276,6 +305,9 @@ def test_reset_returns_to_read() -> None:
                      id="min-engage"),
         pytest.param({"glance_intensity_max": 1.5}, r"glance_intensity_max <= 1, got 0.3 and 1.5",
                      id="intensity"),
+        pytest.param({"level_hysteresis": 0.1},
+                     r"level_hysteresis=0.1 is outside its range \[0, glance_level=0.1\)",
+                     id="hysteresis"),
     ],
 )
 def test_config_errors(kwargs: dict[str, float], message: str) -> None:

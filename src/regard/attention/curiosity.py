@@ -134,7 +134,7 @@ class ActionTerm:
 
     name: str = "action"
     labels: frozenset[str] = field(
-        default_factory=lambda: frozenset({"waving", "applauding", "pointing"})
+        default_factory=lambda: frozenset({"wave", "raise_hand", "applauding", "pointing"})
     )
     max_value: float = 1.0
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -336,6 +336,9 @@ class AttentionEngine:
     terms
         Extra feature terms available to profiles (:func:`regard.attention.curiosity.
         default_terms` if ``None``); only those the profile weights are computed.
+    is_familiar
+        A programmatic familiarity source, asked once per new guest; overrides
+        ``config.guestbase.familiarity`` (see :class:`~regard.attention.guestbase.Guestbase`).
 
     Raises
     ------
@@ -349,6 +352,7 @@ class AttentionEngine:
         config: AttentionConfig | None = None,
         rng: np.random.Generator | None = None,
         terms: Sequence[FeatureTerm] | None = None,
+        is_familiar: Callable[[str], bool] | None = None,
     ) -> None:
         self.profile = profile if profile is not None else PersonalityProfile()
         self.config = config if config is not None else AttentionConfig()
@@ -357,7 +361,10 @@ class AttentionEngine:
         """The largest Φ this engine can produce."""
         self._terms = tuple(t for t in all_terms if self.profile.extra_weights.get(t.name, 0.0))
         self.guestbase = Guestbase(
-            self.config.guestbase, rng=rng, theta_initial=self.config.theta_initial
+            self.config.guestbase,
+            rng=rng,
+            theta_initial=self.config.theta_initial,
+            is_familiar=is_familiar,
         )
         self._filter = OneEuroFilter(len(TRACKED_JOINTS), self.config.filter)
         self._waves = WaveDetector(self.config.wave)

@@ -16,7 +16,7 @@ so a whole crowd is processed with slices and no per-person Python objects.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
@@ -147,6 +147,9 @@ class Guestbase:
         Initial number of rows (grows by doubling).
     theta_initial
         Habituation factor of a new guest (1 = not habituated at all).
+    is_familiar
+        A programmatic familiarity source (a face recogniser, the simulator's ground truth),
+        asked once when a guest appears; it overrides ``config.familiarity``.
     """
 
     def __init__(
@@ -155,8 +158,10 @@ class Guestbase:
         rng: np.random.Generator | None = None,
         capacity: int = 8,
         theta_initial: float = 1.0,
+        is_familiar: Callable[[str], bool] | None = None,
     ) -> None:
         self.config = config if config is not None else GuestbaseConfig()
+        self._is_familiar = is_familiar
         self._rng = rng if rng is not None else np.random.default_rng(0)
         self._known = frozenset(self.config.familiarity.known_ids)
         self._theta_initial = float(theta_initial)
@@ -238,6 +243,8 @@ class Guestbase:
         return row
 
     def _draw_familiarity(self, person_id: str) -> bool:
+        if self._is_familiar is not None:
+            return bool(self._is_familiar(person_id))
         source = self.config.familiarity.source
         if source == "random":
             return bool(self._rng.random() < self.config.familiarity.probability)

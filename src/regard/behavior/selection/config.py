@@ -36,6 +36,12 @@ class SelectionConfig:
     """Glance timeout for Φ at ENGAGE_LEVEL, s (about the 3.3 s preferred mutual-gaze length of
     Binetti et al. 2016)."""
 
+    min_glance_s: float = 0.8
+    """Minimum length of a glance, s, unless its person leaves or someone calls for Engage:
+    roughly three fixations of 250 ms (Rayner 1998). 001 gives Engage a minimum "to ensure
+    character believability and naturalness"; without one for Glance, habituation of a person
+    whose Φ sits just above GLANCE_LEVEL ends each glance within a few frames (a twitch)."""
+
     glance_intensity_min: float = 0.3
     """Head-turn intensity of a glance at GLANCE_LEVEL, in [0, 1]. 001: "a varying degree of head
     motion [...] based on Φ"; regard's intensity grows linearly with the person of interest's
@@ -56,6 +62,12 @@ class SelectionConfig:
     seen to end (the head goes back to the book) rather than restarting on the next tick.
     Engage is not delayed."""
 
+    level_hysteresis: float = 0.02
+    """Hysteresis of the levels, in Φ units: a glance ends for want of salient people only when
+    every Φ is below GLANCE_LEVEL minus this, and Engage counts its person's Φ as fallen only
+    below ENGAGE_LEVEL minus this, so that a score hovering at a level (sensor noise) does not
+    toggle the state every few frames. Entering a state still takes the level itself."""
+
     switch_margin: float = 0.05
     """Hysteresis of the person of interest during a glance: another person takes over only if
     their Φ exceeds the current person's by this much (in Φ units)."""
@@ -75,10 +87,20 @@ class SelectionConfig:
                 "SelectionConfig needs 0 < glance_timeout_min_s <= glance_timeout_max_s, got "
                 f"{self.glance_timeout_min_s!r} and {self.glance_timeout_max_s!r}"
             )
+        if not 0.0 <= self.min_glance_s <= self.glance_timeout_min_s:
+            raise ConfigError(
+                f"SelectionConfig.min_glance_s={self.min_glance_s!r} is outside its range "
+                f"[0, glance_timeout_min_s={self.glance_timeout_min_s!r}]"
+            )
         if not 0.0 <= self.glance_intensity_min <= self.glance_intensity_max <= 1.0:
             raise ConfigError(
                 "SelectionConfig needs 0 <= glance_intensity_min <= glance_intensity_max <= 1, "
                 f"got {self.glance_intensity_min!r} and {self.glance_intensity_max!r}"
+            )
+        if not 0.0 <= self.level_hysteresis < self.glance_level:
+            raise ConfigError(
+                f"SelectionConfig.level_hysteresis={self.level_hysteresis!r} is outside its "
+                f"range [0, glance_level={self.glance_level!r})"
             )
         for name in ("min_engage_s", "min_read_s", "switch_margin", "min_dwell_s"):
             value = getattr(self, name)

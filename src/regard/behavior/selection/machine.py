@@ -63,6 +63,7 @@ class _Situation:
     poi_present: bool
     poi_familiar: bool
     n_salient: int
+    """People at or above GLANCE_LEVEL minus the hysteresis."""
 
 
 class SelectionMachine:
@@ -159,7 +160,8 @@ class SelectionMachine:
         if n:
             best_row = int(np.argmax(phi))
             best_phi = float(phi[best_row])
-            n_salient = int(np.count_nonzero(phi >= self.config.glance_level))
+            floor = self.config.glance_level - self.config.level_hysteresis
+            n_salient = int(np.count_nonzero(phi >= floor))
         else:
             best_row, best_phi, n_salient = -1, 0.0, 0
         other_row, other_phi = best_row, best_phi
@@ -209,10 +211,11 @@ class SelectionMachine:
         if guard is Guard.POI_LOST:
             return not s.poi_present
         if guard is Guard.NOBODY_SALIENT:
-            return s.n_salient == 0
+            return s.n_salient == 0 and s.time_in_state >= cfg.min_glance_s - _TIME_EPS_S
         if guard in (Guard.RELEASED_TO_OTHER, Guard.RELEASED_TO_SALIENT, Guard.RELEASED):
             released = not s.poi_present or (
-                s.time_in_state >= cfg.min_engage_s - _TIME_EPS_S and s.poi_phi < cfg.engage_level
+                s.time_in_state >= cfg.min_engage_s - _TIME_EPS_S
+                and s.poi_phi < cfg.engage_level - cfg.level_hysteresis
             )
             if guard is Guard.RELEASED_TO_OTHER:
                 return released and s.other_phi >= cfg.engage_level

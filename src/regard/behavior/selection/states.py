@@ -56,7 +56,8 @@ class Guard(enum.Enum):
     POI_LOST = "poi_lost"
     """The person of interest is no longer present."""
     NOBODY_SALIENT = "nobody_salient"
-    """N(GLANCE_LEVEL <= Φ) = 0 (Fig. 3)."""
+    """N(GLANCE_LEVEL <= Φ) = 0 (Fig. 3), with the level lowered by ``level_hysteresis``, once
+    the glance has lasted ``min_glance_s``."""
     RELEASED_TO_OTHER = "released_to_other"
     """Engage may end (its minimum duration is over and the person of interest's Φ fell below
     ENGAGE_LEVEL, or they left) and another person is at ENGAGE_LEVEL."""
@@ -65,7 +66,7 @@ class Guard(enum.Enum):
     RELEASED = "released"
     """Engage may end ["after both of the following are true: the time in the engage state
     meets a minimum timeout duration and when Φ of the person-of-interest decreases below the
-    Engage threshold"], or its person left."""
+    Engage threshold"] (the threshold lowered by ``level_hysteresis``), or its person left."""
     ACKNOWLEDGED_ENGAGING = "acknowledged_engaging"
     """The nod is over and someone (preferably the person of interest) is at ENGAGE_LEVEL."""
     ACKNOWLEDGED_SALIENT = "acknowledged_salient"
