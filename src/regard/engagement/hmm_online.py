@@ -10,6 +10,9 @@ recursion
 
 so carrying ``delta`` forward gives exactly the same current state in O(S^2) per frame. The
 filtered posterior ``P(state_t | o_1..t)`` follows the normalised forward recursion alongside.
+Where two path ends tie exactly (002's round-numbered matrices produce such ties: 0.04 against
+0.04), the winner is decided by floating-point rounding here as in hmmlearn, so the two may
+differ at exactly those frames and nowhere else (``bench/hmm.py`` counts them).
 
 A frame without an observation (``None``: the person was not detected) applies the transition
 only, so the belief decays towards the chain's stationary behaviour instead of freezing; an
