@@ -1,9 +1,95 @@
-"""``regard experiment``: 000's Experiments 01 and 02 in simulation."""
+"""``regard experiment``: 000's Experiments 01 and 02 in simulation.
+
+``regard experiment 02 --policy default --participants 30 --out runs/exp02`` runs Experiment 02
+(10 simulated participants per condition) with the shipped policy and writes the results table
+(``results.csv``, ``results.json``), the score time series (``timeseries.csv``) and the paper's
+figures (Fig. 3 for Experiment 01, Figs. 4, 6 and 8 per mode). The participants come from
+simulated population ``--population`` (default 1: the shipped policy was trained on
+population 0, so these people are new to it).
+"""
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Annotated
+
 import typer
+from rich.console import Console
+from rich.table import Table
+
+from regard.errors import RegardError
+
+__all__ = ["register"]
 
 
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to ``app``."""
+    """Add the ``experiment`` command to ``app``."""
+
+    @app.command("experiment")
+    def experiment(
+        name: Annotated[str, typer.Argument(help="Which experiment: 01 or 02 (000 §IV).")],
+        policy: Annotated[
+            str,
+            typer.Option("--policy", help="default, random, heuristic, or a policy file (.npz)."),
+        ] = "default",
+        participants: Annotated[
+            int, typer.Option("--participants", min=1, help="Sessions (simulated people).")
+        ] = 30,
+        out: Annotated[
+            Path, typer.Option("--out", help="Directory for the table and the figures.")
+        ] = Path("runs/experiment"),
+        population: Annotated[
+            int, typer.Option("--population", min=0, help="Seed of the simulated population.")
+        ] = 1,
+        seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of the sessions.")] = 0,
+        settle: Annotated[
+            float, typer.Option("--settle", min=0.0, help="Settling seconds per phase.")
+        ] = 20.0,
+    ) -> None:
+        """Run Experiment 01 or 02 of 000 §IV on simulated participants."""
+        from regard.behavior.modulation.policy import load_policy
+        from regard.sim import ParticipantPopulation
+        from regard.study.evaluation import evaluate
+        from regard.study.figures import write_figures
+        from regard.study.protocols import get_protocol
+
+        console = Console()
+        errors = Console(stderr=True)
+        try:
+            protocol = get_protocol(name)
+            chosen = load_policy(policy, seed=seed)
+            people = ParticipantPopulation(population)
+            with console.status(f"Experiment {protocol.name}: {participants} session(s)"):
+                results = evaluate(
+                    chosen,
+                    people,
+                    protocol,
+                    participants,
+                    seed,
+                    settle_s=settle,
+                    policy_name=policy,
+                )
+                files = results.write(out)
+                files += write_figures(results, out)
+        except RegardError as exc:
+            errors.print(f"[red]error:[/red] {exc}", highlight=False)
+            raise typer.Exit(code=2) from exc
+        table = Table(title=f"Experiment {protocol.name}, policy {policy}, n = {participants}")
+        for column in ("phase", "n", "mean", "std", "in band", "MAE ref", "MAE G*", "top actions"):
+            table.add_column(
+                column, justify="left" if column in ("phase", "top actions") else "right"
+            )
+        for row in results.summaries():
+            table.add_row(
+                row.phase,
+                str(row.sessions),
+                f"{row.mean:.1f}",
+                f"{row.std:.1f}",
+                f"{row.time_in_band:.2f}",
+                f"{row.mae_reference:.1f}",
+                f"{row.mae_midpoint:.1f}",
+                row.top_actions,
+            )
+        console.print(table)
+        for path in files:
+            console.print(f"wrote {path}")

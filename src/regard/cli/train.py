@@ -1,9 +1,122 @@
-"""``regard train``: train the attention-regulation policy."""
+"""``regard train``: train the attention-regulation policy of 000 §III-B on simulated people.
+
+``regard train --population 0 --out runs/default`` trains the goal-conditioned DQN of the
+shipped configuration (``regard/data/gcrl/default.toml``) on participants 0..199 of simulated
+population 0, evaluates the greedy policy on held-out participants every ``eval_every`` steps,
+writes checkpoints (model and replay buffer) that a second call with the same ``--out``
+resumes, a metrics CSV, and the final policy ``policy.npz`` (load it with
+``--policy runs/default/policy.npz`` or ``load_policy``).
+"""
 
 from __future__ import annotations
 
+import dataclasses
+from pathlib import Path
+from typing import Annotated
+
 import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.table import Table
+
+from regard.errors import RegardError
+
+__all__ = ["register"]
 
 
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to ``app``."""
+    """Add the ``train`` command to ``app``."""
+
+    @app.command("train")
+    def train(
+        config_path: Annotated[
+            Path | None,
+            typer.Option("--config", help="Training TOML (default: the shipped default.toml)."),
+        ] = None,
+        steps: Annotated[
+            int | None, typer.Option("--steps", min=1, help="Environment steps (3 s each).")
+        ] = None,
+        population: Annotated[
+            int, typer.Option("--population", min=0, help="Seed of the simulated population.")
+        ] = 0,
+        out: Annotated[
+            Path, typer.Option("--out", help="Output directory (checkpoints, metrics, policy).")
+        ] = Path("runs/gcrl"),
+        seed: Annotated[
+            int | None, typer.Option("--seed", min=0, help="Override the config's seed.")
+        ] = None,
+        observation: Annotated[
+            str | None, typer.Option("--observation", help="Override: paper or rich.")
+        ] = None,
+        her: Annotated[
+            bool | None, typer.Option("--her/--no-her", help="Override hindsight replay.")
+        ] = None,
+        resume: Annotated[
+            bool, typer.Option("--resume/--no-resume", help="Resume a checkpoint in --out.")
+        ] = True,
+    ) -> None:
+        """Train the goal-conditioned DQN (000 §III-B) on a simulated population."""
+        from regard.behavior.modulation.participants import SampledParticipant
+        from regard.behavior.modulation.training import (
+            Trainer,
+            TrainProgress,
+            load_train_config,
+        )
+        from regard.sim import ParticipantPopulation
+
+        console = Console()
+        errors = Console(stderr=True)
+        try:
+            config = load_train_config(config_path)
+            changes: dict[str, object] = {}
+            if seed is not None:
+                changes["seed"] = seed
+            if observation is not None:
+                changes["observation"] = observation
+            if steps is not None:
+                changes["steps"] = steps
+            if her is not None:
+                changes["dqn"] = dataclasses.replace(config.dqn, her=her)
+            config = dataclasses.replace(config, **changes)  # type: ignore[arg-type]
+            people = ParticipantPopulation(population)
+            trainee = SampledParticipant(people, config.population_size)
+            held_out = SampledParticipant(
+                people, config.eval_participants * 10, offset=config.eval_offset
+            )
+            with Progress(
+                TextColumn("[bold]training"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TextColumn("eps {task.fields[eps]:.2f}  in band {task.fields[tib]}"),
+                TimeRemainingColumn(),
+                console=console,
+            ) as bar:
+                task = bar.add_task("train", total=config.steps, eps=1.0, tib="-")
+
+                def on_step(progress: TrainProgress) -> None:
+                    if progress.metrics is not None:
+                        bar.update(task, tib=f"{progress.metrics['tib_mean']:.2f}")
+                    bar.update(task, completed=progress.step, eps=progress.epsilon)
+
+                trainer = Trainer(config, trainee, out, eval_participant=held_out, progress=on_step)
+                if resume and trainer.has_checkpoint():
+                    console.print(f"resuming the checkpoint in {out}")
+                result = trainer.train(resume=resume)
+        except RegardError as exc:
+            errors.print(f"[red]error:[/red] {exc}", highlight=False)
+            raise typer.Exit(code=2) from exc
+        table = Table(title=f"time in band on held-out participants ({out / 'metrics.csv'})")
+        for column in ("step", "wall_s", "epsilon", "tib_low", "tib_medium", "tib_high"):
+            table.add_column(column, justify="right")
+        for row in result.metrics:
+            table.add_row(
+                *(
+                    f"{row[c]:g}"
+                    for c in ("step", "wall_s", "epsilon", "tib_low", "tib_medium", "tib_high")
+                )
+            )
+        console.print(table)
+        state = "paused" if result.paused else "done"
+        console.print(
+            f"{state}: {result.steps} steps in {result.wall_s:.0f} s; policy {result.policy_path}"
+        )
