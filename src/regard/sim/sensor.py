@@ -161,6 +161,9 @@ class Sensor:
         self._next_id = 1
         self.id_of: dict[str, str] = {}
         """Track id -> the person key it currently follows (ground truth for evaluation)."""
+        # Utterances waiting for their speaker's next detection (speech is heard even in a
+        # frame where the person was not detected; it is attached to the next one, <= 2 s).
+        self._speech: dict[str, tuple[str, float]] = {}
         self.misses = 0
         """Frames in which a person in view was missed."""
         self.switches = 0
@@ -211,6 +214,8 @@ class Sensor:
         cam = c.camera_position
         out: list[PersonObservation] = []
         for truth in truths:
+            if truth.utterance is not None:
+                self._speech[truth.key] = (truth.utterance, t)
             mask = self.visible(truth.skeleton)
             if int(mask.sum()) < c.min_visible_joints:
                 continue
@@ -246,7 +251,10 @@ class Sensor:
                 if rng.random() >= c.emotion_accuracy:
                     others = [e for e in _EMOTIONS if e is not truth.emotion]
                     emotion = others[int(rng.integers(len(others)))]
-            utterance = truth.utterance if dist <= c.speech_range_m else None
+            utterance = None
+            pending = self._speech.pop(truth.key, None)
+            if pending is not None and dist <= c.speech_range_m and t - pending[1] <= 2.0:
+                utterance = pending[0]
             out.append(
                 PersonObservation(
                     t=t,
