@@ -78,11 +78,11 @@ def main(argv: list[str] | None = None) -> None:
     scale = 0.2 if args.quick else 1.0
     rng = np.random.default_rng(0)
 
-    n_stream = int(300_000 * scale)
-    n_naive = int(30_000 * scale)
+    n_stream = int(150_000 * scale)
+    n_naive = int(20_000 * scale)
     n_batch = int(3_000_000 * scale)
     persons = 1000
-    per_person = int(300 * scale)
+    per_person = int(150 * scale)
 
     one = gaze(rng, n_stream)
     print(f"DGEI 2.0 benchmark ({'quick' if args.quick else 'full'}; W = 3 s, 30 Hz gaze)")
@@ -134,9 +134,10 @@ def main(argv: list[str] | None = None) -> None:
     print(f"  one frame of {persons} at a time     {framed:>13,.0f} samples/s")
     print(f"  whole recording (update_many)   {whole:>13,.0f} samples/s")
 
-    big = gaze(rng, n_batch // 10)
-    t = np.concatenate([np.array([s.t for s in big]) + k * (big[-1].t + 1.0) for k in range(10)])
-    codes = np.tile(encode_aois([s.aoi for s in big], config, [s.valid for s in big]), 10)
+    big = one  # the one-person recording, repeated end to end
+    reps = max(1, n_batch // len(big))
+    t = np.concatenate([np.array([s.t for s in big]) + k * (big[-1].t + 1.0) for k in range(reps)])
+    codes = np.tile(encode_aois([s.aoi for s in big], config, [s.valid for s in big]), reps)
     batch = rate(t.shape[0], lambda: dgei_series(t, codes, config))
     base = rate(n_naive, lambda: naive(one[:n_naive], config), repeat=1)
     print(f"batch dgei_series, {t.shape[0]:,} samples {batch:>10,.0f} samples/s  "
