@@ -1,4 +1,4 @@
-"""The simulated robot: limits, velocity, levels and the spec factory."""
+"""The simulated robot adapter and the spec factory."""
 
 from __future__ import annotations
 
@@ -11,40 +11,29 @@ from regard.robots.simulated import SimulatedRobot
 from regard.types import BehaviorLevels, MotorFrame, Robot
 
 
-def test_follows_within_range_and_velocity() -> None:
+def test_clamps_to_the_model() -> None:
     robot = SimulatedRobot("pepper")
     assert isinstance(robot, Robot)
     assert robot.connect().ok
-    robot.apply_motor_frame(MotorFrame(0.0, {"HeadYaw": 0.0}))
-    robot.apply_motor_frame(MotorFrame(0.01, {"HeadYaw": 5.0}))  # past the limit, too fast
-    yaw = robot.state().positions["HeadYaw"]
-    assert yaw == pytest.approx(7.33998 * 0.01)  # max_velocity * dt
-    assert (robot.clamped, robot.rate_limited) == (1, 1)
-    for i in range(2, 100):
-        robot.apply_motor_frame(MotorFrame(i * 0.01, {"HeadYaw": 5.0}))
+    robot.apply_motor_frame(MotorFrame(0.0, {"HeadYaw": 5.0}))
     assert robot.state().positions["HeadYaw"] == pytest.approx(2.08567)
+    assert robot.clamped == 1
 
 
-def test_nan_and_unknown_dofs_are_skipped() -> None:
-    robot = SimulatedRobot()
-    robot.connect()
-    robot.apply_motor_frame(MotorFrame(0.0, {"HeadYaw": float("nan"), "tail": 1.0}))
-    assert robot.state().positions["HeadYaw"] == 0.0
-
-
-def test_levels_move_the_base_and_speak() -> None:
+def test_volume_speaks_the_ladder_when_the_voice_is_free() -> None:
+    """000 §III-B-1: utterances from "hi" to "look at me" as the volume rises."""
     said: list[tuple[str, float]] = []
     robot = SimulatedRobot(on_say=lambda text, v: said.append((text, v)))
-    assert not robot.apply_behavior(BehaviorLevels()).ok  # not connected
     robot.connect()
-    robot.apply_behavior(BehaviorLevels(navigation=4, volume=10))
-    state = robot.state()
-    assert state.positions["base_x"] == pytest.approx(0.15)
-    assert state.speaking == "look at me!"
-    assert said == [("look at me!", 1.0)]
-    robot.rest()
-    assert robot.state().behavior == BehaviorLevels()
-    assert robot.state().positions["base_x"] == 0.0
+    robot.apply_behavior(BehaviorLevels(volume=1))
+    robot.apply_behavior(BehaviorLevels(volume=10))  # still saying "hi": not interrupted
+    assert said == [("hi", 0.1)]
+    robot.apply_motor_frame(MotorFrame(1.0, {}))  # a second later "hi" is over
+    robot.apply_behavior(BehaviorLevels(volume=10))
+    assert said[-1] == ("look at me!", 1.0)
+    assert robot.view().volume == pytest.approx(1.0)
+    robot.apply_behavior(BehaviorLevels(volume=0))
+    assert len(said) == 2
 
 
 @pytest.mark.parametrize(

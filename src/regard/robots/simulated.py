@@ -1,35 +1,36 @@
-"""The simulated robot: a robot model's DOFs followed within their limits, in memory.
+"""The simulated robot adapter: the world's robot of :mod:`regard.sim.robot`, with a voice.
 
-:class:`SimulatedRobot` implements :class:`regard.types.Robot` on a
-:class:`regard.animation.model.RobotModel` (``"pepper"`` by default): every commanded position is
-clamped to its DOF's range and reached no faster than the DOF's ``max_velocity`` allows over the
-time between frames, so what it reports is what a real head could have done. It keeps the
-behaviour levels, the base offset of 000's navigation band and what it said, and counts the
-frames it had to clamp or rate-limit (a healthy animation stack produces none). It is the default
-robot of ``regard run`` and ``regard demo``.
+:class:`SimulatedRobot` is :class:`regard.sim.robot.SimulatedRobot` (motor frames clamped to a
+robot model's limits, behaviour levels held, a :meth:`view` of what people around perceive)
+plus what a robot adapter does with the levels on real hardware: a volume level above 0 speaks
+that level's utterance of 000 §III-B-1's ladder ("hi", "hello there", ... "look at me!", the
+same table as the Pepper adapter, :mod:`regard.robots.pepper_gestures`) whenever the voice is
+free, so the simulated people hear what a Pepper would say. Motor frames advance the robot's
+clock, which ends utterances on time. It is the default robot of ``regard run`` and
+``regard demo``.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 
-from regard.animation.model import RobotModel, load_robot_model
+from regard.animation.model import RobotModel
 from regard.robots.pepper_gestures import utterance_for_level
-from regard.types import BehaviorLevels, CommandResult, MotorFrame, RobotState
+from regard.sim.robot import SimulatedRobot as WorldRobot
+from regard.types import BehaviorLevels, CommandResult, MotorFrame
 
 __all__ = ["SimulatedRobot"]
 
 
-class SimulatedRobot:
-    """An in-memory robot on a robot model; implements :class:`regard.types.Robot`.
+class SimulatedRobot(WorldRobot):
+    """The simulated world's robot driven like a real one; implements :class:`~regard.types.Robot`.
 
     Parameters
     ----------
     model
-        The robot model, or the name of a shipped one; default ``"pepper"``.
+        A robot model or the name of a shipped one (default ``"pepper"``).
     on_say
-        Called with ``(text, volume)`` for every utterance (the demo prints them).
+        Called with ``(text, volume)`` for every utterance.
     """
 
     def __init__(
@@ -38,89 +39,25 @@ class SimulatedRobot:
         *,
         on_say: Callable[[str, float], None] | None = None,
     ) -> None:
-        self.model = load_robot_model(model) if isinstance(model, str) else model
+        super().__init__(model)
         self._on_say = on_say
-        self._connected = False
-        self._positions: dict[str, float] = self.model.neutral_pose()
-        self._t: float | None = None
-        self._behavior = BehaviorLevels()
-        self._speaking: str | None = None
-        self.utterances: list[tuple[str, float]] = []
-        """Everything said, with its volume in [0, 1]."""
-        self.clamped = 0
-        """Positions outside a DOF's range that were clamped."""
-        self.rate_limited = 0
-        """Positions that a DOF could not reach in time at its maximum velocity."""
-        self.frames = 0
-        """Motor frames applied."""
-
-    def connect(self) -> CommandResult:
-        """Power up at the neutral pose."""
-        self._connected = True
-        return CommandResult(True, f"simulated {self.model.name} ready")
 
     def apply_motor_frame(self, frame: MotorFrame) -> CommandResult:
-        """Follow ``frame`` within range and velocity limits; unknown or NaN DOFs are skipped."""
-        if not self._connected:
-            return CommandResult(False, "not connected")
-        dt = None if self._t is None else frame.t - self._t
-        for name, value in frame.positions.items():
-            if name not in self._positions or not math.isfinite(value):
-                continue
-            dof = self.model.dof(name)
-            target = min(max(float(value), dof.lower), dof.upper)
-            if target != value:
-                self.clamped += 1
-            if dt is not None and dt > 0:
-                step = dof.max_velocity * dt
-                current = self._positions[name]
-                if abs(target - current) > step + 1e-12:
-                    self.rate_limited += 1
-                    target = current + math.copysign(step, target - current)
-            self._positions[name] = target
-        self._t = frame.t
-        self.frames += 1
-        return CommandResult(True)
+        """Advance the robot's clock to the frame's time and take its positions."""
+        self.advance(frame.t)
+        return super().apply_motor_frame(frame)
 
     def apply_behavior(self, levels: BehaviorLevels) -> CommandResult:
-        """Take the four levels; volume > 0 says the level's utterance (000 §III-B-1)."""
-        if not self._connected:
-            return CommandResult(False, "not connected")
-        self._behavior = levels
-        if "base_x" in self._positions:
-            self._positions["base_x"] = levels.navigation_m
+        """Hold the levels; with the voice free and volume > 0, say the level's utterance."""
+        result = super().apply_behavior(levels)
         utterance = utterance_for_level(levels.volume)
-        if utterance is not None:
-            self.say(utterance, levels.volume / 10)
-        else:
-            self._speaking = None
-        return CommandResult(True)
+        if result.ok and utterance is not None and self.state().speaking is None:
+            return self.say(utterance, levels.volume / 10)
+        return result
 
     def say(self, text: str, volume: float) -> CommandResult:
-        """Record ``text`` at ``volume`` (clamped to [0, 1])."""
-        volume = min(max(float(volume), 0.0), 1.0)
-        self._speaking = text
-        self.utterances.append((text, volume))
-        if self._on_say is not None:
+        """Speak ``text`` at ``volume`` in [0, 1]."""
+        result = super().say(text, volume)
+        if result.ok and self._on_say is not None:
             self._on_say(text, volume)
-        return CommandResult(True)
-
-    def rest(self) -> CommandResult:
-        """Back to the neutral pose and the inactive levels."""
-        self._positions = self.model.neutral_pose()
-        self._behavior = BehaviorLevels()
-        self._speaking = None
-        self._connected = False
-        return CommandResult(True, "at rest")
-
-    def state(self) -> RobotState:
-        """Positions, levels and counters."""
-        return RobotState(
-            connected=self._connected,
-            behavior=self._behavior,
-            positions=dict(self._positions),
-            speaking=self._speaking,
-            message=(
-                f"{self.frames} frames, {self.clamped} clamped, {self.rate_limited} rate-limited"
-            ),
-        )
+        return result

@@ -33,6 +33,7 @@ from types import FrameType
 import numpy as np
 
 from regard import __version__
+from regard.animation.model import RobotModel, load_robot_model
 from regard.behavior.modulation.goals import Goal, GoalBands
 from regard.behavior.modulation.policy import Policy, load_policy
 from regard.config import to_mapping
@@ -45,6 +46,7 @@ from regard.runtime.messages import HealthEvent
 from regard.runtime.recorder import Recorder, read_recording
 from regard.runtime.scene_stages import AttentionStage, DetectionStage, SceneSource
 from regard.runtime.stages import (
+    AnimationStage,
     EngagementStage,
     GoalTimeline,
     ModulationStage,
@@ -260,6 +262,13 @@ class Session:
             period_s=1.0 / cfg.animation_hz,
             is_stalled=lambda: self.stall.stalled,
         )
+        self.animation = AnimationStage(
+            self.bus,
+            self._robot_model(),
+            np.random.default_rng([cfg.seed, 2]),
+            period_s=1.0 / cfg.animation_hz,
+            is_stalled=lambda: self.stall.stalled,
+        )
         self.engagement = EngagementStage(self.bus, period_s=period)
         self._n_sources = len(sources)
         self.stages: list[Stage] = [
@@ -267,6 +276,7 @@ class Session:
             self.engagement,
             *watchers,
             self.modulation,
+            self.animation,
             self.robot_stage,
         ]
         self._monitor = _Monitor(person_id, self.bands)
@@ -278,6 +288,10 @@ class Session:
                 path, flush_interval_s=cfg.flush_interval_s, metadata=self._metadata()
             )
             self.bus.tap(self.recorder.record)
+
+    def _robot_model(self) -> RobotModel:
+        model = getattr(self.robot, "model", None)
+        return model if isinstance(model, RobotModel) else load_robot_model("pepper")
 
     def _population(self) -> list[Participant]:
         from regard.sim.population import ParticipantPopulation
@@ -353,7 +367,7 @@ class Session:
             return self._schedule(self.stages, duration, wall=False)
         # On the wall, the animation and robot loop runs on its own thread, so a slow stage
         # (a heavy camera frame) cannot delay a motor tick; they meet only on the bus.
-        realtime = [self.robot_stage]
+        realtime: list[Stage] = [self.animation, self.robot_stage]
         others = [stage for stage in self.stages if stage not in realtime]
         thread = threading.Thread(
             target=self._schedule,

@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from regard.animation.model import RobotModel
+from regard.animation.stack import AnimationInput, AnimationStack, AnimationState
 from regard.behavior.modulation.actions import action_to_delta, apply_action
 from regard.behavior.modulation.env import build_observation
 from regard.behavior.modulation.goals import Goal, GoalBands, parse_goal
@@ -28,6 +30,7 @@ from regard.runtime.recorder import RecordedMessage
 from regard.types import BehaviorLevels, GazeSample, MotorFrame, Participant, Robot
 
 __all__ = [
+    "AnimationStage",
     "EngagementStage",
     "GoalTimeline",
     "ModulationStage",
@@ -311,6 +314,71 @@ class ModulationStage:
             ),
         )
         self.bus.publish("/levels", t, self.levels)
+
+
+class AnimationStage:
+    """001's L0-L5 animation stack at the animation rate, driven by ``/selection``.
+
+    Each tick adapts the latest selection output (state, the person of interest's eyes and
+    nose, intensity) into the stack's input, composes and filters the layers and publishes the
+    :class:`~regard.types.MotorFrame` on ``/motor``. While the source is stalled, or before any
+    selection output, the stack gets the Read state: only the idle layers L0-L2 (zero, alive,
+    read) drive the robot, and it resumes where selection says once data returns.
+
+    Parameters
+    ----------
+    bus
+        Reads ``/selection``, publishes ``/motor``.
+    model
+        The robot model animated.
+    rng
+        Blinks, saccades, show variants and nods.
+    period_s
+        Tick period, s (issue 8: 100 Hz).
+    is_stalled
+        Whether the source is stalled now.
+    """
+
+    name = "animation"
+
+    def __init__(
+        self,
+        bus: Bus,
+        model: RobotModel,
+        rng: np.random.Generator,
+        *,
+        period_s: float = 0.01,
+        is_stalled: Callable[[], bool] = lambda: False,
+    ) -> None:
+        self.bus = bus
+        self.model = model
+        self.period_s = period_s
+        self._rng = rng
+        self._is_stalled = is_stalled
+        self.stack = AnimationStack(model, rng)
+        self._fed: object = None
+
+    def reset(self) -> None:
+        """A fresh stack (the robot holds its last frame meanwhile)."""
+        self.stack = AnimationStack(self.model, self._rng)
+        self._fed = None
+
+    def _input(self) -> tuple[object, AnimationInput]:
+        latest = self.bus.latest("/selection")
+        if latest is None or self._is_stalled():
+            return "idle", AnimationInput(AnimationState.READ)
+        output = latest.payload
+        targets = () if output.targets is None else output.targets.points
+        return output, AnimationInput(output.state.value, targets, output.intensity)
+
+    def step(self, t: float) -> None:
+        """Feed the stack what changed, tick it and publish the frame."""
+        key, value = self._input()
+        if key is not self._fed:
+            self.stack.set_input(value)
+            self._fed = key
+        frame = self.stack.tick(t)
+        self.bus.publish("/motor", t, frame)
 
 
 class RobotStage:
