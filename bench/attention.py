@@ -199,7 +199,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--quick", action="store_true", help="fewer ticks (a smoke run)")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
-    ticks, repeats = (60, 2) if args.quick else (300, 5)
+    ticks, repeats = (60, 2) if args.quick else (150, 3)
     unit = numpy_call_cost()
     print("attention engine + selection machine, CPU time of one 100 Hz tick (best mean of "
           f"{repeats} x {ticks} ticks)")

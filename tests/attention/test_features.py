@@ -110,6 +110,16 @@ def test_unknown_lateral_velocity_has_no_direction() -> None:
     np.testing.assert_allclose(waves.count[0], [0.0, 1.0])
 
 
+def test_rest_clears_the_counters() -> None:
+    waves = WaveDetector(capacity=2)
+    raised = np.array([[True, False], [True, True]])
+    for v in _lateral_wave(2.0, 1.0):
+        waves.update(np.repeat(v, 2, axis=0), raised, 1 / 30.0)
+    assert waves.count[:2].max() > 1.0
+    assert not waves.rest(2).any()
+    assert waves.count[:2].max() == 0.0 and waves.sign[:2].max() == 0.0
+
+
 def test_no_wave_when_the_hand_is_down() -> None:
     waves = WaveDetector(capacity=1)
     lowered = np.array([[False, False]])

@@ -445,8 +445,7 @@ class AttentionEngine:
 
         joints = self._filter.position[:n]
         velocity = self._filter.velocity[:n]
-        moving = velocity[:, _SPEED_ROWS]
-        speed = np.sqrt(np.einsum("ijk,ijk->ij", moving, moving))
+        speed = self._filter.speed[:n, _SPEED_ROWS]
         if rows:
             # Only fresh samples count towards the running maxima (speeds are >= 0).
             sampled = speed * valid[:, _SPEED_ROWS]
@@ -458,8 +457,11 @@ class AttentionEngine:
 
         z = joints[:, :, 2]
         raised = z[:, _WRISTS] > z[:, _SHOULDERS] + self.config.raised_hand_margin_m
-        lateral = np.einsum("ijk,ik->ij", velocity[:, _WRISTS, :2], lateral_axis(joints))
-        waving = self._waves.update(lateral, raised, dt)
+        if raised.any():
+            lateral = np.einsum("ijk,ik->ij", velocity[:, _WRISTS, :2], lateral_axis(joints))
+            waving = self._waves.update(lateral, raised, dt)
+        else:  # the common case: nobody can be waving, skip the detector's arithmetic
+            waving = self._waves.rest(n)
 
         head = head_point(joints) - self._robot_point
         distance = np.sqrt(np.einsum("ij,ij->i", head, head))

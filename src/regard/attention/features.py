@@ -279,6 +279,12 @@ class WaveDetector:
         self.count[dst] = self.count[src]
         self.sign[dst] = self.sign[src]
 
+    def rest(self, n: int) -> BoolArray:
+        """Advance the first ``n`` rows by a frame in which no hand is raised (nobody waves)."""
+        self.count[:n] = 0.0
+        self.sign[:n] = 0.0
+        return np.zeros((n, 2), dtype=bool)
+
     def update(
         self,
         lateral_velocity_mps: FloatArray,

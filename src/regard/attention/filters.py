@@ -126,6 +126,8 @@ class OneEuroFilter:
         """Filtered velocities, m/s, shape (rows, points, 3)."""
         self.last_t = np.full((0, n_points), -np.inf)
         """Time of each point's last valid sample, s."""
+        self.speed = np.zeros((0, n_points))
+        """Norm of :attr:`velocity` after the last update, m/s, shape (rows, points)."""
         self.raw = np.zeros((0, n_points, 3))
         """Each point's last valid sample: Casiez et al.'s reference implementation takes the
         velocity from consecutive raw samples (a difference to the lagging estimate would
@@ -145,6 +147,9 @@ class OneEuroFilter:
         velocity = np.zeros((capacity, self.n_points, 3))
         last_t = np.full((capacity, self.n_points), -np.inf)
         raw = np.zeros((capacity, self.n_points, 3))
+        speed = np.zeros((capacity, self.n_points))
+        speed[:keep] = self.speed[:keep]
+        self.speed = speed
         position[:keep] = self.position[:keep]
         velocity[:keep] = self.velocity[:keep]
         last_t[:keep] = self.last_t[:keep]
@@ -157,6 +162,7 @@ class OneEuroFilter:
         self.velocity[row] = 0.0
         self.last_t[row] = -np.inf
         self.raw[row] = 0.0
+        self.speed[row] = 0.0
 
     def move_row(self, src: int, dst: int) -> None:
         """Copy row ``src`` into row ``dst`` (compaction after a person leaves)."""
@@ -164,6 +170,7 @@ class OneEuroFilter:
         self.velocity[dst] = self.velocity[src]
         self.last_t[dst] = self.last_t[src]
         self.raw[dst] = self.raw[src]
+        self.speed[dst] = self.speed[src]
 
     def update(self, measured: FloatArray, t: float, rows: int | None = None) -> BoolArray:
         """Filter one frame of measurements taken at time ``t``.
@@ -206,6 +213,7 @@ class OneEuroFilter:
         raw_velocity = (np.where(step3, meas, raw) - raw) / dt_c[..., None]
         dx += gain_d * (raw_velocity - dx)
         speed = np.sqrt(np.einsum("ijk,ijk->ij", dx, dx))
+        self.speed[:n] = speed
         k = (self._two_pi_min_cutoff + self._two_pi_beta * speed) * dt_c
         gain = (k / (1.0 + k) * step)[..., None]
         x += gain * (np.where(step3, meas, x) - x)
