@@ -210,8 +210,14 @@ def test_bank_routes_by_person(rng: np.random.Generator) -> None:
     scores = bank.update_many(merged[:500]) + [bank.update(s) for s in merged[500:]]
     alone = DGEI(person_id="q").update_many(b)
     assert [s for s in scores if s is not None and s.person_id == "q"] == alone
-    times = [s.t for s in scores[:100] if s is not None]
-    assert times == sorted(times)
+    whole = DGEIBank().update_many(merged)
+    one_by_one = DGEIBank()
+    assert whole == [s for s in map(one_by_one.update, merged) if s is not None]
+    chunked: list[DGEIScore] = []
+    bank = DGEIBank()
+    for i in range(0, len(merged), 37):
+        chunked += bank.update_many(merged[i : i + 37])
+    assert chunked == whole  # the order of the emitting samples, whatever the chunking
     assert set(bank.latest()) == {"p", "q"} and len(bank) == 2 and "q" in bank
     bank.forget("q")
     assert "q" not in bank

@@ -33,7 +33,6 @@ from regard.engagement.dgei_formula import (
     categorize,
     components_from_counts,
     components_from_entropies,
-    describe,
     dgei_components,
     fuse_gated,
     fuse_paper,
@@ -57,7 +56,6 @@ __all__ = [
     "categorize",
     "components_from_counts",
     "components_from_entropies",
-    "describe",
     "dgei_components",
     "fuse_gated",
     "fuse_paper",
@@ -478,30 +476,24 @@ class DGEIBank:
     def update_many(self, samples: Sequence[GazeSample]) -> list[DGEIScore]:
         """Route samples (time order per person); return the scores that became due.
 
-        Samples are grouped by person and each group goes through its estimator's
-        :meth:`DGEI.update_many` at once; the scores come back in time order (ties in the
-        order of each person's first sample in ``samples``).
+        Scores come in the order of the samples that emitted them, so feeding a stream in
+        chunks or at once gives the same list (a replay relies on it). A batch of one
+        person's samples takes that estimator's fast :meth:`DGEI.update_many`.
         """
-        groups: dict[str, list[GazeSample]] = {}
-        for sample in samples:
-            group = groups.get(sample.person_id)
-            if group is None:
-                groups[sample.person_id] = [sample]
-            else:
-                group.append(sample)
-        if len(groups) == 1:
-            (person_id, group), = groups.items()
-            return self.estimator(person_id).update_many(group)
+        if not samples:
+            return []
+        person_id = samples[0].person_id
+        if all(sample.person_id == person_id for sample in samples):
+            return self.estimator(person_id).update_many(samples)
+        estimators = self._estimators
         out: list[DGEIScore] = []
-        for person_id, group in groups.items():
-            estimator = self.estimator(person_id)
-            if len(group) == 1:
-                score = estimator.update(group[0])
-                if score is not None:
-                    out.append(score)
-            else:
-                out.extend(estimator.update_many(group))
-        out.sort(key=_score_time)
+        for sample in samples:
+            estimator = estimators.get(sample.person_id)
+            if estimator is None:
+                estimator = self.estimator(sample.person_id)
+            score = estimator.update(sample)
+            if score is not None:
+                out.append(score)
         return out
 
     def latest(self) -> dict[str, DGEIScore]:
@@ -517,7 +509,3 @@ class DGEIBank:
     def reset(self) -> None:
         """Forget every person."""
         self._estimators.clear()
-
-
-def _score_time(score: DGEIScore) -> float:
-    return score.t

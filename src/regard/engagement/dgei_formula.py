@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import enum
 import math
-from collections.abc import Collection, Hashable, Iterable, Mapping, Sequence
+from collections.abc import Collection, Hashable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -54,7 +54,6 @@ __all__ = [
     "categorize",
     "components_from_counts",
     "components_from_entropies",
-    "describe",
     "dgei_components",
     "fuse_gated",
     "fuse_paper",
@@ -546,19 +545,3 @@ def robot_mask(config: DGEIConfig) -> tuple[bool, ...]:
     """For each AOI of ``config.aois``, whether it belongs to the robot (A_R)."""
     robot = config.robot_set
     return tuple(a in robot for a in config.aois)
-
-
-def describe(components: DGEIComponents) -> Mapping[str, float]:
-    """The components as a flat ``name -> value`` mapping (for tables and CSV)."""
-    return {
-        "n_samples": float(components.n_samples),
-        "ar": components.ar,
-        "h_sge": components.h_sge,
-        "h_gte": components.h_gte,
-        "h_comb": components.h_comb,
-        "h_norm": components.h_norm,
-        "c": components.c,
-        "d": components.d,
-        "s_raw": components.s_raw,
-        "score": components.score,
-    }
