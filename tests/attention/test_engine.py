@@ -203,3 +203,30 @@ def test_no_input_sequence_raises_or_leaves_bounds(
         assert np.all((frame.phi >= 0.0) & (frame.phi <= engine.phi_max + 1e-12))
         assert np.all((frame.theta >= 0.0) & (frame.theta <= 1.0))
         assert len(frame) == len(engine.guestbase)
+
+
+def test_new_feature_term_without_touching_the_engine() -> None:
+    """001 §IV-A: the score "can be expanded to include other salient environmental features";
+    a user-defined term (here: people in the red zone on the robot's left) plugs in by name."""
+    from dataclasses import dataclass
+
+    from regard.attention.curiosity import FeatureContext, default_terms
+
+    @dataclass(frozen=True)
+    class LeftSideTerm:
+        name: str = "left_side"
+        max_value: float = 1.0
+
+        def values(self, context: FeatureContext) -> np.ndarray:
+            return (context.joints[:, 0, 1] > 0.0).astype(float)
+
+    profile = PersonalityProfile(extra_weights={"left_side": 0.5})
+    engine = AttentionEngine(profile, terms=(*default_terms(), LeftSideTerm()))
+    plain = AttentionEngine()
+    obs = [PersonObservation(0.0, "left", skeleton_at(2.0, 1.0)),
+           PersonObservation(0.0, "right", skeleton_at(2.0, -1.0))]
+    a, b = engine.update(obs, 0.0), plain.update(obs, 0.0)
+    assert a["right"].phi == pytest.approx(b["right"].phi)
+    f = b["left"].phi ** 0.5  # still person, w_d = 1: Φ = f^2
+    assert a["left"].phi == pytest.approx(b["left"].phi + f * 0.5)
+    assert engine.phi_max == pytest.approx(plain.phi_max + 0.5)

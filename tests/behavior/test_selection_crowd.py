@@ -162,3 +162,46 @@ def test_selection_config_levels_shape_behaviour() -> None:
     assert SelectionMachine().tick(frame).state is SelectionState.ENGAGE
     shy = SelectionMachine(SelectionConfig(glance_level=0.1, engage_level=0.9))
     assert shy.tick(frame).state is SelectionState.GLANCE
+
+
+_person_event = st.tuples(
+    st.integers(0, 5),
+    st.sampled_from(["seen", "seen", "nan-joints", "no-skeleton"]),
+    st.floats(0.3, 6.0),
+    st.floats(-3.0, 3.0),
+    st.booleans(),
+)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.lists(_person_event, max_size=5), min_size=1, max_size=50),
+       st.floats(0.01, 0.7))
+def test_engine_and_machine_survive_any_crowd(
+    frames: list[list[tuple[int, str, float, float, bool]]], dt: float
+) -> None:
+    """People appearing, vanishing and losing joints, through the whole feedback loop."""
+    from regard.attention.synthetic import body_positions
+    from regard.types import Skeleton
+
+    engine = AttentionEngine(config=AttentionConfig(guestbase=GuestbaseConfig(forget_after_s=1.0)))
+    machine = SelectionMachine()
+    looking_at = None
+    for k, events in enumerate(frames):
+        t = k * dt
+        obs = []
+        for pid, kind, x, y, raised in events:
+            if kind == "no-skeleton":
+                obs.append(PersonObservation(t, f"p{pid}"))
+                continue
+            positions = body_positions(x, y, raise_right=raised)
+            if kind == "nan-joints":
+                positions[:: 1 + pid % 3] = np.nan
+            obs.append(PersonObservation(t, f"p{pid}", Skeleton(positions)))
+        frame = engine.update(obs, t, looking_at)
+        out = machine.tick(frame)
+        looking_at = out.looking_at
+        assert np.all((frame.phi >= 0.0) & (frame.phi <= engine.phi_max))
+        for event in out.events:
+            assert (event.source, event.target) in ALLOWED_TRANSITIONS
+        if out.state is not SelectionState.READ:
+            assert out.person_of_interest in frame

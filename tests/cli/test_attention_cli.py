@@ -23,8 +23,18 @@ def invoke(*args: str) -> tuple[int, str, str]:
 
 def test_reading_scenario_prints_timeline_and_writes_plot(tmp_path: Path) -> None:
     png = tmp_path / "out" / "attention.png"
-    code, out, err = invoke("--scenario", "reading", "--seconds", "20", "--fps", "10",
-                            "--every", "5", "--plot", str(png))
+    code, out, err = invoke(
+        "--scenario",
+        "reading",
+        "--seconds",
+        "20",
+        "--fps",
+        "10",
+        "--every",
+        "5",
+        "--plot",
+        str(png),
+    )
     assert code == 0, err
     for heading in ("state timeline", "per person", "time in state:", "Φ of the people"):
         assert heading in out
@@ -45,9 +55,20 @@ def test_run_scenario_loop_is_consistent() -> None:
 def test_profile_and_config_options(tmp_path: Path) -> None:
     config = tmp_path / "char.toml"
     config.write_text("[selection]\nglance_level = 0.05\nengage_level = 0.5\n")
-    code, out, err = invoke("--seconds", "12", "--fps", "10", "--profile", "nervous",
-                            "--config", str(config), "--familiarity", "none",
-                            "--plot", str(tmp_path / "p.png"))
+    code, out, err = invoke(
+        "--seconds",
+        "12",
+        "--fps",
+        "10",
+        "--profile",
+        "nervous",
+        "--config",
+        str(config),
+        "--familiarity",
+        "none",
+        "--plot",
+        str(tmp_path / "p.png"),
+    )
     assert code == 0, err
     assert "profile nervous, GLANCE_LEVEL 0.05, ENGAGE_LEVEL 0.5" in " ".join(out.split())
 
@@ -55,12 +76,13 @@ def test_profile_and_config_options(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        pytest.param(("--scenario", "library"), "unknown scene 'library'; known scenes:",
-                     id="scenario"),
-        pytest.param(("--profile", "grumpy"), "unknown personality profile 'grumpy'",
-                     id="profile"),
-        pytest.param(("--familiarity", "maybe"), "unknown familiarity source 'maybe'",
-                     id="familiarity"),
+        pytest.param(
+            ("--scenario", "library"), "unknown scene 'library'; known scenes:", id="scenario"
+        ),
+        pytest.param(("--profile", "grumpy"), "unknown personality profile 'grumpy'", id="profile"),
+        pytest.param(
+            ("--familiarity", "maybe"), "unknown familiarity source 'maybe'", id="familiarity"
+        ),
     ],
 )
 def test_bad_options_are_reported(tmp_path: Path, args: tuple[str, ...], message: str) -> None:
@@ -72,8 +94,9 @@ def test_bad_options_are_reported(tmp_path: Path, args: tuple[str, ...], message
 def test_bad_config_file_is_reported(tmp_path: Path) -> None:
     config = tmp_path / "bad.toml"
     config.write_text("[selection]\nengage_level = 0.01\n")
-    code, _, err = invoke("--config", str(config), "--seconds", "1",
-                          "--plot", str(tmp_path / "p.png"))
+    code, _, err = invoke(
+        "--config", str(config), "--seconds", "1", "--plot", str(tmp_path / "p.png")
+    )
     assert code == 2
     assert "0 < glance_level < engage_level" in " ".join(err.split())
     config.write_text("[selektion]\n")
@@ -84,7 +107,23 @@ def test_bad_config_file_is_reported(tmp_path: Path) -> None:
 def test_console_script_smoke(tmp_path: Path) -> None:
     result = subprocess.run(
         [str(REGARD), "attention", "--seconds", "2", "--plot", str(tmp_path / "a.png")],
-        capture_output=True, text=True, timeout=120, check=False,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
     )
     assert result.returncode == 0, result.stderr
     assert (tmp_path / "a.png").exists()
+
+
+def test_nested_attention_config(tmp_path: Path) -> None:
+    config = tmp_path / "cfg.toml"
+    config.write_text(
+        "[attention]\nlost_after_s = 0.3\n[attention.filter]\nmin_cutoff_hz = 0.5\n"
+        "[attention.camera]\nenabled = false\ntranslation_m = [0.1, 0.0, 1.3]\n"
+        "[attention.guestbase]\nforget_after_s = 2.0\n"
+    )
+    code, _, err = invoke(
+        "--seconds", "3", "--config", str(config), "--plot", str(tmp_path / "p.png")
+    )
+    assert code == 0, err
