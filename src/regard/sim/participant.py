@@ -512,9 +512,10 @@ class SeatedParticipant:
         f = self._mean_interval
         share = self._attention(t) * self._share_scale
         share = min(1.0 - 1e-9, max(1e-9, share))
-        cycle = p.balanced_cycle_s + (p.max_cycle_s - p.balanced_cycle_s) * abs(
-            2.0 * share - 1.0
-        ) ** p.cycle_exponent
+        cycle = (
+            p.balanced_cycle_s
+            + (p.max_cycle_s - p.balanced_cycle_s) * abs(2.0 * share - 1.0) ** p.cycle_exponent
+        )
         # No dwell is shorter than one fixation: stretch the cycle, keeping the ratio.
         cycle = max(cycle, f / share, f / (1.0 - share))
         self._stay_robot = 1.0 - f / (share * cycle)

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 import numpy.typing as npt
@@ -84,19 +85,52 @@ _BODY_170 = np.array(
     ],
     dtype=np.float64,
 )
+_BODY_170.setflags(write=False)
 _J = {name: i for i, name in enumerate(JOINTS)}
-_HEAD_JOINTS = [_J[n] for n in ("nose", "left_eye", "right_eye", "left_ear", "right_ear")]
+
+
+def _rows(*names: str) -> npt.NDArray[np.intp]:
+    rows = np.array([_J[n] for n in names], dtype=np.intp)
+    rows.setflags(write=False)
+    return rows
+
+
+_HEAD_JOINTS = _rows("nose", "left_eye", "right_eye", "left_ear", "right_ear")
 _NECK = _J["neck"]
-_LEGS = {
-    "left": [
-        _J[n] for n in ("left_knee", "left_ankle", "left_big_toe", "left_small_toe", "left_heel")
-    ],
-    "right": [
-        _J[n]
-        for n in ("right_knee", "right_ankle", "right_big_toe", "right_small_toe", "right_heel")
-    ],
-}
+_LEGS = MappingProxyType(
+    {
+        side: _rows(
+            *(f"{side}_{part}" for part in ("knee", "ankle", "big_toe", "small_toe", "heel"))
+        )
+        for side in ("left", "right")
+    }
+)
 _EYE_LIMIT = math.radians(35.0)
+_NECK_POINT = _BODY_170[_NECK]
+_RIGHT_ARM = _rows("right_elbow", "right_wrist")
+
+
+def _gait_basis() -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Joint displacements per unit of sin(gait phase): legs swing forward and back (knees
+    0.12 m, feet 0.25 m), the foot in swing lifts 5 cm, arms swing opposite to the legs."""
+    swing = np.zeros_like(_BODY_170)
+    lift_left = np.zeros_like(_BODY_170)
+    lift_right = np.zeros_like(_BODY_170)
+    for side, sign, lift in (("left", 1.0, lift_left), ("right", -1.0, lift_right)):
+        legs = _LEGS[side]
+        swing[legs[0], 0] = 0.12 * sign
+        swing[legs[1:], 0] = 0.25 * sign
+        lift[legs[1:], 2] = 0.05
+    swing[_J["left_wrist"], 0] = -0.15
+    swing[_J["right_wrist"], 0] = 0.15
+    swing[_J["left_elbow"], 0] = -0.06
+    swing[_J["right_elbow"], 0] = 0.06
+    for array in (swing, lift_left, lift_right):
+        array.setflags(write=False)
+    return swing, lift_left, lift_right
+
+
+_SWING, _LIFT_LEFT, _LIFT_RIGHT = _gait_basis()
 
 
 @dataclass(frozen=True, slots=True)
@@ -248,44 +282,34 @@ def skeleton_points(
     t
         Scene time, seconds (for the waving motion).
     """
-    body = _BODY_170.copy()
-    neck = body[_NECK].copy()
+    if walk_phase is not None:
+        swing = math.sin(walk_phase)
+        body = _BODY_170 + swing * _SWING
+        if swing > 0:
+            body += swing * _LIFT_LEFT
+        else:
+            body -= swing * _LIFT_RIGHT
+    else:
+        body = _BODY_170.copy()
     if head_yaw_rel or head_pitch:
-        rel = body[_HEAD_JOINTS] - neck
         cy, sy = math.cos(head_yaw_rel), math.sin(head_yaw_rel)
         cp, sp = math.cos(head_pitch), math.sin(head_pitch)
         # Pitch about the left axis (up positive tilts the face up), then yaw about up.
-        f = rel[:, 0] * cp - rel[:, 2] * sp
-        u = rel[:, 0] * sp + rel[:, 2] * cp
-        lft = rel[:, 1]
-        rel = np.stack([f * cy - lft * sy, f * sy + lft * cy, u], axis=1)
-        body[_HEAD_JOINTS] = neck + rel
-    if walk_phase is not None:
-        swing = math.sin(walk_phase)
-        for side, sign in (("left", 1.0), ("right", -1.0)):
-            legs = _LEGS[side]
-            body[legs[0], 0] += 0.12 * sign * swing
-            body[legs[1:], 0] += 0.25 * sign * swing
-            body[legs[1:], 2] += 0.05 * max(0.0, sign * swing)
-        # Arms swing opposite to the legs on the same side.
-        body[_J["left_wrist"], 0] -= 0.15 * swing
-        body[_J["right_wrist"], 0] += 0.15 * swing
-        body[_J["left_elbow"], 0] -= 0.06 * swing
-        body[_J["right_elbow"], 0] += 0.06 * swing
+        rotation = np.array([[cy * cp, -sy, -cy * sp], [sy * cp, cy, -sy * sp], [sp, 0.0, cp]])
+        body[_HEAD_JOINTS] = _NECK_POINT + (body[_HEAD_JOINTS] - _NECK_POINT) @ rotation.T
     if action == "wave":
         wave = 0.12 * math.sin(2.0 * math.pi * 2.0 * t)
-        body[_J["right_elbow"]] = (0.08, -0.32, 1.45)
-        body[_J["right_wrist"]] = (0.12, -0.32 + wave, 1.75)
+        body[_RIGHT_ARM] = ((0.08, -0.32, 1.45), (0.12, -0.32 + wave, 1.75))
     elif action == "raise_hand":
-        body[_J["right_elbow"]] = (0.04, -0.22, 1.68)
-        body[_J["right_wrist"]] = (0.06, -0.20, 1.95)
-    body *= height_m / 1.70
-    c, s = math.cos(heading), math.sin(heading)
-    out = np.empty_like(body)
-    out[:, 0] = position[0] + body[:, 0] * c - body[:, 1] * s
-    out[:, 1] = position[1] + body[:, 0] * s + body[:, 1] * c
-    out[:, 2] = body[:, 2]
-    return out
+        body[_RIGHT_ARM] = ((0.04, -0.22, 1.68), (0.06, -0.20, 1.95))
+    k = height_m / 1.70
+    c, s = math.cos(heading) * k, math.sin(heading) * k
+    # Scale, turn to the heading and stand at the position, in one affine map.
+    return body @ np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, k]]) + (
+        position[0],
+        position[1],
+        0.0,
+    )
 
 
 def _wrap(angle: float) -> float:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from regard.errors import ConfigError
@@ -36,10 +37,12 @@ HEAD_PITCH_BY_LEVEL: tuple[float, float, float] = (-0.5, -0.25, 0.0)
 the person) of 000 §III-B-1, when no motor frame says otherwise. 0.5 rad (29 degrees) down puts
 the gaze on the floor a metre ahead: clearly not looking at anyone."""
 
-_HEAD_DOF_ALIASES: dict[str, tuple[str, ...]] = {
-    "yaw": ("head_lr", "head_yaw", "HeadYaw", "neck_yaw"),
-    "pitch": ("head_ud", "head_pitch", "HeadPitch", "neck_pitch"),
-}
+_HEAD_DOF_ALIASES: Mapping[str, tuple[str, ...]] = MappingProxyType(
+    {
+        "yaw": ("head_lr", "head_yaw", "HeadYaw", "neck_yaw"),
+        "pitch": ("head_ud", "head_pitch", "HeadPitch", "neck_pitch"),
+    }
+)
 
 
 @dataclass(frozen=True, slots=True)

@@ -29,8 +29,9 @@ engaged while a person stands for the robot (looking at it, waving, asking), oth
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
@@ -226,32 +227,36 @@ def _no_cast(k: int, t0: float, rng: np.random.Generator) -> list[PersonScript]:
     return []
 
 
-SCENE_RECIPES: dict[str, SceneRecipe] = {
-    "reading": SceneRecipe(
-        "reading",
-        "001's elderly man reading: passers-by, a person who comes close, a familiar waver",
-        cycle_s=60.0,
-        cast=_reading_cast,
-        passer_rate_per_min=5.0,
-    ),
-    "shop": SceneRecipe(
-        "shop",
-        "002's shop: browsing customers, one who wants help, one who raises a hand, a passer",
-        cycle_s=60.0,
-        cast=_shop_cast,
-        passer_rate_per_min=2.0,
-    ),
-    "crowd": SceneRecipe(
-        "crowd",
-        "ten people walking across the view at all times (load test)",
-        cycle_s=60.0,
-        cast=_no_cast,
-        passer_rate_per_min=0.0,
-        min_people=10,
-    ),
-}
+SCENE_RECIPES: Mapping[str, SceneRecipe] = MappingProxyType(
+    {
+        "reading": SceneRecipe(
+            "reading",
+            "001's elderly man reading: passers-by, a person who comes close, a familiar waver",
+            cycle_s=60.0,
+            cast=_reading_cast,
+            passer_rate_per_min=5.0,
+        ),
+        "shop": SceneRecipe(
+            "shop",
+            "002's shop: browsing customers, one who wants help, one who raises a hand, a passer",
+            cycle_s=60.0,
+            cast=_shop_cast,
+            passer_rate_per_min=2.0,
+        ),
+        "crowd": SceneRecipe(
+            "crowd",
+            "ten people walking across the view at all times (load test)",
+            cycle_s=60.0,
+            cast=_no_cast,
+            passer_rate_per_min=0.0,
+            min_people=10,
+        ),
+    }
+)
 
-SCENES: dict[str, str] = {name: recipe.description for name, recipe in SCENE_RECIPES.items()}
+SCENES: Mapping[str, str] = MappingProxyType(
+    {name: recipe.description for name, recipe in SCENE_RECIPES.items()}
+)
 """Scene names -> one-line descriptions."""
 
 
