@@ -25,8 +25,12 @@ def test_list_names_every_shipped_show() -> None:
 def test_animate_writes_frames_and_one_plot_per_dof(tmp_path: Path) -> None:
     """Through the real console script, as a user would run it."""
     out = tmp_path / "engage"
-    done = subprocess.run([REGARD, "animate", "engage", "--model", "bust", "--seconds", "3",
-                           "--out", str(out)], capture_output=True, text=True, check=False)
+    done = subprocess.run(
+        [REGARD, "animate", "engage", "--model", "bust", "--seconds", "3", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert done.returncode == 0, done.stderr
     assert "300 frames" in done.stdout
     with (out / "frames.csv").open() as handle:
@@ -39,8 +43,10 @@ def test_animate_writes_frames_and_one_plot_per_dof(tmp_path: Path) -> None:
 
 
 def test_animate_pepper(tmp_path: Path) -> None:
-    result = CliRunner().invoke(build_app(), ["animate", "demo", "--model", "pepper",
-                                              "--seconds", "1", "--out", str(tmp_path)])
+    result = CliRunner().invoke(
+        build_app(),
+        ["animate", "demo", "--model", "pepper", "--seconds", "1", "--out", str(tmp_path)],
+    )
     assert result.exit_code == 0, result.output
     assert (tmp_path / "HeadYaw.png").exists()
 
@@ -50,10 +56,12 @@ def test_animate_pepper(tmp_path: Path) -> None:
     [
         pytest.param(["animate", "dance"], "unknown show 'dance'", id="unknown-show"),
         pytest.param(["animate"], "give a SHOW or --list", id="no-show"),
-        pytest.param(["animate", "read", "--model", "robby"], "no robot model 'robby'",
-                     id="unknown-model"),
-        pytest.param(["animate", "read", "--seconds", "-1"], "seconds=-1.0 must be > 0",
-                     id="bad-seconds"),
+        pytest.param(
+            ["animate", "read", "--model", "robby"], "no robot model 'robby'", id="unknown-model"
+        ),
+        pytest.param(
+            ["animate", "read", "--seconds", "-1"], "seconds=-1.0 must be > 0", id="bad-seconds"
+        ),
     ],
 )
 def test_animate_errors(args: list[str], message: str, tmp_path: Path) -> None:

@@ -75,7 +75,11 @@ def test_config_file_sets_window_and_rate(tmp_path: Path) -> None:
     config = tmp_path / "regard.toml"
     config.write_text("[dgei]\nwindow_s = 1.0\nemit_hz = 2.0\n")
     code, out, _ = run(
-        str(stare(tmp_path, "robot_head")), "--config", str(config), "--out", str(tmp_path),
+        str(stare(tmp_path, "robot_head")),
+        "--config",
+        str(config),
+        "--out",
+        str(tmp_path),
         "--summary",
     )
     assert code == 0, out

@@ -21,8 +21,9 @@ def run(*args: str) -> tuple[int, str, str]:
 
 def test_detection_report(tmp_path: Path) -> None:
     out = tmp_path / "report.json"
-    code, stdout, _ = run("detection", "--scenario", "shop", "--subjects", "2", "--seconds",
-                          "30", "--json", str(out))
+    code, stdout, _ = run(
+        "detection", "--scenario", "shop", "--subjects", "2", "--seconds", "30", "--json", str(out)
+    )
     assert code == 0, stdout
     assert "S1" in stdout and "S2" in stdout and "Average" in stdout
     assert "mean F1" in stdout
@@ -43,10 +44,12 @@ def test_bad_options() -> None:
 
 def test_config_file(tmp_path: Path) -> None:
     config = tmp_path / "regard.toml"
-    config.write_text("[detection]\nforget_after_s = 1.0\n[detection.observation]\n"
-                      "head_pitch_max = 0.5\n")
-    code, stdout, _ = run("detection", "--subjects", "1", "--seconds", "20", "--config",
-                          str(config))
+    config.write_text(
+        "[detection]\nforget_after_s = 1.0\n[detection.observation]\nhead_pitch_max = 0.5\n"
+    )
+    code, stdout, _ = run(
+        "detection", "--subjects", "1", "--seconds", "20", "--config", str(config)
+    )
     assert code == 0 and "Average" in stdout
     config.write_text("[detection]\nthreshold = 2.0\n")
     code, _, stderr = run("detection", "--subjects", "1", "--config", str(config))
@@ -58,7 +61,10 @@ def test_config_file(tmp_path: Path) -> None:
 def test_console_script() -> None:
     result = subprocess.run(
         [str(REGARD), "evaluate", "detection", "--subjects", "1", "--seconds", "20"],
-        capture_output=True, text=True, timeout=120, check=False,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
     )
     assert result.returncode == 0, result.stderr
     assert "Average" in result.stdout

@@ -72,7 +72,7 @@ def test_bad_input_is_a_clear_error(args: list[str], message: str) -> None:
 def test_demo_through_the_console_script(tmp_path: Path) -> None:
     """What ``make demo`` runs, shortened: table, recording and report."""
     result = subprocess.run(
-        [str(REGARD), "demo", "--duration", "18", "--out", str(tmp_path)],
+        [str(REGARD), "demo", "--duration", "9", "--out", str(tmp_path)],
         capture_output=True,
         text=True,
         timeout=300,

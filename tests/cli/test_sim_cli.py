@@ -18,9 +18,20 @@ REGARD = Path(sys.executable).with_name("regard")
 def test_participant_writes_a_recording_that_regard_dgei_scores(tmp_path: Path) -> None:
     out = tmp_path / "p.csv"
     done = subprocess.run(
-        [REGARD, "sim", "participant", "--levels", "2,4,10,10", "--seconds", "20",
-         "--out", str(out)],
-        capture_output=True, text=True, check=True,
+        [
+            REGARD,
+            "sim",
+            "participant",
+            "--levels",
+            "2,4,10,10",
+            "--seconds",
+            "20",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
     )
     assert "high" in done.stdout and f"written to {out}" in done.stdout.replace("\n", "")
     samples = read_gaze_samples(out)
@@ -35,8 +46,22 @@ def test_participant_writes_a_recording_that_regard_dgei_scores(tmp_path: Path) 
 def test_participant_of_the_population_and_its_report(tmp_path: Path) -> None:
     result = CliRunner().invoke(
         build_app(),
-        ["sim", "participant", "--levels", "0,0,0,0", "--seconds", "9", "--every", "3",
-         "--person", "3", "--seed", "2", "--out", str(tmp_path / "p3.csv")],
+        [
+            "sim",
+            "participant",
+            "--levels",
+            "0,0,0,0",
+            "--seconds",
+            "9",
+            "--every",
+            "3",
+            "--person",
+            "3",
+            "--seed",
+            "2",
+            "--out",
+            str(tmp_path / "p3.csv"),
+        ],
     )
     assert result.exit_code == 0, result.output
     assert "participant p3" in result.output and "low" in result.output
@@ -46,8 +71,9 @@ def test_participant_of_the_population_and_its_report(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("levels", "message"),
     [
-        pytest.param("1,2,44,4", "BehaviorLevels.gesture=44 is outside its range 0..10",
-                     id="out-of-range"),
+        pytest.param(
+            "1,2,44,4", "BehaviorLevels.gesture=44 is outside its range 0..10", id="out-of-range"
+        ),
         pytest.param("1,2,x,4", "is not four integers H,N,G,V", id="not-integers"),
         pytest.param("1,2,3", "need 4 values", id="three-values"),
     ],
@@ -73,7 +99,8 @@ def test_scene_reports_people_and_writes_gaze(tmp_path: Path) -> None:
 
 
 def test_unknown_scene_exits_with_the_known_names(tmp_path: Path) -> None:
-    result = CliRunner().invoke(build_app(), ["sim", "scene", "park", "--out",
-                                              str(tmp_path / "s.csv")])
+    result = CliRunner().invoke(
+        build_app(), ["sim", "scene", "park", "--out", str(tmp_path / "s.csv")]
+    )
     assert result.exit_code == 2
     assert "unknown scene 'park'; known scenes: crowd, reading, shop" in result.output

@@ -283,3 +283,29 @@ def test_on_the_wall_a_slow_stage_does_not_stop_the_animation_loop() -> None:
     session.run()
     assert policy.robot_steps_while_blocked is not None
     assert policy.robot_steps_while_blocked >= 10  # 50 due at 100 Hz; 0 if it shared the thread
+
+
+def test_session_drives_pepper_over_qi_and_restores_it_on_exit(tmp_path: Path) -> None:
+    """The whole loop on the Pepper adapter, against stand-in NAOqi services on loopback."""
+    pytest.importorskip("qi")
+    from regard.robots.naoqi_standin import StandInNaoqi
+    from regard.robots.pepper import PepperConfig, PepperRobot
+
+    with StandInNaoqi() as naoqi:
+        robot = PepperRobot(PepperConfig(url=naoqi.url))
+        cfg = _config(source="sim:reading", duration_s=6.0, goals=((0.0, "high"),))
+        summary = Session(cfg, robot=robot, recording=tmp_path / "pepper.mcap").run()
+        assert not summary.failures
+        head = naoqi.calls_to("ALMotion", "setAngles")
+        assert len(head) > 100  # the 100 Hz animation reached the robot
+        for call in head:
+            names, angles, _ = call.args
+            for name, angle in zip(names, angles, strict=True):
+                low, high = {"HeadYaw": (-2.08567, 2.08567), "HeadPitch": (-0.706858, 0.637045)}[
+                    name
+                ]
+                assert low <= angle <= high
+        assert naoqi.calls_to("ALAutonomousLife", "setState")[0].args == ("disabled",)
+        assert naoqi.services["ALAutonomousLife"].state == "solitary"  # restored on exit
+        assert naoqi.services["ALBasicAwareness"].enabled is True
+        assert naoqi.calls_to("ALMotion", "rest")
