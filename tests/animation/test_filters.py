@@ -142,7 +142,7 @@ def test_bandwidth_above_nyquist_is_rejected() -> None:
         pytest.param({"rate_hz": 0.5}, r"rate_hz=0.5 is outside \[1, 10000\]", id="rate"),
         pytest.param({"saccade_threshold_rad": 0.0}, "saccade_threshold_rad=0.0 must be > 0",
                      id="threshold"),
-        pytest.param({"backend": "cuda"}, "backend='cuda' is not", id="backend"),
+        pytest.param({"backend": "cuda"}, "backend='cuda' is not 'auto'", id="backend"),
     ],
 )
 def test_filter_config_checks(kwargs: dict[str, object], message: str) -> None:

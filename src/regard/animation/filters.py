@@ -50,7 +50,8 @@ from regard.animation.model import RobotModel
 from regard.animation.saccade import MainSequence, saccade_duration
 from regard.errors import ConfigError
 
-__all__ = ["BANDWIDTH_TO_NATURAL", "FilterConfig", "MotorFilter", "natural_frequency"]
+__all__ = ["AUTO_NUMPY_FROM_DOFS", "BANDWIDTH_TO_NATURAL", "FilterConfig", "MotorFilter",
+           "natural_frequency"]
 
 logger = logging.getLogger(__name__)
 
@@ -58,6 +59,10 @@ FloatArray = npt.NDArray[np.float64]
 
 BANDWIDTH_TO_NATURAL = 1.0 / math.sqrt(math.sqrt(2.0) - 1.0)
 """ω_n / ω_-3dB of a critically damped second-order low-pass, |H| = ω²/(ω² + Ω²)."""
+
+
+AUTO_NUMPY_FROM_DOFS = 20
+"""From this many DOFs ``backend="auto"`` uses numpy (measured crossover between 9 and 32)."""
 
 
 def natural_frequency(bandwidth_hz: float) -> float:
@@ -87,7 +92,11 @@ class FilterConfig:
     main_sequence
         The amplitude-duration relation of saccades.
     backend
-        ``"numpy"`` (vectorised across DOFs) or ``"python"`` (plain floats).
+        ``"auto"`` (default), ``"python"`` (plain floats) or ``"numpy"`` (vectorised across
+        DOFs). Each small numpy call costs about as much as a whole DOF in plain Python, so for
+        the bust's 9 DOFs plain floats are faster (``bench/animation.py``: about 0.65x the numpy
+        step) while from 32 DOFs numpy is (2.4x faster at 32, 8x at 128); ``auto`` picks
+        plain floats below :data:`AUTO_NUMPY_FROM_DOFS` DOFs and numpy from there.
     """
 
     rate_hz: float = 100.0
@@ -95,7 +104,7 @@ class FilterConfig:
     catch_up_threshold_rad: float = math.radians(3.0)
     coordinate_eyes_and_head: bool = True
     main_sequence: MainSequence = field(default_factory=MainSequence)
-    backend: Literal["numpy", "python"] = "numpy"
+    backend: Literal["auto", "numpy", "python"] = "auto"
 
     def __post_init__(self) -> None:
         if not 1.0 <= self.rate_hz <= 10_000.0:
@@ -106,8 +115,9 @@ class FilterConfig:
         if not self.catch_up_threshold_rad > 0:
             raise ConfigError(f"FilterConfig.catch_up_threshold_rad="
                               f"{self.catch_up_threshold_rad} must be > 0")
-        if self.backend not in ("numpy", "python"):
-            raise ConfigError(f"FilterConfig.backend={self.backend!r} is not 'numpy' or 'python'")
+        if self.backend not in ("auto", "numpy", "python"):
+            raise ConfigError(f"FilterConfig.backend={self.backend!r} is not 'auto', 'numpy' "
+                              "or 'python'")
 
 
 class MotorFilter:
@@ -133,6 +143,11 @@ class MotorFilter:
         self.model = model
         self.config = config or FilterConfig()
         self.dt = 1.0 / self.config.rate_hz
+        backend = self.config.backend
+        if backend == "auto":
+            backend = "numpy" if len(model.dofs) >= AUTO_NUMPY_FROM_DOFS else "python"
+        self.backend: str = backend
+        """The backend in use, ``"numpy"`` or ``"python"``."""
         nyquist = self.config.rate_hz / 2.0
         for dof in model.dofs:
             if dof.bandwidth_hz >= nyquist:
@@ -145,6 +160,11 @@ class MotorFilter:
         self._omega = np.array([natural_frequency(f) for f in model.bandwidth_hz])
         self._decay = np.exp(-self._omega * self.dt)
         self._adt = self._amax * self.dt
+        # Plain-float copies for the python backend and the scalar eye controller.
+        self._lo_l, self._hi_l = self._lower.tolist(), self._upper.tolist()
+        self._vmax_l, self._amax_l = self._vmax.tolist(), self._amax.tolist()
+        self._adt_l = self._adt.tolist()
+        self._omega_l, self._decay_l = self._omega.tolist(), self._decay.tolist()
         self._saccadic = [i for i, d in enumerate(model.dofs) if d.saccadic]
         # (eye index, head index, eye_sign * head_sign): eye += gain * (head target - head).
         self._pairs: list[tuple[int, int, float]] = []
@@ -181,12 +201,12 @@ class MotorFilter:
     @property
     def position(self) -> FloatArray:
         """Commanded positions after the last step, in model order (a copy)."""
-        return np.array(self._xl) if self.config.backend == "python" else self._x.copy()
+        return np.array(self._xl) if self.backend == "python" else self._x.copy()
 
     @property
     def velocity(self) -> FloatArray:
         """Velocities (finite differences) after the last step, unit/s (a copy)."""
-        return np.array(self._vl) if self.config.backend == "python" else self._v.copy()
+        return np.array(self._vl) if self.backend == "python" else self._v.copy()
 
     @property
     def saccading(self) -> bool:
@@ -207,7 +227,7 @@ class MotorFilter:
 
         Returns the commanded positions (model order). Never raises on bad values.
         """
-        if self.config.backend == "python":
+        if self.backend == "python":
             return np.array(self._step_python(list(map(float, targets))))
         return self._step_numpy(np.array(targets, dtype=np.float64))
 
@@ -241,11 +261,11 @@ class MotorFilter:
                                                             strict=True)]
         else:
             desired = []
+            omega, decay = self._omega_l, self._decay_l
             for k, (i, (h, g)) in enumerate(zip(eyes, heads, strict=True)):
                 e = gaze[k] - goal[k]
                 gv = float(v[i]) + g * float(v[h])
-                desired.append(goal[k] + (e + (gv + float(self._omega[i]) * e) * dt)
-                               * float(self._decay[i]))
+                desired.append(goal[k] + (e + (gv + omega[i] * e) * dt) * decay[i])
         return [d - g * (float(x[h]) + float(v[h]) * dt)
                 for d, (h, g) in zip(desired, heads, strict=True)]
 
@@ -273,7 +293,7 @@ class MotorFilter:
         return x_new.copy()
 
     def _step_python(self, r: list[float]) -> list[float]:
-        lower, upper = self.model.lower, self.model.upper
+        lower, upper = self._lo_l, self._hi_l
         n = len(r)
         prev = self._target_l
         for i in range(n):
@@ -281,10 +301,12 @@ class MotorFilter:
             if not math.isfinite(value):
                 self.dropped += 1
                 value = prev[i]
-            r[i] = min(max(value, float(lower[i])), float(upper[i]))
+            r[i] = min(max(value, lower[i]), upper[i])
         self._target_l = list(r)
         x, v, dt = self._xl, self._vl, self.dt
         saccadic = dict(zip(self._saccadic, self._eye_desired(r, x, v), strict=True))
+        omega, decay, adts = self._omega_l, self._decay_l, self._adt_l
+        amaxs, vmaxs = self._amax_l, self._vmax_l
         x_out, v_out = [0.0] * n, [0.0] * n
         for i in range(n):
             xi, vi = x[i], v[i]
@@ -292,10 +314,9 @@ class MotorFilter:
                 desired = saccadic[i]
             else:
                 e = xi - r[i]
-                desired = r[i] + (e + (vi + float(self._omega[i]) * e) * dt) * float(
-                    self._decay[i])
-            adt, amax, vmax = float(self._adt[i]), float(self._amax[i]), float(self._vmax[i])
-            lo, hi = float(lower[i]), float(upper[i])
+                desired = r[i] + (e + (vi + omega[i] * e) * dt) * decay[i]
+            adt, amax, vmax = adts[i], amaxs[i], vmaxs[i]
+            lo, hi = lower[i], upper[i]
             up = min(vi + adt, vmax, math.sqrt(adt * adt + 2.0 * amax * max(hi - xi, 0.0)) - adt)
             down = max(vi - adt, -vmax,
                        adt - math.sqrt(adt * adt + 2.0 * amax * max(xi - lo, 0.0)))
@@ -304,4 +325,4 @@ class MotorFilter:
             v_out[i] = (xn - xi) / dt
             x_out[i] = xn
         self._xl, self._vl = x_out, v_out
-        return list(x_out)
+        return x_out

@@ -117,6 +117,13 @@ class Layer:
         if not math.isfinite(self.level):
             raise ConfigError(f"layer {self.name!r}: level={self.level} must be finite")
 
+    def settled(self, t: float) -> float | None:
+        """1.0 or 0.0 when every DOF's blend has finished at ``t`` (the common, fast case),
+        else ``None`` (ask :meth:`weight` per DOF)."""
+        if t >= self._changed_at + max(self.blend_s, *self.dof_blend_s.values(), 0.0):
+            return 1.0 if self.active else 0.0
+        return None
+
     def _blend(self, dof: str) -> float:
         return self.dof_blend_s.get(dof, self.blend_s)
 
@@ -247,12 +254,14 @@ class LayerStack:
         for eye, (head, gain) in head_of.items():
             base[eye] += gain * base[head]
         offsets: dict[str, float] = {}
+        neutral = self._neutral
         for layer in self._layers:
             if layer.release_when_done and layer.active and isinstance(layer.source, Show):
                 show = layer._show or layer.source
                 if t - layer.started_at >= show.duration:
                     layer._set_active(False, t, layer.dofs())
-            if layer.silent(t):
+            settled = layer.settled(t)
+            if settled == 0.0:
                 continue
             local = t - layer.started_at
             if isinstance(layer.source, Show):
@@ -262,33 +271,39 @@ class LayerStack:
             last = layer._last
             clean: dict[str, float] = {}
             for dof, value in values.items():
-                if not math.isfinite(value):
-                    self.dropped += 1
-                    if dof not in last:
-                        continue
-                    value = last[dof]
-                else:
+                if value - value == 0.0:  # finite: NaN and inf give NaN here
                     last[dof] = value
-                clean[dof] = value
-            heads_below = {h: base[h] for h, _ in head_of.values()}
+                    clean[dof] = value
+                else:
+                    self.dropped += 1
+                    if dof in last:
+                        clean[dof] = last[dof]
+            heads_below: dict[str, float] | None = None
+            modes, default = layer.modes, layer.mode
             for dof, value in clean.items():
-                w = layer.weight(t, dof)
+                w = layer.weight(t, dof) if settled is None else settled
                 if w <= 0.0:
                     continue
-                mode = layer.modes.get(dof, layer.mode)
+                mode = modes.get(dof, default)
                 if mode is Mode.ADD:
                     offsets[dof] = offsets.get(dof, 0.0) + w * value
                     continue
                 pair = head_of.get(dof)
                 if pair is not None:
-                    value += pair[1] * clean.get(pair[0], heads_below[pair[0]])
+                    head = pair[0]
+                    if head in clean:
+                        value += pair[1] * clean[head]
+                    else:
+                        if heads_below is None:
+                            heads_below = {h: base[h] for h, _ in head_of.values()}
+                        value += pair[1] * heads_below[head]
                 b = base[dof]
-                base[dof] = b + w * (value - b)
+                base[dof] = b + w * (value - b) if w < 1.0 else value
                 if mode is Mode.EXCLUSIVE and dof in offsets:
                     offsets[dof] *= 1.0 - w
             for dof in layer.suppress:
-                w = layer.weight(t, dof)
-                zero = self._neutral[dof]
+                w = layer.weight(t, dof) if settled is None else settled
+                zero = neutral[dof]
                 if dof in head_of:
                     zero += head_of[dof][1] * base[head_of[dof][0]]
                 b = base[dof]

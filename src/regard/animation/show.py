@@ -183,8 +183,10 @@ class Serial(Show):
     _starts: tuple[float, ...] = field(init=False, repr=False)
     _duration: float = field(init=False, repr=False)
     _dofs: frozenset[str] = field(init=False, repr=False)
+    _held: dict[tuple[int, int], Pose] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "_held", {})
         for child in self.children[:-1]:
             if math.isinf(child.duration):
                 raise ConfigError("sequence: only the last show may be unbounded; "
@@ -211,10 +213,18 @@ class Serial(Show):
         i = max(bisect.bisect_right(self._starts, t) - 1, 0)
         # A zero-length child sits where the next one starts: at exactly that time the later,
         # still running child is the active one, and the finished ones only hold.
-        out: Pose = {}
-        for j in range(i):
-            child = self.children[j]
-            out.update(child.sample(child.duration, mix_key(key, j)))
+        held = self._held.get((i, key))
+        if held is None:
+            # The finished children's last poses: a pure function of (i, key), memoised (a
+            # bounded cache; it does not change what the show is).
+            held = {}
+            for j in range(i):
+                child = self.children[j]
+                held.update(child.sample(child.duration, mix_key(key, j)))
+            if len(self._held) >= 256:
+                self._held.clear()
+            self._held[(i, key)] = held
+        out = dict(held)
         out.update(self.children[i].sample(t - self._starts[i], mix_key(key, i)))
         return out
 
