@@ -67,8 +67,8 @@ def register(app: typer.Typer) -> None:
             Path | None,
             typer.Option(
                 "--config",
-                help="TOML with a [dgei] table (DGEIConfig fields, [dgei.weights]), or those "
-                "fields at the top level.",
+                help="TOML with a \\[dgei] table of DGEIConfig fields (weights in "
+                "\\[dgei.weights]), or those fields at the top level.",
             ),
         ] = None,
         out: Annotated[Path, typer.Option("--out", help="Directory for CSV and PNG.")] = Path(

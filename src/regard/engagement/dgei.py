@@ -4,9 +4,9 @@
 a deque with running counts per AOI, per transition and of state changes, so each sample costs
 amortised O(1) and each emitted score O(N^2), independent of the window's length. A score is
 due at the first sample of each ``1 / emit_hz`` slot of session time; it is computed from the
-running counts with :func:`components_from_counts`, exactly as :func:`dgei_components` computes
-it from the window's labels, and smoothed by eq. (1). :class:`DGEIBank` keeps one estimator
-per person id.
+running counts with the arithmetic :func:`dgei_components` applies to the window's labels
+(both end in :func:`components_from_entropies`), and smoothed by eq. (1). :class:`DGEIBank`
+keeps one estimator per person id.
 
 Inside the loop bad samples are dropped and counted (:class:`DGEIStats`), never raised: a
 time that is not finite or goes backwards, a label outside the AOI set. This module also
@@ -16,7 +16,6 @@ is the one import for DGEI 2.0.
 
 from __future__ import annotations
 
-import logging
 import math
 from collections import deque
 from collections.abc import Callable, Sequence
@@ -61,8 +60,6 @@ __all__ = [
     "fuse_paper",
     "robot_mask",
 ]
-
-logger = logging.getLogger(__name__)
 
 AOILabeller = Callable[[float, float], str | None]
 """Maps a gaze direction (yaw, pitch, radians, camera frame) to an AOI label, for samples that
