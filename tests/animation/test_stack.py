@@ -162,3 +162,19 @@ def test_bad_states_and_config_are_rejected() -> None:
         StackConfig(glance_head_share=2.0)
     with pytest.raises(ConfigError, match="a point needs 3 coordinates"):
         AnimationInput("engage", ((1.0, 2.0),))  # type: ignore[arg-type]
+
+
+def test_a_large_gaze_shift_to_engage_brings_a_blink(bust: RobotModel) -> None:
+    """Evinger et al. 1994: large gaze shifts come with a blink (probability 1 here)."""
+    from regard.animation.alive import AliveConfig
+
+    config = StackConfig(alive=AliveConfig(blink_rate_reading=0.01, gaze_blink_max_p=1.0,
+                                           gaze_blink_min_deg=5.0, gaze_blink_full_deg=10.0))
+    stack = AnimationStack(bust, np.random.default_rng(0), config)
+    _run(stack, 0.0, 2.0)
+    before = stack.alive.blinks
+    stack.set_input(AnimationInput("engage", ((1.0, 0.9, 0.5), (1.0, 0.85, 0.5),
+                                              (1.0, 0.87, 0.45))))
+    frames = _run(stack, 2.0, 0.5)
+    assert stack.alive.blinks == before + 1
+    assert max(f["lid_left"] for f in frames) == pytest.approx(1.0)
