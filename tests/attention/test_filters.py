@@ -96,3 +96,26 @@ def test_rows_are_independent_and_movable() -> None:
 def test_config_errors(kwargs: dict[str, float], message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         OneEuroConfig(**kwargs)
+
+
+def test_velocity_comes_from_consecutive_raw_samples() -> None:
+    """Casiez et al.'s reference implementation: dx = (x_k - x_{k-1}) / Te on raw samples, so a
+    steady 1 m/s motion reads 1 m/s although the position estimate lags."""
+    cfg = OneEuroConfig(min_cutoff_hz=1.0, beta_s_per_m=0.0, derivative_cutoff_hz=2.0)
+    filt = OneEuroFilter(1, cfg, capacity=1)
+    for k, x in enumerate([0.0, 0.1, 0.2]):
+        filt.update(np.array([[[x, 0.0, 0.0]]]), t=0.1 * k)
+    a_d = 1.0 / (1.0 + 1.0 / (2 * math.pi * 2.0) / 0.1)
+    dx1 = a_d * 1.0
+    dx2 = dx1 + a_d * (1.0 - dx1)  # raw velocity (0.2 - 0.1) / 0.1 = 1, not (0.2 - x_hat) / 0.1
+    a = 1.0 / (1.0 + 1.0 / (2 * math.pi * 1.0) / 0.1)
+    x1 = a * 0.1
+    assert filt.velocity[0, 0, 0] == pytest.approx(dx2)
+    assert filt.position[0, 0, 0] == pytest.approx(x1 + a * (0.2 - x1))
+
+
+def test_repeated_timestamp_is_not_a_step() -> None:
+    filt = OneEuroFilter(1, capacity=1)
+    filt.update(np.zeros((1, 1, 3)), t=0.0)
+    filt.update(np.array([[[0.5, 0.0, 0.0]]]), t=0.0)
+    assert filt.velocity[0, 0, 0] == 0.0 and filt.position[0, 0, 0] == 0.0
