@@ -69,7 +69,8 @@ def _print_summary(console: Console, summary: object, report: Path | None = None
             f"({summary.duration_s / max(summary.wall_s, 1e-9):.0f}x real time)",
         ),
         ("states visited", ", ".join(f"{s} {t:.0f} s" for s, t in summary.states.items()) or "-"),
-        ("people seen", f"{len(summary.people)}"),
+        ("people seen", f"{len(summary.people)} ({len(summary.engaged)} judged engaged)"),
+        ("robot said", f"{summary.utterances} utterances"),
         ("stalls", f"{len(summary.stalls)}"),
         ("stage failures", ", ".join(f"{k}: {v}" for k, v in summary.failures.items()) or "none"),
         ("recording", str(summary.recording) if summary.recording else "not recorded"),
@@ -82,6 +83,16 @@ def _print_summary(console: Console, summary: object, report: Path | None = None
     for key, value in rows:
         info.add_row(key, value)
     console.print(info)
+
+
+_DEMO_LEGEND = """\
+[bold]what happened[/bold]
+ 000  a goal-conditioned policy moved the robot's head, base, gestures and voice
+      to drive a seated participant's gaze engagement (DGEI 2.0) to low, medium,
+      then high
+ 001  the attention engine scored everyone walking by; the selection machine
+      read, glanced, engaged, and acknowledged familiar guests
+ 002  the engagement HMM tracked who wanted to interact (look, face, actions)"""
 
 
 def _demo_policy(console: Console, name: str) -> str:
@@ -221,6 +232,7 @@ def register(app: typer.Typer) -> None:
             summary = Session(cfg).run()
             assert summary.recording is not None
             report = write_report(summary.recording, summary=summary)
+            console.print(_DEMO_LEGEND)
         except RegardError as exc:
             console.print(f"[red]error:[/red] {exc}")
             raise typer.Exit(2) from exc

@@ -48,6 +48,7 @@ from regard.runtime.scene_stages import AttentionStage, DetectionStage, SceneSou
 from regard.runtime.stages import (
     AnimationStage,
     EngagementStage,
+    GoalStage,
     GoalTimeline,
     ModulationStage,
     ParticipantSource,
@@ -83,6 +84,10 @@ class SessionSummary:
         Everyone seen (person ids): seated participants and people in the scene.
     states
         Selection state (001 §IV-B) -> session seconds spent in it (scene sources only).
+    engaged
+        The people 002's engagement HMM judged engaged at some time (scene sources only).
+    utterances
+        What the robot said, counted (robots that keep a list of ``utterances``).
     messages
         Messages published per topic.
     ticks
@@ -106,6 +111,8 @@ class SessionSummary:
     goal_time_s: dict[str, float] = field(default_factory=dict)
     people: list[str] = field(default_factory=list)
     states: dict[str, float] = field(default_factory=dict)
+    engaged: list[str] = field(default_factory=list)
+    utterances: int = 0
     messages: dict[str, int] = field(default_factory=dict)
     ticks: dict[str, int] = field(default_factory=dict)
     deadline_misses: int = 0
@@ -126,6 +133,7 @@ class _Monitor:
         self.goal_time: dict[str, float] = {}
         self.in_band: dict[str, list[int]] = {}
         self.people: dict[str, None] = {}
+        self.engaged: dict[str, None] = {}
 
     def __call__(self, envelope: Envelope) -> None:
         topic, payload = envelope.topic, envelope.payload
@@ -134,6 +142,10 @@ class _Monitor:
         elif topic == "/observations":
             for observation in payload.observations:
                 self.people.setdefault(observation.person_id, None)
+        elif topic == "/engagement":
+            for person in payload.people:
+                if person.engaged:
+                    self.engaged.setdefault(person.person_id, None)
         elif topic == "/dgei" and payload.person_id == self.person_id and self.goal:
             counts = self.in_band.setdefault(self.goal, [0, 0])
             counts[0] += int(self.bands.contains(Goal[self.goal.upper()], payload.score))
@@ -275,6 +287,7 @@ class Session:
             *sources,
             self.engagement,
             *watchers,
+            GoalStage(self.bus, self.goals),
             self.modulation,
             self.animation,
             self.robot_stage,
@@ -444,6 +457,8 @@ class Session:
             goal_time_s=dict(monitor.goal_time),
             people=list(monitor.people),
             states=self._states(t),
+            engaged=list(monitor.engaged),
+            utterances=len(getattr(self.robot, "utterances", ())),
             messages=dict(self.bus.counts),
             ticks={name: h.steps for name, h in self.supervisor.health.items()},
             deadline_misses=self.deadline_misses,

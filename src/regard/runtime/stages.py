@@ -32,6 +32,7 @@ from regard.types import BehaviorLevels, GazeSample, MotorFrame, Participant, Ro
 __all__ = [
     "AnimationStage",
     "EngagementStage",
+    "GoalStage",
     "GoalTimeline",
     "ModulationStage",
     "ParticipantSource",
@@ -226,13 +227,35 @@ class GoalTimeline:
         return goal, "schedule"
 
 
+class GoalStage:
+    """Publishes ``/goal`` whenever the goal in force changes (schedule or API), promptly."""
+
+    name = "goal"
+
+    def __init__(self, bus: Bus, goals: GoalTimeline, *, period_s: float = 0.1) -> None:
+        self.bus = bus
+        self.goals = goals
+        self.period_s = period_s
+        self._goal: Goal | None = None
+
+    def reset(self) -> None:
+        """Announce the goal again."""
+        self._goal = None
+
+    def step(self, t: float) -> None:
+        """Publish the goal if it changed."""
+        goal, source = self.goals.at(t)
+        if goal != self._goal:
+            self._goal = goal
+            self.bus.publish("/goal", t, GoalChange(t, goal.name.lower(), source))
+
+
 class ModulationStage:
     """000's goal-conditioned policy, one action every ``step_s`` (000 §III-B).
 
     Reads the participant's latest smoothed DGEI score, builds the policy's observation with
     :func:`regard.behavior.modulation.env.build_observation`, applies the chosen action to the
-    levels, and publishes ``/levels``, ``/action`` (with eq. (4)'s reward) and ``/goal`` on
-    changes. While the source is stalled (``is_stalled()``) it holds and takes no action.
+    levels, and publishes ``/levels`` and ``/action`` (with eq. (4)'s reward). While the source is stalled (``is_stalled()``) it holds and takes no action.
     """
 
     name = "modulation"
@@ -260,7 +283,6 @@ class ModulationStage:
         self._latest: float | None = None
         self.levels = BehaviorLevels()
         self._previous: float | None = None
-        self._goal: Goal | None = None
 
     def reset(self) -> None:
         """Restart from the inactive levels."""
@@ -277,10 +299,7 @@ class ModulationStage:
 
     def step(self, t: float) -> None:
         """One policy step at ``t``."""
-        goal, source = self.goals.at(t)
-        if goal != self._goal:
-            self._goal = goal
-            self.bus.publish("/goal", t, GoalChange(t, goal.name.lower(), source))
+        goal, _ = self.goals.at(t)
         score = self._score()
         if score is None or self._is_stalled():
             return
