@@ -255,7 +255,8 @@ class ModulationStage:
 
     Reads the participant's latest smoothed DGEI score, builds the policy's observation with
     :func:`regard.behavior.modulation.env.build_observation`, applies the chosen action to the
-    levels, and publishes ``/levels`` and ``/action`` (with eq. (4)'s reward). While the source is stalled (``is_stalled()``) it holds and takes no action.
+    levels, and publishes ``/levels`` and ``/action`` (with eq. (4)'s reward). While the
+    source is stalled (``is_stalled()``) it holds and takes no action.
     """
 
     name = "modulation"
