@@ -334,7 +334,8 @@ def register(app: typer.Typer) -> None:
         ] = "scene",
         config: Annotated[
             Path | None,
-            typer.Option("--config", help="TOML with [attention] and/or [selection] tables."),
+            typer.Option("--config",
+                         help="TOML with \\[attention] and/or \\[selection] tables."),
         ] = None,
         every: Annotated[float, typer.Option("--every", min=0.1,
                                              help="Φ snapshot period, s.")] = 5.0,
