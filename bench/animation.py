@@ -114,7 +114,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="a shorter run")
     args = parser.parse_args(argv)
-    ticks = 3000 if args.quick else 20000
+    ticks = 3000 if args.quick else 10000
     minutes = 1.0 if args.quick else 10.0
     bust = load_robot_model("bust")
     print(f"bust model, {len(bust.dofs)} DOFs, engage target moving; {ticks} ticks per figure")

@@ -10,11 +10,12 @@ pose into the commanded pose in four steps:
    by that DOF's previous target and counted in :attr:`MotorFilter.dropped`; targets are clipped
    into the position limits.
 2. **Eye-head coordination.** Shows give eye positions relative to the head's *target*; the gaze
-   they mean is ``head_target + eye_target``. The eyes are commanded to that gaze minus the
-   head's *actual* position one tick ago, so on a gaze shift the eyes jump to the target first
-   and then counter-rotate while the slower neck arrives (the vestibulo-ocular reflex, latency
-   one tick = 10 ms; human VOR latency is 6-15 ms, REFERENCE.md §4), as in minimum-jerk gaze
-   controllers with separate eye and neck times (iCub's iKinGazeCtrl, Teyes < Tneck).
+   they mean is ``head_target + eye_target``. The eyes' controller (step 3) works on that gaze,
+   and the eyes are commanded to the controlled gaze minus the head's predicted position
+   (``x + v·dt``, i.e. the head one tick on). So on a gaze shift the eyes jump to the target
+   first and then counter-rotate while the slower neck arrives (the vestibulo-ocular reflex;
+   human VOR latency is 6-15 ms, REFERENCE.md §4), as in minimum-jerk gaze controllers with
+   separate eye and neck times (iCub's iKinGazeCtrl, Teyes < Tneck).
 3. **Bandwidth and saccades.** Every DOF follows its target as a critically damped second-order
    system whose -3 dB frequency is the DOF's ``bandwidth_hz`` (natural frequency
    ω = 2π·f / √(√2 − 1)), stepped exactly (stable at any ω·dt). Saccadic DOFs (the eyes) instead
