@@ -1,4 +1,6 @@
-"""Make the bundled example gaze recording ``src/regard/data/examples/gaze_example.csv``.
+"""Make the bundled example recordings of ``src/regard/data/examples/``.
+
+``gaze_example.csv``: a session to score with ``regard dgei``.
 
 Two minutes of one seated viewer's gaze at 30 Hz, in three 40-s phases that a robot would want
 to tell apart (000 §IV's HGM, MGM and LGM):
@@ -14,8 +16,13 @@ random. Angles are drawn inside the regions of the bundled ``aois.toml`` and lab
 so the ``aoi`` column and the angles agree. Seeded: the same seed gives the same bytes; seed 6
 was picked among the first eight as the one whose medium phase reads most clearly as medium.
 
-Run ``python -m bench.make_dgei_example`` to check that the bundled file is what this script
-makes, ``--write`` to (re)write it.
+``calibration_example.csv``: the calibration before it, for ``regard calibrate-aois``: the
+viewer is asked to look at the robot's head, its body and the screen for 5 s each; their gaze
+wanders over the region in short fixations, and the first 0.25 s of each is the saccade from
+the previous target (labelled with the target asked for, as a real calibration would be).
+
+Run ``python -m bench.make_dgei_example`` to check that the bundled files are what this script
+makes, ``--write`` to (re)write them.
 """
 
 from __future__ import annotations
@@ -105,22 +112,58 @@ def make_samples(seed: int = SEED, person: str = "p1") -> list[GazeSample]:
     return samples
 
 
+def make_calibration(seed: int = SEED, person: str = "p1") -> list[GazeSample]:
+    """The calibration: 5 s looking over each region, saccades included."""
+    rng = np.random.default_rng(seed + 1000)
+    aoi_map = default_aoi_map()
+    noise = math.radians(0.8)
+    samples: list[GazeSample] = []
+    here = (math.radians(-40.0), 0.0)
+    i = 0
+    for aoi in aoi_map.aois:
+        for step in range(int(5.0 * RATE_HZ)):
+            if step % 10 == 0:  # a new fixation every 1/3 s, somewhere on the region
+                radius = 0.9 * math.sqrt(rng.random())
+                angle = rng.uniform(0, 2 * math.pi)
+                target = (
+                    aoi.yaw + radius * aoi.half_width * math.cos(angle),
+                    aoi.pitch + radius * aoi.half_height * math.sin(angle),
+                )
+            if step < 8:  # the saccade from the previous target
+                w = (step + 1) / 8
+                point = (here[0] + w * (target[0] - here[0]), here[1] + w * (target[1] - here[1]))
+            else:
+                point = target
+            yaw = point[0] + float(rng.normal(0, noise))
+            pitch = point[1] + float(rng.normal(0, noise))
+            samples.append(GazeSample(round(i / RATE_HZ, 4), person, yaw, pitch, aoi.name))
+            i += 1
+        here = target
+    return samples
+
+
+FILES = {"gaze_example.csv": make_samples, "calibration_example.csv": make_calibration}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--write", action="store_true", help="(re)write the bundled file")
     parser.add_argument("--seed", type=int, default=SEED)
     args = parser.parse_args(argv)
-    target = OUT / "gaze_example.csv"
-    if args.write:
-        write_gaze_csv(target, make_samples(args.seed))
-        print(f"wrote {target}")
-        return 0
-    with tempfile.TemporaryDirectory() as tmp:
-        made = write_gaze_csv(Path(tmp) / "gaze.csv", make_samples(args.seed))
-        same = target.is_file() and target.read_bytes() == made.read_bytes()
-    verdict = "matches" if same else "DIFFERS from"
-    print(f"{target} {verdict} this script's output (seed {args.seed})")
-    return 0 if same else 1
+    failed = 0
+    for name, make in FILES.items():
+        target = OUT / name
+        if args.write:
+            write_gaze_csv(target, make(args.seed))
+            print(f"wrote {target}")
+            continue
+        with tempfile.TemporaryDirectory() as tmp:
+            made = write_gaze_csv(Path(tmp) / name, make(args.seed))
+            same = target.is_file() and target.read_bytes() == made.read_bytes()
+        verdict = "matches" if same else "DIFFERS from"
+        print(f"{target} {verdict} this script's output (seed {args.seed})")
+        failed += not same
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""``regard dgei``: tables, CSV, plot, AOI relabelling, config and errors."""
+"""``regard dgei`` (tables, CSV, plot, AOI relabelling, config, errors) and ``calibrate-aois``."""
 
 from __future__ import annotations
 
@@ -151,3 +151,35 @@ def test_example_wrapper_is_deterministic(tmp_path: Path) -> None:
     a = (tmp_path / "a" / "dgei_scores.csv").read_text()
     assert a == (tmp_path / "b" / "dgei_scores.csv").read_text()
     assert not math.isnan(float(read_rows(tmp_path / "a" / "dgei_scores.csv")[0]["score"]))
+
+
+def test_calibrate_aois_from_the_bundled_calibration(tmp_path: Path) -> None:
+    """regard calibrate-aois fits the example's regions well enough to relabel its session."""
+    from importlib import resources
+
+    from regard.engagement.aoi import load_aoi_map
+    from regard.perception.recorded import read_gaze
+
+    folder = resources.files("regard") / "data" / "examples"
+    with resources.as_file(folder / "calibration_example.csv") as calibration:
+        result = CliRunner().invoke(
+            build_app(), ["calibrate-aois", str(calibration), "--out", str(tmp_path / "a.json")]
+        )
+    assert result.exit_code == 0, result.stdout
+    assert "AOIs fitted from calibration_example.csv" in result.stdout
+    aoi_map = load_aoi_map(tmp_path / "a.json")
+    assert aoi_map.labels == ("robot_head", "robot_body", "screen", "elsewhere")
+    with resources.as_file(folder / "gaze_example.csv") as session:
+        recording = read_gaze(session)
+    valid = recording.valid
+    labels = aoi_map.label_many(recording.yaw[valid], recording.pitch[valid])
+    agree = sum(a == b for a, b in zip(labels, recording.aoi[valid], strict=True))
+    assert agree / len(labels) > 0.95
+
+
+def test_calibrate_aois_reports_a_short_fixation(tmp_path: Path) -> None:
+    samples = [GazeSample(i / 30, "v", 0.0, 0.0, "screen") for i in range(5)]
+    path = write_gaze_csv(tmp_path / "calib.csv", samples)
+    result = CliRunner().invoke(build_app(), ["calibrate-aois", str(path)])
+    assert result.exit_code == 2
+    assert "AOI 'screen' has 5 finite samples, needs at least 15" in flat(result.stderr)

@@ -1,15 +1,18 @@
-"""``regard dgei``: the DGEI 2.0 score of a recorded gaze file (000 §III-A).
+"""``regard dgei`` and ``regard calibrate-aois``: DGEI 2.0 of recorded gaze (000 §III-A).
 
-Reads a CSV/Parquet recording (:mod:`regard.perception.recorded`), optionally relabels its
-gaze angles with an AOI file (:mod:`regard.engagement.aoi`), computes each person's score
-series (:func:`regard.engagement.dgei_series.dgei_series`), prints it with its category, and
-writes ``dgei_scores.csv`` and ``dgei_scores.png`` (score over time on the category bands).
+``dgei`` reads a CSV/Parquet recording (:mod:`regard.perception.recorded`), optionally
+relabels its gaze angles with an AOI file (:mod:`regard.engagement.aoi`), computes each
+person's score series (:func:`regard.engagement.dgei_series.dgei_series`), prints it with its
+category, and writes ``dgei_scores.csv`` and ``dgei_scores.png`` (score over time on the
+category bands). ``calibrate-aois`` fits an AOI file from a calibration recording whose
+``aoi`` column names the AOI the person was asked to look at.
 """
 
 from __future__ import annotations
 
 import csv
 import dataclasses
+import math
 from contextlib import ExitStack
 from importlib import resources
 from pathlib import Path
@@ -21,7 +24,12 @@ from rich.console import Console
 from rich.table import Table
 
 from regard.config import from_mapping, load_toml
-from regard.engagement.aoi import load_aoi_map
+from regard.engagement.aoi import (
+    CalibrationConfig,
+    fit_aois_from_samples,
+    load_aoi_map,
+    save_aoi_map,
+)
 from regard.engagement.dgei import DGEIConfig
 from regard.engagement.dgei_series import DGEISeries, dgei_series, encode_aois
 from regard.errors import RegardError
@@ -44,7 +52,7 @@ _CSV_FIELDS = (
 
 
 def register(app: typer.Typer) -> None:
-    """Add the ``dgei`` command to ``app``."""
+    """Add the ``dgei`` and ``calibrate-aois`` commands to ``app``."""
 
     @app.command("dgei")
     def dgei(
@@ -140,6 +148,52 @@ def register(app: typer.Typer) -> None:
             series, out / "dgei_scores.png", title=title, bounds=dgei_config.category_bounds
         )
         console.print(f"wrote {csv_path} and {png_path}")
+
+
+    @app.command("calibrate-aois")
+    def calibrate_aois(
+        recording: Annotated[
+            Path,
+            typer.Argument(
+                help="Calibration recording (CSV/Parquet) with yaw/pitch and the aoi asked for."
+            ),
+        ],
+        out: Annotated[
+            Path, typer.Option("--out", help="AOI file to write: .toml, or .json.")
+        ] = Path("aois.toml"),
+        sigma: Annotated[
+            float, typer.Option("--sigma", help="Extent in robust standard deviations.")
+        ] = CalibrationConfig().extent_sigma,
+        min_width_deg: Annotated[
+            float, typer.Option("--min-width-deg", help="Floor of each semi-axis, degrees.")
+        ] = CalibrationConfig().min_half_width_deg,
+        fallback: Annotated[
+            str, typer.Option("--fallback", help="Label of gaze outside every region.")
+        ] = "elsewhere",
+    ) -> None:
+        """Fit AOI centres and extents from labelled fixations and save them (degrees)."""
+        console = Console()
+        try:
+            config = CalibrationConfig(extent_sigma=sigma, min_half_width_deg=min_width_deg)
+            samples = read_gaze(recording).samples()
+            aoi_map = fit_aois_from_samples(samples, fallback=fallback, config=config)
+            path = save_aoi_map(aoi_map, out)
+        except RegardError as exc:
+            Console(stderr=True).print(f"[red]error:[/red] {exc}", highlight=False)
+            raise typer.Exit(code=2) from None
+        table = Table(title=f"AOIs fitted from {recording.name}", title_justify="left")
+        for name in ("AOI", "yaw (deg)", "pitch (deg)", "half width", "half height", "robot"):
+            table.add_column(name, justify="left" if name == "AOI" else "right")
+        robot = set(aoi_map.robot_labels)
+        for aoi in aoi_map.aois:
+            table.add_row(
+                aoi.name,
+                *(f"{math.degrees(v):.1f}" for v in (aoi.yaw, aoi.pitch)),
+                *(f"{math.degrees(v):.1f}" for v in (aoi.half_width, aoi.half_height)),
+                "yes" if aoi.name in robot else "",
+            )
+        console.print(table)
+        console.print(f"wrote {path}")
 
 
 def score_recording(
