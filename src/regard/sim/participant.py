@@ -49,6 +49,7 @@ import math
 from dataclasses import dataclass, field
 from itertools import repeat
 from operator import add, truediv
+from types import MappingProxyType
 
 import numpy as np
 
@@ -234,12 +235,15 @@ def attraction(drive: float, params: SeatedParticipantParams) -> float:
     return params.attention_min + (params.attention_max - params.attention_min) * g
 
 
-_STAY_REFRESH_S = 0.2
-"""How often the dwell (stay) probabilities follow the changing attention, seconds."""
+_STAY_REFRESH_S = 0.5
+"""How often the dwell (stay) probabilities follow the changing attention, seconds; they are
+computed at the middle of each interval. Novelty decays with a time constant of 2-15 s and
+habituation over minutes, so the staircase stays within a few percent of the smooth curve."""
 
 # AOI indices inside the participant (the layout is reordered into this order).
 _HEAD, _BODY, _SCREEN, _ELSE = 0, 1, 2, 3
 _ORDER = ("robot_head", "robot_body", "screen", "elsewhere")
+_INDEX = MappingProxyType({label: i for i, label in enumerate(_ORDER)})
 
 
 class SeatedParticipant:
@@ -319,6 +323,8 @@ class SeatedParticipant:
         e = p.elsewhere_share
         self._p_excursion = e * self._mean_interval / (p.elsewhere_dwell_s * (1.0 - e))
         self._share_scale = 1.0 / (1.0 - e)
+        self._p_leave_else = self._mean_interval / p.elsewhere_dwell_s
+        self._p_part = p.part_switch_prob
         self._pool: RandomPool | None = None
         if rng is not None:
             self.reset(rng)
@@ -510,7 +516,7 @@ class SeatedParticipant:
         """
         p = self.params
         f = self._mean_interval
-        share = self._attention(t) * self._share_scale
+        share = self._attention(t + 0.5 * _STAY_REFRESH_S) * self._share_scale
         share = min(1.0 - 1e-9, max(1e-9, share))
         cycle = (
             p.balanced_cycle_s
@@ -530,15 +536,13 @@ class SeatedParticipant:
         The inner loop of the simulator: one uniform decides stay / switch and, rescaled, which
         AOI to switch to, so that a fixation costs four draws.
         """
-        p = self.params
         uniform = self._uniform
-        f = self._mean_interval
         current = cur[2]
         u = uniform()
         if current == _ELSE:
             # A look elsewhere ends after elsewhere_dwell_s on average and returns to where the
             # person was looking before (robot or video).
-            if u < f / p.elsewhere_dwell_s:
+            if u < self._p_leave_else:
                 aoi = self._home if self._home != _ELSE else _SCREEN
                 if aoi <= _BODY:
                     aoi = _HEAD if uniform() < self._p_head else _BODY
@@ -558,8 +562,8 @@ class SeatedParticipant:
             if u < stay:
                 aoi = current
                 # During a look at the robot, now and then re-choose head or body.
-                if on_robot and u < stay * p.part_switch_prob:
-                    aoi = _HEAD if u / (stay * p.part_switch_prob) < self._p_head else _BODY
+                if on_robot and u < stay * self._p_part:
+                    aoi = _HEAD if u / (stay * self._p_part) < self._p_head else _BODY
             elif on_robot:
                 aoi = _SCREEN
             else:
@@ -603,15 +607,16 @@ class SeatedParticipant:
         yaw: list[float] = []
         pitch: list[float] = []
         aoi: list[str | None] = []
-        starts = [min(n, max(0, math.ceil(f[0] * rate - 1e-6) - k0)) for f in fixations[1:]] + [n]
-        for j in range(1, len(fixations)):
-            i, end = starts[j - 1], starts[j]
+        starts = [min(n, max(0, math.ceil(f[0] * rate - 1e-6) - k0)) for f in fixations[1:]]
+        starts.append(n)
+        for (_, _, source, y0, p0), (onset, sacc, target, y1, p1), i, end in zip(
+            fixations, fixations[1:], starts, starts[1:], strict=False
+        ):
             if i >= end:
                 continue
-            onset, sacc, target, y1, p1 = fixations[j]
-            _, _, source, y0, p0 = fixations[j - 1]
             # Samples inside the saccade: interpolated angles, label switching half-way.
-            while i < end and ts[i] < onset + sacc:
+            arrive = onset + sacc
+            while i < end and ts[i] < arrive:
                 frac = (ts[i] - onset) / sacc
                 yaw.append(y0 + (y1 - y0) * frac)
                 pitch.append(p0 + (p1 - p0) * frac)
@@ -621,7 +626,6 @@ class SeatedParticipant:
             yaw.extend(repeat(y1, m))
             pitch.extend(repeat(p1, m))
             aoi.extend(repeat(labels[target], m))
-        pool = self._require_pool()
         noise = self._angle_noise(2 * n)
         yaw = list(map(add, yaw, noise[:n]))
         pitch = list(map(add, pitch, noise[n:]))
@@ -629,8 +633,9 @@ class SeatedParticipant:
         while self._next_flip < k1:
             i = self._next_flip - k0
             if i >= 0:
-                index = _ORDER.index(aoi[i]) if aoi[i] is not None else _SCREEN
-                aoi[i] = labels[(index + 1 + int(pool.uniform() * 3.0)) % 4]
+                label = aoi[i]
+                index = _INDEX[label] if label is not None else _SCREEN
+                aoi[i] = labels[(index + 1 + int(self._uniform() * 3.0)) % 4]
             self._next_flip += self._flip_gap()
         valid = [True] * n
         confidence = [1.0] * n
