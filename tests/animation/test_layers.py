@@ -164,3 +164,19 @@ def test_layers_are_ordered_by_level_and_insertion(bust: RobotModel) -> None:
         stack.add(Layer(name, level, hold({})))
     assert [x.name for x in stack.layers] == ["z", "a", "c", "b"]
     assert np.isfinite(list(stack.compose(0.0).values())).all()
+
+
+def test_keep_time_continues_the_show_clock_across_releases(bust: RobotModel) -> None:
+    from regard.animation.primitives import keyframes
+
+    ramp = keyframes("head_lr", [(0.0, 0.0), (10.0, 1.0)])
+    stack = LayerStack(bust)
+    kept = stack.add(Layer("kept", 3, ramp, blend_s=0.0, keep_time=True))
+    fresh = stack.add(Layer("fresh", 2, ramp, blend_s=0.0))
+    for layer in (kept, fresh):
+        stack.activate(layer.name, 0.0)
+        stack.release(layer.name, 2.0)
+        stack.activate(layer.name, 5.0)
+    assert kept.started_at == 0.0
+    assert fresh.started_at == 5.0
+    assert stack.compose(6.0)["head_lr"] == pytest.approx(0.6)

@@ -89,6 +89,10 @@ class Layer:
         Per-DOF exceptions to ``blend_s`` (the stack hands the eyes over by a saccade: 0 s).
     release_when_done
         Release the layer by itself once its (bounded) show has played.
+    keep_time
+        Keep the layer's clock running across releases instead of replaying its show from the
+        start on each activation (engage and glance: the random fixation schedule continues
+        rather than repeating).
     """
 
     name: str
@@ -100,6 +104,7 @@ class Layer:
     blend_s: float = 0.4
     dof_blend_s: Mapping[str, float] = field(default_factory=dict)
     release_when_done: bool = False
+    keep_time: bool = False
     # Run-time state, owned by the stack.
     active: bool = field(default=False, init=False)
     started_at: float = field(default=0.0, init=False)
@@ -229,7 +234,8 @@ class LayerStack:
         """Let layer ``name`` take control from ``t`` (blending in); ``restart`` replays its
         show from the start even when it is active already."""
         layer = self.layer(name)
-        if not layer.active or restart or layer.silent(t):
+        fresh = layer._changed_at == -math.inf
+        if restart or fresh or (not layer.keep_time and (not layer.active or layer.silent(t))):
             layer.started_at = t
             if isinstance(layer.source, Show):
                 layer._show = layer.source.bind(self._last_pose)

@@ -226,12 +226,12 @@ class AnimationStack:
                                model.role(r)) | eyes
             add(Layer("glance", LEVELS["glance"], glance,
                       modes=dict.fromkeys(driven, Mode.OVERRIDE),
-                      blend_s=cfg.blend_s, dof_blend_s=eye_blend))
+                      blend_s=cfg.blend_s, dof_blend_s=eye_blend, keep_time=True))
             engage = engage_show(model, lambda t: self._face, rng, cfg.engage_brows,
                                  cfg.look_lids, cfg.dwell_s, cfg.engage_head_share)
             add(Layer("engage", LEVELS["engage"], engage,
                       modes=dict.fromkeys(eyes, Mode.EXCLUSIVE), blend_s=cfg.blend_s,
-                      dof_blend_s=eye_blend))
+                      dof_blend_s=eye_blend, keep_time=True))
         add(Layer("acknowledge", LEVELS["acknowledge"], acknowledge_show(model, rng),
                   mode=Mode.ADD, blend_s=0.1, release_when_done=True))
         for name in ("zero", "alive", "read"):
