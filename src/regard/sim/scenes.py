@@ -19,7 +19,7 @@ people) and adds random passers-by as a Poisson process, so it runs for as long 
     looks at the robot until it looks back (then asks), one who raises a hand, one who just
     passes by.
 ``crowd``
-    Ten people walking across the view at all times: a load test (bench/sim.py).
+    Ten people wandering in view at all times, coming and going: a load test (bench/sim.py).
 
 Ground truth (``GroundTruth.engaged`` and ``intention`` of 002 Table 3) comes from the scripts:
 engaged while a person stands for the robot (looking at it, waving, asking), otherwise
@@ -86,6 +86,36 @@ def _passer(key: str, t: float, rng: np.random.Generator) -> PersonScript:
         key=key,
         enter_t=t,
         start=(x0, side * 9.0),
+        waypoints=tuple(waypoints),
+        height_m=float(np.clip(rng.normal(1.70, 0.08), 1.45, 2.0)),
+        glance_rate_per_min=float(rng.uniform(0.5, 4.0)),
+    )
+
+
+def _wanderer(key: str, t: float, rng: np.random.Generator) -> PersonScript:
+    """Someone who walks into the view, wanders between a few spots in it, and leaves."""
+    tan = math.tan(math.radians(45.0))
+    side = 1.0 if rng.random() < 0.5 else -1.0
+    x0 = float(rng.uniform(3.0, 7.0))
+    speed = float(np.clip(rng.normal(1.1, 0.25), 0.5, 2.0))
+    waypoints = []
+    for _ in range(int(rng.integers(2, 5))):
+        x = float(rng.uniform(1.5, 8.0))
+        look = ("path", "away", "robot")[int(rng.choice(3, p=(0.5, 0.35, 0.15)))]
+        waypoints.append(
+            Waypoint(
+                x=x,
+                y=float(rng.uniform(-0.8, 0.8)) * x * tan,
+                speed_mps=speed,
+                dwell_s=float(rng.uniform(0.0, 4.0)),
+                look=look,
+            )
+        )
+    waypoints.append(Waypoint(x=float(rng.uniform(3.0, 7.0)), y=-side * 9.0, speed_mps=speed))
+    return PersonScript(
+        key=key,
+        enter_t=t,
+        start=(x0, side * (x0 * math.tan(math.radians(55.0)) + 0.5)),
         waypoints=tuple(waypoints),
         height_m=float(np.clip(rng.normal(1.70, 0.08), 1.45, 2.0)),
         glance_rate_per_min=float(rng.uniform(0.5, 4.0)),
@@ -245,7 +275,7 @@ SCENE_RECIPES: Mapping[str, SceneRecipe] = MappingProxyType(
         ),
         "crowd": SceneRecipe(
             "crowd",
-            "ten people walking across the view at all times (load test)",
+            "ten people wandering in view at all times (load test)",
             cycle_s=60.0,
             cast=_no_cast,
             passer_rate_per_min=0.0,
@@ -343,7 +373,7 @@ class Scene:
         ):
             self._add(_passer(f"passer-{self._spawned}", t, self._rng))
         while len(self._people) < recipe.min_people:
-            self._add(_passer(f"walker-{self._spawned}", t, self._rng))
+            self._add(_wanderer(f"walker-{self._spawned}", t, self._rng))
 
     def _add(self, script: PersonScript) -> None:
         self._spawned += 1
