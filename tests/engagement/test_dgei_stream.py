@@ -250,6 +250,40 @@ def test_series_equals_the_stream(config: DGEIConfig, rng: np.random.Generator) 
         assert_same(series.components(k), scores[k].components)
 
 
+@settings(max_examples=40, deadline=None)
+@given(
+    data=st.data(),
+    n_aois=st.integers(1, 6),
+    window_s=st.sampled_from([0.1, 0.5, 3.0, 10.0]),
+    emit_hz=st.sampled_from([0.3, 1.0, 7.0, 30.0]),
+    fusion=st.sampled_from(["gated", "paper"]),
+)
+def test_series_equals_the_stream_for_any_config(
+    data: st.DataObject, n_aois: int, window_s: float, emit_hz: float, fusion: str
+) -> None:
+    aois = tuple(f"robot_{i}" if i % 2 == 0 else f"other_{i}" for i in range(n_aois))
+    config = DGEIConfig(
+        aois=aois,
+        window_s=window_s,
+        emit_hz=emit_hz,
+        fusion=fusion,  # type: ignore[arg-type]
+        t_min=10.0,
+    )
+    gaps = data.draw(st.lists(st.sampled_from([0.0, 0.01, 0.033, 0.4, 2.5]), max_size=200))
+    codes = data.draw(st.lists(st.integers(-1, n_aois - 1), min_size=len(gaps), max_size=len(gaps)))
+    t = np.cumsum(gaps)
+    samples = [
+        sample(float(ti), aois[c] if c >= 0 else None, valid=c >= 0)
+        for ti, c in zip(t, codes, strict=True)
+    ]
+    scores = DGEI(config).update_many(samples)
+    series = dgei_series(t, codes, config)
+    assert len(series) == len(scores)
+    np.testing.assert_allclose(series.raw, [s.raw for s in scores], rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(series.score, [s.score for s in scores], rtol=1e-12, atol=1e-9)
+    assert ((series.score >= 0) & (series.score <= 100)).all()
+
+
 def test_series_of_nothing_is_empty() -> None:
     series = dgei_series([], [])
     assert len(series) == 0 and series.categories() == []

@@ -158,7 +158,6 @@ class DGEI:
         "_invalid",
         "_last_t",
         "_latest",
-        "_log2_n",
         "_n",
         "_n_accepted",
         "_n_robot",
@@ -184,7 +183,6 @@ class DGEI:
         self._person_id = person_id
         self._codes: dict[str | None, int] = {a: i for i, a in enumerate(self._config.aois)}
         self._n = self._config.n_aois
-        self._log2_n = math.log2(self._n)
         self._robot = robot_mask(self._config)
         self._window_s = self._config.window_s
         self._hz = self._config.emit_hz
