@@ -27,9 +27,9 @@ Definitions for the cases the paper leaves open (each tested):
 - Rounding: ``H_norm`` and ``S_raw`` are clipped to [0, 1] against floating-point overshoot.
 
 This module is pure: it holds no state. Import its names from :mod:`regard.engagement.dgei`,
-which adds the streaming estimator; the vectorised series of a whole recording lives in
-:mod:`regard.engagement.dgei_series`. Both build on :func:`components_from_counts`, so the
-three agree by construction.
+which adds the streaming estimator (it ends in :func:`components_from_entropies`, as
+:func:`dgei_components` does); :mod:`regard.engagement.dgei_series` vectorises the same
+arithmetic over a whole recording. The tests check all three agree, window by window.
 """
 
 from __future__ import annotations
