@@ -160,3 +160,13 @@ def test_scan_is_a_pure_function_of_time(rng: np.random.Generator) -> None:
     late = show.sample(20.0)
     assert show.sample(1.0) == show.sample(1.0)
     assert show.sample(20.0) == late
+
+
+def test_scan_resumes_after_a_long_gap_without_drawing_it(rng: np.random.Generator) -> None:
+    bust = load_robot_model("bust")
+    face = [(1.0, 0.03, 0.5), (1.0, -0.03, 0.5), (1.0, 0.0, 0.46)]
+    show = scan(bust, lambda t: face, 3, rng)
+    show.fixation(1.0)  # type: ignore[attr-defined]
+    show.fixation(10_000.0)  # type: ignore[attr-defined]
+    assert len(show._ends) < 20  # type: ignore[attr-defined]
+    assert show.fixation(10_000.0) == show.fixation(10_000.0)  # type: ignore[attr-defined]

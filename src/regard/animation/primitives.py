@@ -254,6 +254,10 @@ class LookAt(Show):
         return self.model.look_at(_point(self.target, t), self.head_share)
 
 
+_SCAN_GAP_S = 5.0
+"""A query this far (s) past a scan's drawn schedule resumes the schedule there."""
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class Scan(Show):
     """Head on the centre of a set of points, eyes saccading between them at random times.
@@ -261,8 +265,10 @@ class Scan(Show):
     001 §IV-D-1: "the eyes saccade randomly between three points forming a triangle on a
     person-of-interest: the eyes and nose. Timing of saccadic movements is random with a range
     of 0.1 to 0.5s." The fixation schedule (dwell times, uniform in ``dwell_s``, and the next
-    point, never the current one) is drawn from ``seed`` lazily and memoised, so the show stays a
-    pure function of time.
+    point, never the current one) is drawn from ``seed`` lazily, as time is queried, and
+    memoised, so sampling a time twice gives the same pose. A query more than 5 s past the
+    drawn schedule (a layer that was silent meanwhile) stretches the last fixation to it
+    instead of drawing the whole gap.
     """
 
     model: RobotModel
@@ -303,6 +309,10 @@ class Scan(Show):
             t = 0.0
         ends, which = self._ends, self._which
         low, high = self.dwell_s
+        if ends and t - ends[-1] > _SCAN_GAP_S:
+            # Queried far ahead (the layer was silent): resume the schedule at t rather than
+            # drawing every fixation of the gap (which would stall a real-time tick).
+            ends[-1] = t
         while not ends or ends[-1] <= t:
             start = ends[-1] if ends else 0.0
             ends.append(start + float(self._rng.uniform(low, high)))
