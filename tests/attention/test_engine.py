@@ -230,3 +230,40 @@ def test_new_feature_term_without_touching_the_engine() -> None:
     f = b["left"].phi ** 0.5  # still person, w_d = 1: Φ = f^2
     assert a["left"].phi == pytest.approx(b["left"].phi + f * 0.5)
     assert engine.phi_max == pytest.approx(plain.phi_max + 0.5)
+
+
+@pytest.mark.parametrize(
+    ("x", "expected"),
+    [
+        pytest.param(1.0, "engage", id="still-at-1.0m"),
+        pytest.param(1.5, "glance", id="still-at-1.5m"),
+        pytest.param(2.0, "glance", id="still-at-2.0m"),
+        pytest.param(3.0, "read", id="still-at-3.0m"),
+    ],
+)
+def test_default_calibration_as_documented(x: float, expected: str) -> None:
+    """PersonalityProfile's docstring: with glance 0.1 and engage 0.3, a still person is
+    engaged from about 1.1 m and glanced at up to about 2 m."""
+    engine = AttentionEngine()
+    _run(engine, _still("a", x, 0.0, 5))
+    assert engine.latest is not None
+    phi = engine.latest["a"].phi
+    level = "engage" if phi >= 0.3 else "glance" if phi >= 0.1 else "read"
+    assert level == expected
+
+
+@pytest.mark.parametrize(
+    ("x", "low", "high"),
+    [pytest.param(3.0, 0.1, 0.3, id="walking-past-at-3m-glance"),
+     pytest.param(6.0, 0.0, 0.1, id="walking-past-at-6m-ignored")],
+)
+def test_default_calibration_for_passers_by(x: float, low: float, high: float) -> None:
+    rng = np.random.default_rng(3)
+    walker = [ScriptedPerson("w", (x, -3.0), (x, 3.0), leave_s=5.0)]
+    engine = AttentionEngine()
+    peak = 0.0
+    for k in range(int(4.5 * FPS)):
+        frame = engine.update(observe_all(walker, k / FPS, rng, noise_m=0.01), k / FPS)
+        if k > FPS:
+            peak = max(peak, frame["w"].phi)
+    assert low <= peak < high

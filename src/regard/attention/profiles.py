@@ -33,7 +33,7 @@ class PersonalityProfile:
 
     The paper publishes the form of both equations but none of their values. The defaults are
     regard's ``default`` character, calibrated so that with the selection machine's default
-    levels (glance 0.1, engage 0.3) a still person triggers Engage from about 1.2 m (the outer
+    levels (glance 0.1, engage 0.3) a still person triggers Engage from about 1.1 m (near the outer
     edge of personal space), a person walking past at 3 m or waving from 3 m earns a glance,
     and anybody beyond 5 m is ignored.
     """

@@ -24,7 +24,7 @@ class SelectionConfig:
 
     engage_level: float = 0.3
     """ENGAGE_LEVEL: Φ from which a person is engaged; with the ``default`` profile, a still
-    person at about 1.2 m (the outer edge of personal space, where 001's elderly man "will
+    person at about 1.1 m (near the outer edge of personal space, where 001's elderly man "will
     stare with disapproval")."""
 
     glance_timeout_min_s: float = 1.0
