@@ -154,12 +154,14 @@ def test_replay_reproduces_the_recorded_scores(tmp_path: Path) -> None:
 
 
 def test_recorded_session_can_be_a_source(tmp_path: Path) -> None:
+    """Replaying a recording as the source reproduces its engagement and attention outputs."""
     first = tmp_path / "first.mcap"
-    Session(_config(), recording=first).run()
+    Session(_config(source="sim:reading", duration_s=12.0), recording=first).run()
     second = tmp_path / "second.mcap"
-    Session(_config(source=str(first)), recording=second).run()
+    Session(_config(source=str(first), duration_s=12.0), recording=second).run()
     a, b = read_recording(first), read_recording(second)
-    assert [m.data for m in a.of("/dgei")] == [m.data for m in b.of("/dgei")]
+    for topic in ("/dgei", "/engagement", "/attention", "/selection"):
+        assert [m.data for m in a.of(topic)] == [m.data for m in b.of(topic)], topic
 
 
 _CHILD = """
@@ -247,6 +249,7 @@ def test_scene_session_streams_and_replay(tmp_path: Path) -> None:
     assert n_frames == summary.ticks["scene"]
     for topic in ("/engagement", "/attention", "/selection"):
         assert len(rec.of(topic)) == n_frames
+    assert len(rec.of("/motor")) == summary.ticks["animation"] == 2501
     for message in rec.of("/engagement"):
         assert all(0.0 <= p["p_engaged"] <= 1.0 for p in message.data["people"])
     states = {m.data["state"] for m in rec.of("/selection")}

@@ -44,7 +44,12 @@ from regard.runtime.clock import SimulatedClock, WallClock
 from regard.runtime.config import SessionConfig
 from regard.runtime.messages import HealthEvent
 from regard.runtime.recorder import Recorder, read_recording
-from regard.runtime.scene_stages import AttentionStage, DetectionStage, SceneSource
+from regard.runtime.scene_stages import (
+    AttentionStage,
+    DetectionStage,
+    SceneSource,
+    frame_from_json,
+)
 from regard.runtime.stages import (
     AnimationStage,
     EngagementStage,
@@ -52,8 +57,9 @@ from regard.runtime.stages import (
     GoalTimeline,
     ModulationStage,
     ParticipantSource,
-    RecordedGazeSource,
+    RecordedSource,
     RobotStage,
+    gaze_from_json,
 )
 from regard.runtime.supervisor import Stage, StallDetector, Supervisor, SupervisorConfig
 from regard.types import Clock, Participant, Robot
@@ -248,11 +254,20 @@ class Session:
                     AttentionStage(self.bus, np.random.default_rng([cfg.seed, 1]), period_s=period),
                 ]
         elif cfg.source.endswith(".mcap"):
-            messages = read_recording(cfg.source, {"/gaze"}).messages
-            person_id = messages[0].data["person_id"] if messages else "p0"
+            recorded = read_recording(cfg.source, {"/gaze", "/observations"})
+            gaze = recorded.of("/gaze")
+            person_id = gaze[0].data["person_id"] if gaze else "p0"
+            decoders = {"/gaze": gaze_from_json, "/observations": frame_from_json}
             sources.append(
-                RecordedGazeSource(self.bus, messages, period_s=period, on_data=self.stall.feed)
+                RecordedSource(
+                    self.bus, recorded.messages, decoders, period_s=period, on_data=self.stall.feed
+                )
             )
+            if recorded.of("/observations"):
+                watchers = [
+                    DetectionStage(self.bus, period_s=period),
+                    AttentionStage(self.bus, np.random.default_rng([cfg.seed, 1]), period_s=period),
+                ]
         if not sources:
             raise ConfigError(
                 f"unknown source {cfg.source!r}; use 'sim:seated', 'sim:SCENE' "

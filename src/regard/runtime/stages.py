@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -36,7 +36,7 @@ __all__ = [
     "GoalTimeline",
     "ModulationStage",
     "ParticipantSource",
-    "RecordedGazeSource",
+    "RecordedSource",
     "RobotStage",
     "gaze_from_json",
 ]
@@ -133,8 +133,22 @@ def gaze_from_json(data: dict[str, Any]) -> GazeSample:
     )
 
 
-class RecordedGazeSource:
-    """Replays the ``/gaze`` messages of a recording at their recorded times."""
+class RecordedSource:
+    """Replays a recording's inputs (``/gaze``, ``/observations``) at their recorded times.
+
+    Parameters
+    ----------
+    bus
+        Where to publish.
+    messages
+        The recorded messages (others than ``decoders`` names are skipped).
+    decoders
+        Topic -> function turning the recorded JSON back into the message.
+    period_s
+        Polling period, s.
+    on_data
+        Called with ``t`` whenever messages were delivered (the stall detector's feed).
+    """
 
     name = "source"
 
@@ -142,13 +156,15 @@ class RecordedGazeSource:
         self,
         bus: Bus,
         messages: Sequence[RecordedMessage],
+        decoders: Mapping[str, Callable[[dict[str, Any]], Any]],
         *,
         period_s: float = 1 / 15,
         on_data: Callable[[float], None] | None = None,
     ) -> None:
         self.bus = bus
         self.period_s = period_s
-        self._messages = [m for m in messages if m.topic == "/gaze"]
+        self._decoders = decoders
+        self._messages = [m for m in messages if m.topic in decoders]
         self._next = 0
         self._on_data = on_data
 
@@ -161,11 +177,11 @@ class RecordedGazeSource:
         return self._next >= len(self._messages)
 
     def step(self, t: float) -> None:
-        """Publish the recorded samples logged up to ``t``."""
+        """Publish the recorded messages logged up to ``t``."""
         delivered = False
         while self._next < len(self._messages) and self._messages[self._next].t <= t:
             message = self._messages[self._next]
-            self.bus.publish("/gaze", t, gaze_from_json(message.data))
+            self.bus.publish(message.topic, t, self._decoders[message.topic](message.data))
             self._next += 1
             delivered = True
         if delivered and self._on_data is not None:
