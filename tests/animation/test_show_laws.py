@@ -71,13 +71,13 @@ def test_group_of_disjoint_dofs_is_commutative(a: Show, b: Show, t: float) -> No
 
 
 @FAST
-@given(shows(), st.integers(1, 4), st.floats(0.0, 1.0))
+@given(shows(), st.integers(1, 4), st.floats(0.001, 0.999))
 def test_loop_duration_and_periodicity(a: Show, n: int, phase: float) -> None:
     looped = loop(a, times=n) if a.duration > 0 else None
     if looped is None:
         return
     assert math.isclose(looped.duration, n * a.duration)
-    t = phase * a.duration * 0.999
+    t = phase * a.duration  # away from the iteration boundaries, where rounding decides
     # Each iteration is `a` under its own key: the first iteration plays `a` at key mix(0, 0).
     from regard.animation.show import mix_key
 
