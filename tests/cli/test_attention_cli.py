@@ -23,6 +23,7 @@ def invoke(*args: str) -> tuple[int, str, str]:
 
 def test_reading_scenario_prints_timeline_and_writes_plot(tmp_path: Path) -> None:
     png = tmp_path / "out" / "attention.png"
+    table = tmp_path / "out" / "phi.csv"
     code, out, err = invoke(
         "--scenario",
         "reading",
@@ -34,12 +35,17 @@ def test_reading_scenario_prints_timeline_and_writes_plot(tmp_path: Path) -> Non
         "5",
         "--plot",
         str(png),
+        "--csv",
+        str(table),
     )
     assert code == 0, err
     for heading in ("state timeline", "per person", "time in state:", "Φ of the people"):
         assert heading in out
     assert "read -> glance" in out
     assert png.exists() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rows = table.read_text().splitlines()
+    assert rows[0] == "t,state,person_of_interest,person_id,phi"
+    assert len(rows) > 100 and any(",glance," in row for row in rows)
 
 
 def test_run_scenario_loop_is_consistent() -> None:

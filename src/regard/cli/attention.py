@@ -5,7 +5,7 @@
 (§IV-B) in the loop: the robot looks at its person of interest, the people react, habituation
 gets the feedback. It prints the state timeline (every transition with its guard), a Φ snapshot
 of the people present every ``--every`` seconds and a per-person summary, and writes a PNG of
-each person's Φ and of the state over time.
+each person's Φ and of the state over time (and, with ``--csv``, the Φ series as a table).
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from regard.behavior.selection import (
 from regard.config import from_mapping, load_toml
 from regard.errors import ConfigError, RegardError
 
-__all__ = ["AttentionRun", "plot_run", "register", "run_scenario"]
+__all__ = ["AttentionRun", "plot_run", "register", "run_scenario", "write_csv"]
 
 _READING_PITCH_RAD = -0.5
 """Where the head points while reading: down at a book on the lap (like sim's head level 0)."""
@@ -230,6 +230,22 @@ def plot_run(run: AttentionRun, path: Path, *, top: int = 8) -> Path:
     return path
 
 
+def write_csv(run: AttentionRun, path: Path) -> Path:
+    """Write one row per tick and person in memory: t, state, person of interest, person, Φ."""
+    import csv
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["t", "state", "person_of_interest", "person_id", "phi"])
+        for k, (t, out) in enumerate(zip(run.times, run.outputs, strict=True)):
+            for pid, series in run.phi.items():
+                if not math.isnan(series[k]):
+                    writer.writerow([f"{t:.4f}", out.state.value, out.person_of_interest or "",
+                                     pid, f"{series[k]:.6f}"])
+    return path
+
+
 def _load_configs(path: Path | None) -> tuple[AttentionConfig | None, SelectionConfig | None]:
     if path is None:
         return None, None
@@ -342,6 +358,10 @@ def register(app: typer.Typer) -> None:
         plot: Annotated[Path, typer.Option("--plot", help="PNG to write.")] = Path(
             "attention.png"
         ),
+        csv_path: Annotated[
+            Path | None,
+            typer.Option("--csv", help="Also write Φ per tick and person (long format) here."),
+        ] = None,
     ) -> None:
         """Run the attention engine and the selection machine on a simulated scene."""
         console = Console()
@@ -372,3 +392,5 @@ def register(app: typer.Typer) -> None:
             for state in SelectionState))
         written = plot_run(run, plot)
         console.print(f"plot: {written}")
+        if csv_path is not None:
+            console.print(f"csv: {write_csv(run, csv_path)}")
