@@ -355,79 +355,88 @@ def _columns(path: Path, header: list[str]) -> dict[str, int]:
     return found
 
 
+_Row = tuple[float, str, float, float, str | None, float, bool]
+"""One parsed row: t, person, yaw (rad), pitch (rad), aoi, confidence, valid."""
+
+
+class _RowReader:
+    """Parses and checks the cells of one row against the resolved columns."""
+
+    def __init__(self, header: list[str], columns: Mapping[str, int]) -> None:
+        self.columns = columns
+        self.n_fields = len(header)
+        self.yaw_key = "yaw_deg" if "yaw_deg" in columns else "yaw_rad"
+        self.pitch_key = "pitch_deg" if "pitch_deg" in columns else "pitch_rad"
+        self.degrees = self.yaw_key == "yaw_deg"
+        self.names = {key: header[i] for key, i in columns.items()}
+
+    def name(self, key: str) -> str:
+        """The column's name as the file spells it (for messages)."""
+        return self.names.get(key, key)
+
+    def cell(self, values: list[Any], key: str) -> Any:
+        index = self.columns.get(key)
+        return None if index is None else values[index]
+
+    def read(self, values: list[Any]) -> _Row:
+        """The row's values, or a :class:`_RowError` naming the bad cell."""
+        if len(values) != self.n_fields:
+            message = f"has {len(values)} fields, the header has {self.n_fields}"
+            raise _RowError("wrong_field_count", None, message)
+        t = _number(self.cell(values, "t"), self.name("t"), required=True)
+        person_cell = self.cell(values, "person")
+        person = DEFAULT_PERSON if _empty(person_cell) else str(person_cell).strip()
+        valid = _flag(self.cell(values, "valid"), self.name("valid"))
+        yaw = _number(self.cell(values, self.yaw_key), self.name(self.yaw_key))
+        pitch = _number(self.cell(values, self.pitch_key), self.name(self.pitch_key))
+        if math.isnan(yaw) != math.isnan(pitch):
+            missing = self.yaw_key if math.isnan(yaw) else self.pitch_key
+            raise _RowError(
+                "missing_angle", self.name(missing), "has one gaze angle without the other"
+            )
+        if self.degrees:
+            yaw, pitch = math.radians(yaw), math.radians(pitch)
+        aoi_cell = self.cell(values, "aoi")
+        aoi = None if _empty(aoi_cell) else str(aoi_cell).strip()
+        confidence = _number(self.cell(values, "confidence"), self.name("confidence"))
+        if math.isnan(confidence):
+            confidence = 1.0 if valid else 0.0
+        elif not 0.0 <= confidence <= 1.0:
+            raise _RowError(
+                "out_of_range",
+                self.name("confidence"),
+                f"confidence {confidence!r} is outside [0, 1]",
+            )
+        if valid and aoi is None and math.isnan(yaw):
+            raise _RowError(
+                "no_gaze",
+                self.name("aoi" if "aoi" in self.columns else self.yaw_key),
+                "a valid sample needs an AOI label or both gaze angles",
+            )
+        return t, person, yaw, pitch, aoi, confidence, valid
+
+
 def _parse(
     path: Path,
     header: list[str],
     rows: Iterator[tuple[int, list[Any]]],
     on_invalid: OnInvalid,
 ) -> GazeRecording:
-    columns = _columns(path, header)
-    n_fields = len(header)
-    yaw_key = "yaw_deg" if "yaw_deg" in columns else "yaw_rad"
-    pitch_key = "pitch_deg" if "pitch_deg" in columns else "pitch_rad"
-    degrees = yaw_key == "yaw_deg"
-    t_out: list[float] = []
-    person_out: list[str] = []
-    yaw_out: list[float] = []
-    pitch_out: list[float] = []
-    aoi_out: list[str | None] = []
-    conf_out: list[float] = []
-    valid_out: list[bool] = []
-    line_out: list[int] = []
+    reader = _RowReader(header, _columns(path, header))
+    kept: list[_Row] = []
+    lines: list[int] = []
     last_t: dict[str, float] = {}
     reasons: Counter[str] = Counter()
     problems: list[str] = []
-
-    def cell(values: list[Any], key: str) -> Any:
-        index = columns.get(key)
-        return None if index is None else values[index]
-
     for line, values in rows:
         try:
-            if len(values) != n_fields:
-                raise _RowError(
-                    "wrong_field_count",
-                    None,
-                    f"has {len(values)} fields, the header has {n_fields}",
-                )
-            t = _number(cell(values, "t"), _header_name(header, columns, "t"), required=True)
-            person_cell = cell(values, "person")
-            person = DEFAULT_PERSON if _empty(person_cell) else str(person_cell).strip()
-            valid = _flag(cell(values, "valid"), _header_name(header, columns, "valid"))
-            yaw = _number(cell(values, yaw_key), _header_name(header, columns, yaw_key))
-            pitch = _number(cell(values, pitch_key), _header_name(header, columns, pitch_key))
-            if math.isnan(yaw) != math.isnan(pitch):
-                raise _RowError(
-                    "missing_angle",
-                    _header_name(header, columns, yaw_key if math.isnan(yaw) else pitch_key),
-                    "has one gaze angle without the other",
-                )
-            if degrees:
-                yaw, pitch = math.radians(yaw), math.radians(pitch)
-            aoi_cell = cell(values, "aoi")
-            aoi = None if _empty(aoi_cell) else str(aoi_cell).strip()
-            confidence = _number(
-                cell(values, "confidence"), _header_name(header, columns, "confidence")
-            )
-            if math.isnan(confidence):
-                confidence = 1.0 if valid else 0.0
-            elif not 0.0 <= confidence <= 1.0:
-                raise _RowError(
-                    "out_of_range",
-                    _header_name(header, columns, "confidence"),
-                    f"confidence {confidence!r} is outside [0, 1]",
-                )
-            if valid and aoi is None and math.isnan(yaw):
-                raise _RowError(
-                    "no_gaze",
-                    _header_name(header, columns, "aoi" if "aoi" in columns else yaw_key),
-                    "a valid sample needs an AOI label or both gaze angles",
-                )
+            row = reader.read(values)
+            t, person = row[0], row[1]
             previous = last_t.get(person)
             if previous is not None and t < previous:
                 raise _RowError(
                     "time_backwards",
-                    _header_name(header, columns, "t"),
+                    reader.name("t"),
                     f"time goes backwards for person {person!r} ({t!r} after {previous!r})",
                 )
         except _RowError as exc:
@@ -440,14 +449,8 @@ def _parse(
                 problems.append(str(DataFormatError(exc.message, line=line, column=exc.column)))
             continue
         last_t[person] = t
-        t_out.append(t)
-        person_out.append(person)
-        yaw_out.append(yaw)
-        pitch_out.append(pitch)
-        aoi_out.append(aoi)
-        conf_out.append(confidence)
-        valid_out.append(valid)
-        line_out.append(line)
+        kept.append(row)
+        lines.append(line)
 
     dropped = sum(reasons.values())
     if dropped:
@@ -457,19 +460,16 @@ def _parse(
             dropped,
             ", ".join(f"{k}: {v}" for k, v in sorted(reasons.items())),
         )
-    person_array = np.empty(len(person_out), dtype=object)
-    person_array[:] = person_out
-    aoi_array = np.empty(len(aoi_out), dtype=object)
-    aoi_array[:] = aoi_out
+    columns = list(zip(*kept, strict=True)) if kept else [()] * 7
     return GazeRecording(
-        t=np.asarray(t_out, dtype=np.float64),
-        person=person_array,
-        yaw=np.asarray(yaw_out, dtype=np.float64),
-        pitch=np.asarray(pitch_out, dtype=np.float64),
-        aoi=aoi_array,
-        confidence=np.asarray(conf_out, dtype=np.float64),
-        valid=np.asarray(valid_out, dtype=bool),
-        line=np.asarray(line_out, dtype=np.int64),
+        t=np.asarray(columns[0], dtype=np.float64),
+        person=_objects(columns[1]),
+        yaw=np.asarray(columns[2], dtype=np.float64),
+        pitch=np.asarray(columns[3], dtype=np.float64),
+        aoi=_objects(columns[4]),
+        confidence=np.asarray(columns[5], dtype=np.float64),
+        valid=np.asarray(columns[6], dtype=bool),
+        line=np.asarray(lines, dtype=np.int64),
         source=path,
         dropped=dropped,
         drop_reasons=dict(reasons),
@@ -477,10 +477,11 @@ def _parse(
     )
 
 
-def _header_name(header: list[str], columns: Mapping[str, int], key: str) -> str:
-    """The column's name as the file spells it (for messages)."""
-    index = columns.get(key)
-    return key if index is None else header[index]
+def _objects(values: Sequence[Any]) -> npt.NDArray[np.object_]:
+    """A 1-D object array of ``values`` (strings and ``None`` stay Python objects)."""
+    out = np.empty(len(values), dtype=object)
+    out[:] = list(values)
+    return out
 
 
 def _empty(value: Any) -> bool:
