@@ -161,6 +161,11 @@ def test_malformed_files_name_file_line_and_column(
     assert info.value.path == tmp_path / "gaze.csv"
 
 
+def test_header_only_is_an_empty_recording(tmp_path: Path) -> None:
+    rec = read_gaze(write(tmp_path, "t,aoi\n"))
+    assert len(rec) == 0 and rec.persons() == [] and rec.samples() == []
+
+
 def test_time_is_checked_per_person(tmp_path: Path) -> None:
     rec = read_gaze(write(tmp_path, "t,person,aoi\n1.0,a,screen\n0.5,b,screen\n1.5,a,screen\n"))
     assert len(rec) == 3
