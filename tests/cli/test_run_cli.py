@@ -83,3 +83,48 @@ def test_demo_through_the_console_script(tmp_path: Path) -> None:
     assert "states visited" in result.stdout
     assert len(list(tmp_path.glob("*.mcap"))) == 1
     assert len(list(tmp_path.glob("*.html"))) == 1
+
+
+def test_sigkill_of_regard_run_loses_at_most_the_last_second(tmp_path: Path) -> None:
+    """issue 8: a session killed with SIGKILL keeps all but (at most) its last second."""
+    import os
+    import signal
+    import time
+
+    from regard.runtime.recorder import read_recording
+
+    child = subprocess.Popen(
+        [
+            str(REGARD),
+            "run",
+            "--clock",
+            "wall",
+            "--duration",
+            "60",
+            "--policy",
+            "heuristic",
+            "--source",
+            "sim:reading",
+            "--out",
+            str(tmp_path),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while not list(tmp_path.glob("*.mcap")) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        opened = time.monotonic()  # the session clock started before the file was created
+        time.sleep(3.0)
+        ran_s = time.monotonic() - opened
+        os.kill(child.pid, signal.SIGKILL)
+        child.wait(10)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait(10)
+    rec = read_recording(next(tmp_path.glob("*.mcap")))
+    assert not rec.complete
+    assert {"/gaze", "/observations", "/motor", "/selection"} <= set(rec.topics())
+    assert max(m.t for m in rec.messages) >= ran_s - 1.0

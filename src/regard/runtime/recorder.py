@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import logging
 import time
+from collections import deque
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -77,6 +78,7 @@ class Recorder:
         self._monotonic = monotonic
         self._last_flush = monotonic()
         self._closed = False
+        self._queue: deque[Envelope] = deque()
         self.messages = 0
         """Messages written so far."""
         for name, values in (metadata or {}).items():
@@ -110,8 +112,21 @@ class Recorder:
             self.flush()
 
     def record(self, envelope: Envelope) -> None:
-        """Record a bus message (use as a :meth:`regard.runtime.bus.Bus.tap`)."""
-        self.write(envelope.topic, envelope.t, envelope.payload)
+        """Queue a bus message for recording (use as a :meth:`regard.runtime.bus.Bus.tap`).
+
+        Only a reference is queued, so publishing stays cheap on any thread (the animation
+        thread of a wall-clock session); :meth:`drain` encodes and writes the queue.
+        """
+        self._queue.append(envelope)
+
+    def drain(self) -> int:
+        """Write every queued bus message, oldest first; returns how many."""
+        count = 0
+        while self._queue:
+            envelope = self._queue.popleft()
+            self.write(envelope.topic, envelope.t, envelope.payload)
+            count += 1
+        return count
 
     def add_metadata(self, name: str, values: Mapping[str, str]) -> None:
         """Add a named string map (written immediately)."""
@@ -127,9 +142,10 @@ class Recorder:
         self._last_flush = self._monotonic()
 
     def close(self) -> None:
-        """Write the summary and footer and close the file; safe to call twice."""
+        """Write what is queued, the summary and the footer, and close; safe to call twice."""
         if self._closed:
             return
+        self.drain()
         self._writer.finish()
         self._file.close()
         self._closed = True

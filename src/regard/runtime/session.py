@@ -440,6 +440,8 @@ class Session:
                 ticks[i] += 1
                 if i == last_source:
                     self._check_stall(t)
+            if self.recorder is not None and not count_misses:
+                self.recorder.drain()
         return min(t, duration)
 
     def _run(self, stage: Stage, t: float) -> None:
