@@ -267,3 +267,18 @@ def test_default_calibration_for_passers_by(x: float, low: float, high: float) -
         if k > FPS:
             peak = max(peak, frame["w"].phi)
     assert low <= peak < high
+
+
+def test_mixed_infinities_in_a_joint_are_dropped_quietly() -> None:
+    """(inf, -inf, 0) must not turn into arithmetic warnings or poison the estimate."""
+    positions = np.array(body_positions(2.0, 0.0))
+    positions[JOINTS.index("left_wrist")] = (np.inf, -np.inf, 0.0)
+    positions[JOINTS.index("right_wrist")] = (1e308, 1e308, np.nan)
+    positions[JOINTS.index("right_shoulder")] = (1e300, 0.0, 1.4)
+    camera = CameraExtrinsics(enabled=True, rotation_deg=(0.0, 0.0, 45.0))
+    for config in (AttentionConfig(), AttentionConfig(camera=camera)):
+        engine = AttentionEngine(config=config)
+        for k in range(3):
+            frame = engine.update([PersonObservation(k / FPS, "a", Skeleton(positions))], k / FPS)
+        assert np.isfinite(frame.phi).all() and frame["a"].phi > 0.0
+        assert engine.stats.outlier_joints == 3 * 3

@@ -110,6 +110,10 @@ class AttentionConfig:
     theta_initial: float = 1.0
     """Habituation factor of a newly seen guest, in [0, 1]."""
 
+    max_range_m: float = 100.0
+    """A joint coordinate beyond this many metres is a depth outlier and counts as missing (001's
+    camera sees 0.3-10 m); it also keeps absurd values from overflowing the filter."""
+
     def __post_init__(self) -> None:
         if not 0.0 <= self.raised_hand_margin_m < math.inf:
             raise ConfigError(
@@ -123,6 +127,10 @@ class AttentionConfig:
         if not 0.0 < self.lost_after_s < math.inf:
             raise ConfigError(
                 f"AttentionConfig.lost_after_s={self.lost_after_s!r} must be finite and > 0"
+            )
+        if not 0.0 < self.max_range_m < 1e6:
+            raise ConfigError(
+                f"AttentionConfig.max_range_m={self.max_range_m!r} is outside its range (0, 1e6)"
             )
         if not 0.0 <= self.theta_initial <= 1.0:
             raise ConfigError(
@@ -146,6 +154,8 @@ class AttentionStats:
     """Observations dropped because the same id came twice in one frame (the last one wins)."""
     time_reversals: int = 0
     """Updates whose time was before the previous one (treated as no time passing)."""
+    outlier_joints: int = 0
+    """Joints dropped for a coordinate beyond ``max_range_m`` (infinities included)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -445,20 +455,23 @@ class AttentionEngine:
 
         joints = self._filter.position[:n]
         velocity = self._filter.velocity[:n]
-        speed = self._filter.speed[:n, _SPEED_ROWS]
+        # ndarray.take rather than fancy indexing: same result, a fraction of the overhead.
+        speed = self._filter.speed[:n].take(_SPEED_ROWS, axis=1)
         if rows:
             # Only fresh samples count towards the running maxima (speeds are >= 0).
-            sampled = speed * valid[:, _SPEED_ROWS]
-            self._normaliser.observe(float(sampled[:, :2].max()), float(sampled[:, 2].max()), t)
+            right, left, nose = np.maximum.reduce(speed * valid.take(_SPEED_ROWS, axis=1)).tolist()
+            self._normaliser.observe(max(right, left), nose, t)
         else:
             self._normaliser.observe(math.nan, math.nan, t)
         ref = self._normaliser.reference_mps
-        speeds = np.minimum(speed / ref[_REFERENCE_OF_SPEED], self.config.velocity.cap)
+        speeds = np.minimum(speed / ref.take(_REFERENCE_OF_SPEED), self.config.velocity.cap)
 
         z = joints[:, :, 2]
-        raised = z[:, _WRISTS] > z[:, _SHOULDERS] + self.config.raised_hand_margin_m
+        margin = self.config.raised_hand_margin_m
+        raised = z.take(_WRISTS, axis=1) > z.take(_SHOULDERS, axis=1) + margin
         if raised.any():
-            lateral = np.einsum("ijk,ik->ij", velocity[:, _WRISTS, :2], lateral_axis(joints))
+            wrists = velocity.take(_WRISTS, axis=1)[:, :, :2]
+            lateral = np.einsum("ijk,ik->ij", wrists, lateral_axis(joints))
             waving = self._waves.update(lateral, raised, dt)
         else:  # the common case: nobody can be waving, skip the detector's arithmetic
             waving = self._waves.rest(n)
@@ -490,7 +503,7 @@ class AttentionEngine:
         phi = np.minimum(phi, self.phi_max)
         phi *= present
         gb.phi[:n] = phi
-        face = joints[:, _FACE_ROWS]
+        face = joints.take(_FACE_ROWS, axis=1)
         gb.face[:n] = face
 
         frame = AttentionFrame._trusted(
@@ -526,7 +539,14 @@ class AttentionEngine:
         if observed:
             gb.last_seen[observed] = t
         if rows:
-            tracked = np.stack(positions)[:, TRACKED_INDEX]
+            tracked = np.stack(positions).take(TRACKED_INDEX, axis=1)
+            limit = self.config.max_range_m
+            if not np.abs(tracked).max() <= limit:  # also true when NaN is present
+                with np.errstate(invalid="ignore"):
+                    far = ~(np.abs(tracked) <= limit)
+                outliers = far & ~np.isnan(tracked)
+                stats.outlier_joints += int(np.count_nonzero(outliers.any(axis=-1)))
+                tracked[far.any(axis=-1)] = np.nan
             if self._cam_r is not None:
                 tracked = tracked @ self._cam_r + self._cam_t
             # A later duplicate of an id overwrites the earlier one: the last one wins.
