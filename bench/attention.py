@@ -182,6 +182,18 @@ def time_loop(engine: AttentionEngine | LoopEngine, frames: list[list[PersonObse
     return best
 
 
+def time_selection(frame: AttentionFrame, ticks: int, repeats: int) -> float:
+    """Best mean CPU seconds of one selection tick on ``frame``."""
+    machine = SelectionMachine()
+    best = math.inf
+    for _ in range(repeats):
+        start = time.process_time()
+        for k in range(ticks):
+            machine.tick(frame, frame.t + k * 0.01)
+        best = min(best, (time.process_time() - start) / ticks)
+    return best
+
+
 def numpy_call_cost() -> float:
     """Seconds for one small numpy ufunc call on this machine now (its load included)."""
     a, b = np.ones((20, 7, 3)), np.ones((20, 7, 3))
@@ -219,6 +231,17 @@ def main(argv: Sequence[str] | None = None) -> None:
     at20 = results[20] * 1e3
     print(f"target: <= {TARGET_MS_AT_20} ms with 20 people: {at20:.3f} ms "
           f"({at20 / TARGET_MS_AT_20:.2f} x the target)")
+    rng = np.random.default_rng(args.seed)
+    people = crowd(20, args.seed)
+    engine = AttentionEngine()
+    for k in range(30):
+        frame = engine.update(observe_all(people, k / 100.0, rng), k / 100.0)
+    selection = time_selection(frame, ticks, repeats)
+    camera_hz = 30.0
+    amortised = selection + (results[20] - selection) * camera_hz / 100.0
+    print(f"of which selection alone: {selection * 1e3:.3f} ms; with a {camera_hz:g} fps camera "
+          f"the engine runs on {camera_hz / 100:.0%} of the 100 Hz ticks: "
+          f"{amortised * 1e3:.3f} ms per tick on average")
 
 
 if __name__ == "__main__":
