@@ -104,3 +104,16 @@ def test_unknown_scene_exits_with_the_known_names(tmp_path: Path) -> None:
     )
     assert result.exit_code == 2
     assert "unknown scene 'park'; known scenes: crowd, reading, shop" in result.output
+
+
+def test_several_levels_are_held_in_turn(tmp_path: Path) -> None:
+    """000 Experiment 01 cycles the robot through LGM, MGM and HGM."""
+    result = CliRunner().invoke(
+        build_app(),
+        ["sim", "participant", "--levels", "0,0,0,0", "--levels", "2,4,10,10", "--seconds", "6",
+         "--every", "3", "--out", str(tmp_path / "cycle.csv")],
+    )
+    assert result.exit_code == 0, result.output
+    rows = [line for line in result.output.splitlines() if "│" in line and "," in line]
+    assert [r.split("│")[2].strip() for r in rows] == ["0,0,0,0"] * 2 + ["2,4,10,10"] * 2
+    assert len(read_gaze_samples(tmp_path / "cycle.csv")) == 360

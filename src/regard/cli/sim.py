@@ -2,8 +2,9 @@
 
 ``regard sim participant --levels H,N,G,V --seconds 60`` runs one seated participant of 000
 (the population's median person, or individual ``--person I`` of population ``--seed``) while the
-robot holds the levels, prints the gaze shares and the DGEI 2.0 score every ``--every`` seconds
-and writes the samples as a gaze CSV that ``regard dgei`` reads.
+robot holds the levels (several ``--levels`` are held in turn, ``--seconds`` each), prints the
+gaze shares and the DGEI 2.0 score every ``--every`` seconds and writes the samples as a gaze
+CSV that ``regard dgei`` reads.
 
 ``regard sim scene NAME --seconds 60`` runs a scene (``reading``, ``shop``, ``crowd``) with a
 still robot, prints who came by and what they did, and writes each person's observed eye gaze as
@@ -16,6 +17,7 @@ from __future__ import annotations
 import math
 from collections import Counter, defaultdict
 from pathlib import Path
+from typing import Annotated
 
 import typer
 from rich.console import Console
@@ -77,11 +79,18 @@ def register(app: typer.Typer) -> None:
 
     @sim.command("participant")
     def participant(
-        levels: str = typer.Option(
-            "1,2,5,5", "--levels", help="Behaviour levels H,N,G,V (head 0-2, navigation 0-4, "
-            "gesture 0-10, volume 0-10)."
+        levels: Annotated[
+            list[str] | None,
+            typer.Option(
+                "--levels",
+                help="Behaviour levels H,N,G,V (head 0-2, navigation 0-4, gesture 0-10, "
+                "volume 0-10); default 1,2,5,5. Repeat to hold several in turn (000 "
+                "Experiment 01 cycles LGM, MGM, HGM).",
+            ),
+        ] = None,
+        seconds: float = typer.Option(
+            60.0, "--seconds", min=0.1, help="Simulated seconds per --levels."
         ),
-        seconds: float = typer.Option(60.0, "--seconds", min=0.1, help="Simulated seconds."),
         seed: int = typer.Option(0, "--seed", min=0, help="Population seed."),
         person: int | None = typer.Option(
             None, "--person", min=0, help="Individual of the population (default: the median)."
@@ -92,23 +101,26 @@ def register(app: typer.Typer) -> None:
             "regard dgei)."
         ),
     ) -> None:
-        """Run one seated participant (000 Fig. 2) under fixed behaviour levels."""
+        """Run one seated participant (000 Fig. 2) while the robot holds behaviour levels."""
         from regard.engagement.dgei import DGEI
         from regard.perception.recorded import write_gaze_csv
         from regard.sim.population import ParticipantPopulation
 
         console = Console()
-        behavior = parse_levels(levels)
+        schedule = [parse_levels(text) for text in (levels or ["1,2,5,5"])]
         population = ParticipantPopulation(seed)
         who = population.median() if person is None else population(person)
         dgei = DGEI()
         samples: list[GazeSample] = []
-        table = Table(title=f"participant {who.person_id}, levels {behavior.as_tuple()}")
-        for column in ("t (s)", "robot", "screen", "elsewhere", "dropped", "DGEI", "band"):
+        table = Table(title=f"participant {who.person_id} of population seed {seed}")
+        for column in ("t (s)", "levels", "robot", "screen", "elsewhere", "dropped", "DGEI",
+                       "band"):
             table.add_column(column, justify="right")
         t = 0.0
-        while t < seconds - 1e-9:
-            dt = min(every, seconds - t)
+        end = seconds * len(schedule)
+        while t < end - 1e-9:
+            behavior = schedule[min(len(schedule) - 1, int((t + 1e-9) // seconds))]
+            dt = min(every, end - t, seconds * (int((t + 1e-9) // seconds) + 1) - t)
             chunk = who.respond(behavior, t, dt)
             scores = dgei.update_many(chunk)
             samples.extend(chunk)
@@ -118,6 +130,7 @@ def register(app: typer.Typer) -> None:
             score = scores[-1] if scores else dgei.latest
             table.add_row(
                 f"{t + dt:.0f}",
+                ",".join(map(str, behavior.as_tuple())),
                 f"{robot / n:.0%}",
                 f"{counts['screen'] / n:.0%}",
                 f"{counts['elsewhere'] / n:.0%}",
