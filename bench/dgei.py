@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import time
 from collections.abc import Callable
+from functools import partial
 
 import numpy as np
 
@@ -61,6 +62,11 @@ def naive(samples: list[GazeSample], config: DGEIConfig) -> int:
     return emitted
 
 
+def stream_once(config: DGEIConfig, samples: list[GazeSample]) -> None:
+    """A fresh estimator over ``samples`` (a reused one would drop a replay as time going back)."""
+    DGEI(config).update_many(samples)
+
+
 def rate(n: int, fn: Callable[[], object], repeat: int = 3) -> float:
     """Best of ``repeat`` runs, as items per second."""
     best = float("inf")
@@ -91,12 +97,14 @@ def main(argv: list[str] | None = None) -> None:
         ("score every 1 s (default)", DGEIConfig()),
         ("score every sample (30 Hz)", DGEIConfig(emit_hz=RATE_HZ)),
     ):
-        base = rate(n_naive, lambda c=config: naive(one[:n_naive], c), repeat=1)
-        stream = rate(n_stream, lambda c=config: DGEI(c).update_many(one))
+        base = rate(n_naive, partial(naive, one[:n_naive], config), repeat=1)
+        stream = rate(n_stream, partial(stream_once, config, one))
         print(f"{label}:")
         print(f"  recompute each window (baseline) {base:>13,.0f} samples/s")
-        print(f"  streaming, one person           {stream:>13,.0f} samples/s  "
-              f"x{stream / base:,.1f} vs baseline")
+        print(
+            f"  streaming, one person           {stream:>13,.0f} samples/s  "
+            f"x{stream / base:,.1f} vs baseline"
+        )
 
     config = DGEIConfig()
     print()
@@ -140,8 +148,10 @@ def main(argv: list[str] | None = None) -> None:
     codes = np.tile(encode_aois([s.aoi for s in big], config, [s.valid for s in big]), reps)
     batch = rate(t.shape[0], lambda: dgei_series(t, codes, config))
     base = rate(n_naive, lambda: naive(one[:n_naive], config), repeat=1)
-    print(f"batch dgei_series, {t.shape[0]:,} samples {batch:>10,.0f} samples/s  "
-          f"x{batch / base:,.1f} vs baseline")
+    print(
+        f"batch dgei_series, {t.shape[0]:,} samples {batch:>10,.0f} samples/s  "
+        f"x{batch / base:,.1f} vs baseline"
+    )
     print()
     stream = rate(n_stream, lambda: DGEI(config).update_many(one))
     for name, value, target in (

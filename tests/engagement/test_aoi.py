@@ -163,9 +163,7 @@ GOOD_ENTRY = {
             r"aoi\[0\]: AOI 'robot_head': half_width=.* is outside",
             id="negative-width",
         ),
-        pytest.param(
-            {"aoi": [GOOD_ENTRY, GOOD_ENTRY]}, "duplicate AOI names", id="duplicate"
-        ),
+        pytest.param({"aoi": [GOOD_ENTRY, GOOD_ENTRY]}, "duplicate AOI names", id="duplicate"),
     ],
 )
 def test_load_errors_name_file_and_entry(
@@ -256,9 +254,7 @@ def test_calibration_from_samples_ignores_invalid_and_fallback(rng: np.random.Ge
         pytest.param(
             [0.0] * 10, ["a"] * 10, "AOI 'a' has 10 finite samples, needs at least 15", id="few"
         ),
-        pytest.param(
-            [math.nan] * 20, ["a"] * 20, "AOI 'a' has 0 finite samples", id="non-finite"
-        ),
+        pytest.param([math.nan] * 20, ["a"] * 20, "AOI 'a' has 0 finite samples", id="non-finite"),
     ],
 )
 def test_calibration_errors(yaw: list[float], labels: list[str | None], message: str) -> None:

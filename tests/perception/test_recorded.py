@@ -153,9 +153,7 @@ def test_parquet_errors_name_the_row(tmp_path: Path) -> None:
         pytest.param("t,aoi\n,screen\n", r"column 't': is empty", id="t-empty"),
     ],
 )
-def test_malformed_files_name_file_line_and_column(
-    tmp_path: Path, text: str, message: str
-) -> None:
+def test_malformed_files_name_file_line_and_column(tmp_path: Path, text: str, message: str) -> None:
     with pytest.raises(DataFormatError, match=message) as info:
         read_gaze(write(tmp_path, text))
     assert info.value.path == tmp_path / "gaze.csv"

@@ -149,7 +149,6 @@ def register(app: typer.Typer) -> None:
         )
         console.print(f"wrote {csv_path} and {png_path}")
 
-
     @app.command("calibrate-aois")
     def calibrate_aois(
         recording: Annotated[

@@ -224,8 +224,7 @@ class AOIMap:
         unknown = sorted(set(data) - {"fallback", "robot_prefix", "aoi"})
         if unknown:
             raise ConfigError(
-                f"{source}: unknown key(s) {', '.join(unknown)}; known: aoi, fallback, "
-                f"robot_prefix"
+                f"{source}: unknown key(s) {', '.join(unknown)}; known: aoi, fallback, robot_prefix"
             )
         entries = data.get("aoi")
         if not isinstance(entries, list) or not entries:

@@ -493,9 +493,7 @@ class DGEIBank:
 
     def latest(self) -> dict[str, DGEIScore]:
         """Each person's last emitted score (persons without one are left out)."""
-        return {
-            pid: est.latest for pid, est in self._estimators.items() if est.latest is not None
-        }
+        return {pid: est.latest for pid, est in self._estimators.items() if est.latest is not None}
 
     def forget(self, person_id: str) -> None:
         """Drop a person's estimator (for example when the tracker loses them for good)."""

@@ -221,9 +221,7 @@ class DGEIConfig:
         if not isinstance(self.weights, DGEIWeights):
             raise ConfigError(f"DGEIConfig.weights must be DGEIWeights, got {self.weights!r}")
         if self.fusion not in ("gated", "paper"):
-            raise ConfigError(
-                f"DGEIConfig.fusion={self.fusion!r} is not one of 'gated', 'paper'"
-            )
+            raise ConfigError(f"DGEIConfig.fusion={self.fusion!r} is not one of 'gated', 'paper'")
         aois = tuple(self.aois)
         object.__setattr__(self, "aois", aois)
         if not aois:
@@ -235,9 +233,7 @@ class DGEIConfig:
             object.__setattr__(self, "robot_aois", robot)
             unknown = [a for a in robot if a not in aois]
             if unknown:
-                raise ConfigError(
-                    f"DGEIConfig.robot_aois {unknown!r} are not in aois {aois!r}"
-                )
+                raise ConfigError(f"DGEIConfig.robot_aois {unknown!r} are not in aois {aois!r}")
         w = self.weights
         if self.fusion == "gated" and w.entropy + w.attention + w.consistency <= 0.0:
             raise ConfigError(

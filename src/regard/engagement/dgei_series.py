@@ -245,14 +245,10 @@ def _check_inputs(times: FloatArray, symbols: IntArray, n_aois: int) -> None:
     bad = (symbols < -1) | (symbols >= n_aois)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise DataFormatError(
-            f"sample {i}: AOI code {int(symbols[i])} is outside -1..{n_aois - 1}"
-        )
+        raise DataFormatError(f"sample {i}: AOI code {int(symbols[i])} is outside -1..{n_aois - 1}")
 
 
-def _range_counts(
-    symbols: IntArray, n_symbols: int, first: IntArray, last: IntArray
-) -> IntArray:
+def _range_counts(symbols: IntArray, n_symbols: int, first: IntArray, last: IntArray) -> IntArray:
     """``out[k, s] = #{m in [first[k], last[k]) : symbols[m] == s}``, by binary search.
 
     The keys ``symbol * L + position`` are sorted, so the count of symbol s in a range is

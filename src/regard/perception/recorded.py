@@ -285,9 +285,7 @@ def _csv_rows(path: Path) -> tuple[list[str], Iterator[tuple[int, list[Any]]]]:
                 if values:
                     yield reader.line_num, values
         except csv.Error as exc:
-            raise DataFormatError(
-                f"not valid CSV: {exc}", path=path, line=reader.line_num
-            ) from exc
+            raise DataFormatError(f"not valid CSV: {exc}", path=path, line=reader.line_num) from exc
 
     return header, rows()
 
