@@ -282,3 +282,23 @@ def test_mixed_infinities_in_a_joint_are_dropped_quietly() -> None:
             frame = engine.update([PersonObservation(k / FPS, "a", Skeleton(positions))], k / FPS)
         assert np.isfinite(frame.phi).all() and frame["a"].phi > 0.0
         assert engine.stats.outlier_joints == 3 * 3
+
+
+def test_a_misbehaving_extra_term_cannot_break_the_bounds() -> None:
+    from dataclasses import dataclass
+
+    from regard.attention.curiosity import FeatureContext
+
+    @dataclass(frozen=True)
+    class Broken:
+        name: str = "broken"
+        max_value: float = 1.0
+
+        def values(self, context: FeatureContext) -> np.ndarray:
+            return np.array([np.nan, -50.0, 1e9][: len(context.observations)])
+
+    engine = AttentionEngine(PersonalityProfile(extra_weights={"broken": 1.0}), terms=[Broken()])
+    frame = engine.update([PersonObservation(0.0, p, skeleton_at(2.0, y))
+                           for p, y in (("a", 0.0), ("b", 1.0), ("c", -1.0))], 0.0)
+    assert frame["a"].phi == 0.0 and frame["b"].phi == 0.0
+    assert frame["c"].phi == engine.phi_max

@@ -499,8 +499,9 @@ class AttentionEngine:
             theta, f, raised[:, 0], raised[:, 1], speeds[:, 0], speeds[:, 1], speeds[:, 2],
             prof, extra,
         )
-        # Bounded by construction; the clip is a guard against a misbehaving extra term.
-        phi = np.minimum(phi, self.phi_max)
+        # Bounded by construction; fmax/fmin (which also turn NaN into 0) guard against an
+        # extra term that breaks its [0, max_value] contract.
+        phi = np.fmin(np.fmax(phi, 0.0), self.phi_max)
         phi *= present
         gb.phi[:n] = phi
         face = joints.take(_FACE_ROWS, axis=1)
