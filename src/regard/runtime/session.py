@@ -167,7 +167,8 @@ class _Monitor:
 
 
 class Session:
-    """One running system: sources -> engagement -> modulation -> robot, recorded.
+    """One running system, recorded: sources -> engagement (DGEI, HMM) -> attention and
+    selection -> modulation -> animation -> robot.
 
     Parameters
     ----------
@@ -215,64 +216,8 @@ class Session:
         self._stop = threading.Event()
         self._stalled = False
         self.deadline_misses = 0
-        rng = np.random.default_rng(cfg.seed)
         period = 1.0 / cfg.camera_hz
-        sources: list[Stage] = []
-        watchers: list[Stage] = []
-        person_id = "p0"
-        kind, _, scene_name = cfg.source.partition(":")
-        if kind == "sim":
-            if cfg.participants:
-                people = list(participants) if participants is not None else self._population()
-                person_id = str(getattr(people[0], "person_id", "p0"))
-                sources.append(
-                    ParticipantSource(
-                        self.bus,
-                        people,
-                        rng,
-                        period_s=period,
-                        outages=cfg.outages,
-                        on_data=self.stall.feed,
-                    )
-                )
-            if scene_name != "seated":
-                from regard.sim.scenes import build_scene
-
-                scene = build_scene(scene_name, cfg.seed, fps=cfg.camera_hz)
-                sources.append(
-                    SceneSource(
-                        self.bus,
-                        scene,
-                        self.robot,
-                        period_s=period,
-                        outages=cfg.outages,
-                        on_data=self.stall.feed,
-                    )
-                )
-                watchers = [
-                    DetectionStage(self.bus, period_s=period),
-                    AttentionStage(self.bus, np.random.default_rng([cfg.seed, 1]), period_s=period),
-                ]
-        elif cfg.source.endswith(".mcap"):
-            recorded = read_recording(cfg.source, {"/gaze", "/observations"})
-            gaze = recorded.of("/gaze")
-            person_id = gaze[0].data["person_id"] if gaze else "p0"
-            decoders = {"/gaze": gaze_from_json, "/observations": frame_from_json}
-            sources.append(
-                RecordedSource(
-                    self.bus, recorded.messages, decoders, period_s=period, on_data=self.stall.feed
-                )
-            )
-            if recorded.of("/observations"):
-                watchers = [
-                    DetectionStage(self.bus, period_s=period),
-                    AttentionStage(self.bus, np.random.default_rng([cfg.seed, 1]), period_s=period),
-                ]
-        if not sources:
-            raise ConfigError(
-                f"unknown source {cfg.source!r}; use 'sim:seated', 'sim:SCENE' "
-                "(with participants >= 0) or the path of a .mcap recording"
-            )
+        sources, watchers, person_id = self._sources(participants, period)
         self.person_id = person_id
         self.modulation = ModulationStage(
             self.bus,
@@ -316,6 +261,71 @@ class Session:
                 path, flush_interval_s=cfg.flush_interval_s, metadata=self._metadata()
             )
             self.bus.tap(self.recorder.record)
+
+    def _sources(
+        self, participants: Sequence[Participant] | None, period: float
+    ) -> tuple[list[Stage], list[Stage], str]:
+        """The source stages, the stages that watch a scene, and the modulated person."""
+        cfg = self.config
+        rng = np.random.default_rng(cfg.seed)
+        sources: list[Stage] = []
+        watchers: list[Stage] = []
+        person_id = "p0"
+        kind, _, scene_name = cfg.source.partition(":")
+        if kind == "sim":
+            if cfg.participants:
+                people = list(participants) if participants is not None else self._population()
+                person_id = str(getattr(people[0], "person_id", "p0"))
+                sources.append(
+                    ParticipantSource(
+                        self.bus,
+                        people,
+                        rng,
+                        period_s=period,
+                        outages=cfg.outages,
+                        on_data=self.stall.feed,
+                    )
+                )
+            if scene_name != "seated":
+                from regard.sim.scenes import build_scene
+
+                scene = build_scene(scene_name, cfg.seed, fps=cfg.camera_hz)
+                sources.append(
+                    SceneSource(
+                        self.bus,
+                        scene,
+                        self.robot,
+                        period_s=period,
+                        outages=cfg.outages,
+                        on_data=self.stall.feed,
+                    )
+                )
+                watchers = self._watchers(period)
+        elif cfg.source.endswith(".mcap"):
+            recorded = read_recording(cfg.source, {"/gaze", "/observations"})
+            gaze = recorded.of("/gaze")
+            person_id = gaze[0].data["person_id"] if gaze else "p0"
+            decoders = {"/gaze": gaze_from_json, "/observations": frame_from_json}
+            sources.append(
+                RecordedSource(
+                    self.bus, recorded.messages, decoders, period_s=period, on_data=self.stall.feed
+                )
+            )
+            if recorded.of("/observations"):
+                watchers = self._watchers(period)
+        if not sources:
+            raise ConfigError(
+                f"unknown source {cfg.source!r}; use 'sim:seated', 'sim:SCENE' "
+                "(with participants >= 0) or the path of a .mcap recording"
+            )
+        return sources, watchers, person_id
+
+    def _watchers(self, period: float) -> list[Stage]:
+        rng = np.random.default_rng([self.config.seed, 1])
+        return [
+            DetectionStage(self.bus, period_s=period),
+            AttentionStage(self.bus, rng, period_s=period),
+        ]
 
     def _robot_model(self) -> RobotModel:
         model = getattr(self.robot, "model", None)
