@@ -13,13 +13,21 @@ from regard.types import BehaviorLevels, GazeSample
 class ScriptedParticipant:
     """Looks at the robot with a probability that grows with the robot's behaviour intensity.
 
-    ``p(robot) = clip(bias + gain * intensity, 0, 1)`` with intensity the mean of the four
-    levels scaled to [0, 1]; samples at ``rate_hz``, AOI ``robot_head`` or ``screen``.
+    ``p(robot) = clip(bias + gain * intensity, 0, 1)`` with intensity the ``weights``-weighted
+    mean of the four levels scaled to [0, 1]; samples at ``rate_hz``, AOI ``robot_head`` or
+    ``screen``.
     """
 
-    def __init__(self, bias: float = 0.0, gain: float = 1.0, rate_hz: float = 30.0) -> None:
+    def __init__(
+        self,
+        bias: float = 0.0,
+        gain: float = 1.0,
+        rate_hz: float = 30.0,
+        weights: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0),
+    ) -> None:
         self.bias = bias
         self.gain = gain
+        self.weights = np.asarray(weights, dtype=np.float64)
         self.rate_hz = rate_hz
         self._rng = np.random.default_rng(0)
         self.calls = 0
@@ -30,7 +38,8 @@ class ScriptedParticipant:
 
     def p_robot(self, behavior: BehaviorLevels) -> float:
         scaled = np.asarray(behavior.as_tuple()) / np.array([2.0, 4.0, 10.0, 10.0])
-        return float(np.clip(self.bias + self.gain * scaled.mean(), 0.0, 1.0))
+        intensity = float(np.dot(scaled, self.weights) / self.weights.sum())
+        return float(np.clip(self.bias + self.gain * intensity, 0.0, 1.0))
 
     def respond(self, behavior: BehaviorLevels, t: float, dt: float) -> list[GazeSample]:
         self.calls += 1

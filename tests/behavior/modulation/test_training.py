@@ -27,16 +27,25 @@ pytest.importorskip("stable_baselines3")
 
 TINY = TrainConfig(
     seed=0,
-    steps=2_500,
+    steps=3_000,
     episode_steps=10,
-    eval_every=2_500,
+    eval_every=3_000,
     eval_participants=2,
     eval_settle_steps=3,
-    checkpoint_every=1_000,
+    checkpoint_every=1_500,
     dqn=DQNConfig(
-        learning_starts=200, buffer_size=5_000, batch_size=32, target_update_interval=200
+        learning_starts=200,
+        buffer_size=5_000,
+        batch_size=32,
+        target_update_interval=200,
+        exploration_fraction=0.3,
     ),
 )
+
+
+def _person() -> ScriptedParticipant:
+    """Responds to head and navigation only, so every goal is a few steps away."""
+    return ScriptedParticipant(weights=(1.0, 1.0, 0.0, 0.0))
 
 
 def test_shipped_config_loads() -> None:
@@ -56,32 +65,26 @@ def test_bad_config_raises() -> None:
 
 def test_short_training_beats_random_and_writes_its_files(tmp_path: Path) -> None:
     seen: list[TrainProgress] = []
-    trainer = Trainer(
-        TINY,
-        ScriptedParticipant(),
-        tmp_path,
-        eval_participant=ScriptedParticipant(),
-        progress=seen.append,
-    )
+    trainer = Trainer(TINY, _person(), tmp_path, eval_participant=_person(), progress=seen.append)
     result = trainer.train()
     assert result.steps == TINY.steps and not result.paused
     assert len(seen) == TINY.steps and seen[-1].step == TINY.steps
     with (tmp_path / "metrics.csv").open() as handle:
         rows = list(csv.DictReader(handle))
-    assert [int(r["step"]) for r in rows] == [2_500]
+    assert [int(r["step"]) for r in rows] == [3_000]
     assert (tmp_path / "checkpoint" / "replay_buffer.pkl").is_file()
     assert (tmp_path / "config.toml").is_file()
     policy = load_policy(result.policy_path)
-    trained = evaluate_time_in_band(policy, ScriptedParticipant(), TINY, sessions=4, seed=77)
-    rand = evaluate_time_in_band(RandomPolicy(3), ScriptedParticipant(), TINY, sessions=4, seed=77)
+    trained = evaluate_time_in_band(policy, _person(), TINY, sessions=4, seed=77)
+    rand = evaluate_time_in_band(RandomPolicy(3), _person(), TINY, sessions=4, seed=77)
     print("trained", trained, "random", rand)
-    assert np.mean(list(trained.values())) > np.mean(list(rand.values())) + 0.2
-    assert all(trained[g] >= rand[g] for g in Goal)
+    assert np.mean(list(trained.values())) > np.mean(list(rand.values())) + 0.3
+    assert all(trained[g] > rand[g] for g in Goal)
 
 
 def test_pause_checkpoints_and_resume_keeps_the_replay_buffer(tmp_path: Path) -> None:
     config = replace(TINY, steps=600, eval_every=10_000)
-    trainer = Trainer(config, ScriptedParticipant(), tmp_path)
+    trainer = Trainer(config, _person(), tmp_path)
 
     def pause_at_300(progress: TrainProgress) -> None:
         if progress.step == 300:
@@ -90,11 +93,12 @@ def test_pause_checkpoints_and_resume_keeps_the_replay_buffer(tmp_path: Path) ->
     trainer.progress = pause_at_300
     first = trainer.train()
     assert first.paused and first.steps == 300
+    # SB3 stops before storing the step at which the pause takes effect: 299 transitions.
     buffered = trainer.model.replay_buffer.size()
-    assert buffered == 300
+    assert buffered == 299
 
-    again = Trainer(config, ScriptedParticipant(), tmp_path)
+    again = Trainer(config, _person(), tmp_path)
     assert again.has_checkpoint()
     second = again.train()
     assert not second.paused and second.steps == 600
-    assert again.model.replay_buffer.size() == 600
+    assert again.model.replay_buffer.size() == buffered + 300

@@ -117,6 +117,10 @@ class GazeModulationEnv(gym.Env[dict[str, Any], int]):
         or ``None`` for the inactive levels ``BehaviorLevels()``.
     estimator
         The engagement estimator; default a fresh DGEI 2.0 per env.
+    reward_scale
+        Factor applied to eq. (4) in :meth:`step` and :meth:`compute_reward` (> 0; default 1,
+        the paper's values). A positive factor leaves the optimal policy unchanged; training
+        uses 1/50 so that Q-values stay near 1, where the DQN's Huber loss learns quickly.
     clock, robot
         For online use: a wall clock makes every step last ``step_s`` of real time, a robot
         receives the levels (see :class:`regard.behavior.modulation.loop.GazeLoop`).
@@ -134,10 +138,14 @@ class GazeModulationEnv(gym.Env[dict[str, Any], int]):
         bands: GoalBands | None = None,
         initial_levels: BehaviorLevels | str | None = None,
         estimator: ScoreEstimator | None = None,
+        reward_scale: float = 1.0,
         clock: Clock | None = None,
         robot: Robot | None = None,
     ) -> None:
         super().__init__()
+        if not reward_scale > 0:
+            raise ConfigError(f"GazeModulationEnv.reward_scale must be > 0, got {reward_scale}")
+        self.reward_scale = float(reward_scale)
         observation_size(observation)  # validates the mode
         if not step_s > 0:
             raise ConfigError(f"GazeModulationEnv.step_s must be > 0 s, got {step_s}")
@@ -201,7 +209,7 @@ class GazeModulationEnv(gym.Env[dict[str, Any], int]):
         observation = self._observation()
         # Eq. (4) for the goal in force during the step; when the schedule moves to a new
         # goal, the returned observation already asks for the next one.
-        reward = float(
+        reward = self.reward_scale * float(
             goal_reward(observation["achieved_goal"], observation["desired_goal"], self.bands)
         )
         self.steps += 1
@@ -218,8 +226,8 @@ class GazeModulationEnv(gym.Env[dict[str, Any], int]):
         desired_goal: npt.ArrayLike,
         info: Any,
     ) -> npt.NDArray[np.float64]:
-        """Eq. (4) for (batches of) goal vectors, as SB3's HER calls it."""
-        return goal_reward(achieved_goal, desired_goal, self.bands)
+        """Eq. (4) (times ``reward_scale``) for (batches of) goal vectors, as SB3's HER calls it."""
+        return self.reward_scale * goal_reward(achieved_goal, desired_goal, self.bands)
 
     # -- runtime helpers -----------------------------------------------------------------
 

@@ -29,6 +29,7 @@ import importlib.util
 import json
 import logging
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -96,6 +97,10 @@ class TrainConfig:
     """Steps of each evaluation episode not scored (20 s settling at 3 s per step)."""
     checkpoint_every: int = 20_000
     """Steps between checkpoints (>= 1)."""
+    reward_scale: float = 0.02
+    """Factor on eq. (4) during training (> 0): 1/50 keeps the in-band reward at 1, so the
+    Q-values stay near 1 where the DQN's Huber loss learns quickly; it does not change the
+    optimal policy."""
     bands: GoalBands = field(default_factory=GoalBands)
     """Goal bands (default: the engagement categories)."""
     dqn: DQNConfig = field(default_factory=DQNConfig)
@@ -112,6 +117,8 @@ class TrainConfig:
             )
         if not self.step_s > 0:
             raise ConfigError(f"TrainConfig.step_s={self.step_s} must be > 0 s")
+        if not self.reward_scale > 0:
+            raise ConfigError(f"TrainConfig.reward_scale={self.reward_scale} must be > 0")
         if self.episode_steps < 2:
             raise ConfigError(f"TrainConfig.episode_steps={self.episode_steps} must be >= 2")
         for name in ("steps", "eval_offset", "eval_settle_steps"):
@@ -243,6 +250,7 @@ class Trainer:
             step_s=config.step_s,
             bands=config.bands,
             initial_levels="random" if config.initial_levels == "random" else None,
+            reward_scale=config.reward_scale,
             clock=clock,
             robot=robot,
         )
@@ -288,7 +296,13 @@ class Trainer:
         model = sb3.DQN.load(
             self.checkpoint_dir / "model.zip", env=self.model.get_env(), device="cpu"
         )
-        model.load_replay_buffer(self.checkpoint_dir / "replay_buffer.pkl")
+        with warnings.catch_warnings():
+            # HER warns that the last, unfinished episode is closed: right, since the resumed
+            # run starts a new episode.
+            warnings.filterwarnings("ignore", "The last trajectory", UserWarning)
+            model.load_replay_buffer(
+                self.checkpoint_dir / "replay_buffer.pkl", truncate_last_traj=True
+            )
         self.model = model
         logger.info("resumed at step %d", state["steps"])
         return int(state["steps"])
@@ -308,7 +322,11 @@ class Trainer:
     # -- the loop ----------------------------------------------------------------------------
 
     def pause(self) -> None:
-        """Stop after the current step, writing a checkpoint (resume with :meth:`train`)."""
+        """Stop at the current step, writing a checkpoint (resume with :meth:`train`).
+
+        Stable-Baselines3 stops before it stores the transition of that step, so the one
+        transition is not in the saved replay buffer; everything before it is.
+        """
         self._pause_requested = True
 
     def evaluate(self) -> dict[Goal, float]:
