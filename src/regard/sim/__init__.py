@@ -3,6 +3,8 @@
 - :mod:`regard.sim.participant` — :class:`SeatedParticipant`, 000's participant watching a video
   beside the robot, whose gaze responds to the four behaviour levels (the
   :class:`regard.types.Participant` the GCRL policy trains against).
+- :mod:`regard.sim.response` — the participant's parameters and the pure functions of its
+  response (drive, attraction, size of a change).
 - :mod:`regard.sim.population` — :class:`ParticipantPopulation`, seeded individual differences.
 - :mod:`regard.sim.gaze_process` — fixations, saccades, blinks, dropouts, fast sample building.
 - :mod:`regard.sim.people`, :mod:`regard.sim.sensor`, :mod:`regard.sim.scenes` — synthetic people

@@ -46,7 +46,6 @@ sessions, and head movements as such (only where the gaze lands).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from itertools import repeat
 from operator import add, truediv
 from types import MappingProxyType
@@ -54,16 +53,17 @@ from types import MappingProxyType
 import numpy as np
 
 from regard.errors import ConfigError
-from regard.sim.gaze_process import (
-    SEATED_LAYOUT,
-    AoiRegion,
-    DropoutParams,
-    FixationParams,
-    RandomPool,
-    make_samples,
-    saccade_duration_s,
+from regard.sim.gaze_process import RandomPool, make_samples, saccade_duration_s
+from regard.sim.response import (
+    DIMENSIONS,
+    SeatedParticipantParams,
+    attraction,
+    change_magnitude,
+    logistic,
+    normalized_levels,
+    stimulus_drive,
 )
-from regard.types import BEHAVIOR_BOUNDS, BehaviorLevels, GazeSample, is_robot_aoi
+from regard.types import BehaviorLevels, GazeSample, is_robot_aoi
 
 __all__ = [
     "DIMENSIONS",
@@ -75,165 +75,6 @@ __all__ = [
     "robot_share",
     "stimulus_drive",
 ]
-
-DIMENSIONS: tuple[str, ...] = ("head", "navigation", "gesture", "volume")
-"""The behaviour dimensions of 000 §III-B-1, in the order of ``sensitivity``."""
-
-_LEVEL_MAX = tuple(float(BEHAVIOR_BOUNDS[d][1]) for d in DIMENSIONS)
-
-
-def _check(name: str, value: float, low: float, high: float) -> None:
-    if not (math.isfinite(value) and low <= value <= high):
-        raise ConfigError(
-            f"SeatedParticipantParams.{name}={value!r} is outside its allowed range [{low}, {high}]"
-        )
-
-
-@dataclass(frozen=True, slots=True)
-class SeatedParticipantParams:
-    """One individual's response to the robot. The defaults are the population's median person.
-
-    Unstated by 000 (which reports only the group-level observations quoted in the module
-    docstring); each default is chosen so that, for the median person, all three DGEI bands of
-    000 §III-B-1 are reachable: levels all 0 -> low, maximal -> high, intermediate -> medium.
-    """
-
-    sensitivity: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
-    """Relative weight of (head, navigation, gesture, volume) in the drive; only the ratios
-    matter. Unequal weights make a person react to voice more than to motion, say."""
-    threshold: float = 0.4
-    """Drive at which the robot wins half of the attainable attention (logistic centre), in
-    units of the weighted intensity [0, 1]."""
-    width: float = 0.1
-    """Logistic width of the attraction curve; small = an abrupt switch at the threshold."""
-    attention_min: float = 0.005
-    """Share of time on the robot at zero drive: the odd glance at a still robot."""
-    attention_max: float = 0.95
-    """Share of time on the robot at saturating drive (sustained looking, yet the video is
-    never quite forgotten: 000 §IV-B "intermittently attending to the video")."""
-    novelty_gain: float = 0.6
-    """Drive added by a change of every dimension from one extreme to the other."""
-    novelty_tau_s: float = 6.0
-    """Decay time constant of the novelty surge, s (mostly gone after 10-20 s, 000 §IV-A)."""
-    novelty_max: float = 1.0
-    """Upper bound of the accumulated novelty drive."""
-    habituation_max: float = 0.2
-    """Fraction of the drive lost to habituation after long unchanged stimulation. Kept
-    moderate: 000 §IV-B saw engagement sustained over the three-minute HGM session."""
-    habituation_tau_s: float = 90.0
-    """Time constant with which habituation builds up under unchanged levels, s."""
-    dishabituation: float = 2.0
-    """A change of weighted size c removes a fraction min(1, dishabituation x c) of habituation."""
-    balanced_cycle_s: float = 2.0
-    """Mean time for one look at the robot plus one at the video when the two pull equally, s:
-    about a second on each, so a 3-s DGEI window sees sustained *partial* robot-directed gaze
-    (MGM, 000 §IV-B: "momentarily attending to the video before re-engaging")."""
-    max_cycle_s: float = 8.0
-    """The same cycle when one side dominates, s: under strong attraction the person looks at
-    the robot for several seconds at a time with quick checks of the video (HGM, 000 §IV-B:
-    "intermittently attending to the video"), and vice versa."""
-    cycle_exponent: float = 2.0
-    """Shape of the cycle between the two: ``balanced + (max - balanced) |2 a' - 1|^k``."""
-    elsewhere_share: float = 0.03
-    """Share of time looking at neither robot nor screen."""
-    elsewhere_dwell_s: float = 0.6
-    """Mean dwell elsewhere, s."""
-    head_bias: float = 0.6
-    """Share of robot-directed gaze on the head with the head level at 0 and no gesture; faces
-    draw gaze more than bodies do."""
-    part_switch_prob: float = 0.1
-    """Per-fixation probability of re-choosing between the robot's head and body during a look
-    at the robot: with ~0.33 s per fixation a bout on one part lasts ~3.3 s on average, the
-    preferred eye-contact duration (Binetti et al. 2016)."""
-    fixation: FixationParams = field(default_factory=FixationParams)
-    """Fixation and saccade timing, estimator noise."""
-    dropout: DropoutParams = field(default_factory=DropoutParams)
-    """Blinks, face losses and wrong labels."""
-    layout: tuple[AoiRegion, ...] = SEATED_LAYOUT
-    """The AOIs; must hold ``robot_head``, ``robot_body``, ``screen`` and ``elsewhere``."""
-
-    def __post_init__(self) -> None:
-        if len(self.sensitivity) != 4:
-            raise ConfigError(
-                f"SeatedParticipantParams.sensitivity needs 4 weights (head, navigation, "
-                f"gesture, volume), got {self.sensitivity!r}"
-            )
-        for name, w in zip(DIMENSIONS, self.sensitivity, strict=True):
-            _check(f"sensitivity[{name}]", w, 0.0, 1e6)
-        if sum(self.sensitivity) <= 0:
-            raise ConfigError(
-                f"SeatedParticipantParams.sensitivity={self.sensitivity!r} must have a positive sum"
-            )
-        _check("threshold", self.threshold, 0.0, 2.0)
-        _check("width", self.width, 1e-3, 1.0)
-        _check("attention_min", self.attention_min, 0.0, 0.5)
-        _check("attention_max", self.attention_max, self.attention_min, 1.0)
-        _check("novelty_gain", self.novelty_gain, 0.0, 10.0)
-        _check("novelty_tau_s", self.novelty_tau_s, 0.01, 600.0)
-        _check("novelty_max", self.novelty_max, 0.0, 10.0)
-        _check("habituation_max", self.habituation_max, 0.0, 1.0)
-        _check("habituation_tau_s", self.habituation_tau_s, 0.01, 1e5)
-        _check("dishabituation", self.dishabituation, 0.0, 100.0)
-        _check("balanced_cycle_s", self.balanced_cycle_s, 0.2, 60.0)
-        _check("max_cycle_s", self.max_cycle_s, self.balanced_cycle_s, 600.0)
-        _check("cycle_exponent", self.cycle_exponent, 0.1, 10.0)
-        _check("elsewhere_share", self.elsewhere_share, 0.0, 0.5)
-        _check("elsewhere_dwell_s", self.elsewhere_dwell_s, 0.05, 60.0)
-        _check("head_bias", self.head_bias, 0.0, 1.0)
-        _check("part_switch_prob", self.part_switch_prob, 0.0, 1.0)
-        if self.attention_max + self.elsewhere_share > 1.0:
-            raise ConfigError(
-                f"SeatedParticipantParams.attention_max + elsewhere_share = "
-                f"{self.attention_max + self.elsewhere_share:.3f} must not exceed 1 "
-                "(some time must be left for the screen)"
-            )
-        labels = [r.label for r in self.layout]
-        if sorted(labels) != sorted(("robot_head", "robot_body", "screen", "elsewhere")):
-            raise ConfigError(
-                "SeatedParticipantParams.layout must hold exactly the AOIs robot_head, "
-                f"robot_body, screen and elsewhere, got {labels}"
-            )
-
-
-def normalized_levels(levels: BehaviorLevels) -> tuple[float, float, float, float]:
-    """Each dimension of ``levels`` scaled to [0, 1] by its maximum (000 §III-B-1 ranges)."""
-    return (
-        levels.head / _LEVEL_MAX[0],
-        levels.navigation / _LEVEL_MAX[1],
-        levels.gesture / _LEVEL_MAX[2],
-        levels.volume / _LEVEL_MAX[3],
-    )
-
-
-def stimulus_drive(x: tuple[float, ...], sensitivity: tuple[float, ...]) -> float:
-    """The sensitivity-weighted mean intensity ``sum w_d x_d / sum w_d`` in [0, 1]."""
-    return sum(w * v for w, v in zip(sensitivity, x, strict=True)) / sum(sensitivity)
-
-
-def change_magnitude(
-    before: tuple[float, ...], after: tuple[float, ...], sensitivity: tuple[float, ...]
-) -> float:
-    """Weighted size of a change of levels, ``sum w_d |x'_d - x_d| / sum w_d`` in [0, 1]."""
-    total = sum(w * abs(b - a) for w, a, b in zip(sensitivity, before, after, strict=True))
-    return total / sum(sensitivity)
-
-
-def _logistic(z: float) -> float:
-    return 1.0 / (1.0 + math.exp(-z)) if z > -700.0 else 0.0
-
-
-def attraction(drive: float, params: SeatedParticipantParams) -> float:
-    """Share of time the person wants to spend on the robot under effective ``drive``.
-
-    ``a = a_min + (a_max - a_min) * (L(s) - L(0)) / (1 - L(0))`` with the logistic
-    ``L(s) = 1 / (1 + exp(-(s - threshold) / width))``: saturating, with a person-specific
-    threshold, and exactly ``a_min`` at zero drive.
-    """
-    l0 = _logistic(-params.threshold / params.width)
-    lz = _logistic((drive - params.threshold) / params.width)
-    g = max(0.0, (lz - l0) / (1.0 - l0))
-    return params.attention_min + (params.attention_max - params.attention_min) * g
-
 
 _STAY_REFRESH_S = 0.5
 """How often the dwell (stay) probabilities follow the changing attention, seconds; they are
@@ -299,7 +140,7 @@ class SeatedParticipant:
         self._mean_interval = fix.mean_s + saccade_duration_s(math.radians(8.0), fix)
         # Constants of the inner loop, prefetched (see _attention and _next_fixation).
         p = self.params
-        l0 = _logistic(-p.threshold / p.width)
+        l0 = logistic(-p.threshold / p.width)
         self._k = (
             p.threshold,
             1.0 / p.width,
