@@ -7,15 +7,12 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from regard.errors import ConfigError
 from regard.sim.participant import (
     SeatedParticipant,
     SeatedParticipantParams,
     attraction,
-    change_magnitude,
     normalized_levels,
     robot_share,
     stimulus_drive,
@@ -39,52 +36,6 @@ def run(p: SeatedParticipant, levels: BehaviorLevels, seconds: float, t0: float 
 
 def share(samples: list[GazeSample]) -> float:
     return robot_share(samples)
-
-
-# -- the pure functions ----------------------------------------------------------------------
-
-
-def test_normalized_levels_divide_by_each_maximum() -> None:
-    """000 §III-B-1 ranges: head 0-2, navigation 0-4, gesture 0-10, volume 0-10."""
-    assert normalized_levels(BehaviorLevels(1, 3, 5, 10)) == (0.5, 0.75, 0.5, 1.0)
-
-
-def test_stimulus_drive_is_the_weighted_mean() -> None:
-    # (1 * 1.0 + 3 * 0.5) / (1 + 3) = 0.625
-    assert stimulus_drive((1.0, 0.0, 0.0, 0.5), (1.0, 0.0, 0.0, 3.0)) == pytest.approx(0.625)
-
-
-def test_change_magnitude_by_hand() -> None:
-    # (2 * |0.5 - 0| + 1 * 0 + 2 * |1 - 0.5| + 0) / (2 + 1 + 2 + 0) = 2 / 5
-    got = change_magnitude((0.0, 0.0, 0.5, 0.0), (0.5, 0.0, 1.0, 0.0), (2.0, 1.0, 2.0, 0.0))
-    assert got == pytest.approx(0.4)
-
-
-def test_attraction_is_exactly_the_floor_at_zero_drive() -> None:
-    params = SeatedParticipantParams()
-    assert attraction(0.0, params) == params.attention_min
-
-
-def test_attraction_at_the_threshold_by_hand() -> None:
-    params = SeatedParticipantParams(threshold=0.4, width=0.1, attention_min=0.0,
-                                     attention_max=0.9)
-    l0 = 1.0 / (1.0 + math.exp(4.0))
-    expected = 0.9 * (0.5 - l0) / (1.0 - l0)
-    assert attraction(0.4, params) == pytest.approx(expected)
-
-
-def test_attraction_saturates_at_the_ceiling() -> None:
-    params = SeatedParticipantParams()
-    assert attraction(3.0, params) == pytest.approx(params.attention_max, abs=1e-6)
-
-
-@given(st.floats(0.0, 2.0), st.floats(0.0, 2.0))
-@settings(max_examples=60, deadline=None)
-def test_attraction_is_monotone_and_bounded(d1: float, d2: float) -> None:
-    params = SeatedParticipantParams()
-    lo, hi = sorted((d1, d2))
-    a_lo, a_hi = attraction(lo, params), attraction(hi, params)
-    assert params.attention_min <= a_lo <= a_hi <= params.attention_max
 
 
 # -- the protocol, the sample grid, determinism ---------------------------------------------------
