@@ -111,6 +111,15 @@ def test_a_loud_robot_draws_more_glances() -> None:
     assert loud > 2 * quiet > 0
 
 
+def test_a_moving_robot_draws_more_glances() -> None:
+    def stander() -> SyntheticPerson:
+        script = PersonScript("s", 0.0, (3.0, 1.0), (Waypoint(3.0, 1.0, dwell_s=200.0),),
+                              glance_rate_per_min=3.0)
+        return SyntheticPerson(script, np.random.default_rng(5))
+
+    assert glances(stander(), RobotView(motion=1.0)) > 1.8 * glances(stander(), RobotView())
+
+
 def test_being_looked_at_draws_a_look_back() -> None:
     def stander() -> SyntheticPerson:
         script = PersonScript("s", 0.0, (2.0, 0.0), (Waypoint(2.0, 0.0, dwell_s=200.0),),

@@ -30,6 +30,11 @@ def test_unknown_scene_names_the_known_ones() -> None:
         build_scene("park", 0)
 
 
+def test_bad_seed() -> None:
+    with pytest.raises(ConfigError, match="scene seed must be an integer >= 0, got -3"):
+        build_scene("shop", -3)
+
+
 def test_bad_fps() -> None:
     with pytest.raises(ConfigError, match=r"scene fps=0.0 is outside \[1, 240\]"):
         build_scene("reading", 0, fps=0.0)

@@ -11,8 +11,8 @@ How people react to the robot (:class:`~regard.sim.robot.RobotView`):
 
 - While walking, people look along their path and glance at the robot now and then (a Poisson
   process, ``glance_rate_per_min``); a loud robot multiplies that rate by ``1 + volume_boost x
-  volume`` and a robot looking at them (mutual gaze within ``mutual_gaze_rad``) by
-  ``mutual_gaze_boost``: being looked at draws a look back.
+  volume``, a moving one by ``1 + motion_boost x motion``, and a robot looking at them (mutual
+  gaze within ``mutual_gaze_rad``) by ``mutual_gaze_boost``: being looked at draws a look back.
 - Standing with ``look="robot"`` they hold mutual gaze in bouts of about 3.3 s (the preferred
   eye-contact duration, Binetti et al. 2016) with short look-aways in between.
 - A waypoint may wait for the robot's attention (``wait_for_gaze_s``): the person stays until the
@@ -199,6 +199,9 @@ class PersonScript:
     """Duration of a glance, seconds."""
     volume_boost: float = 4.0
     """A robot at full volume multiplies the glance rate by ``1 + volume_boost``."""
+    motion_boost: float = 2.0
+    """A robot moving at full intensity multiplies the glance rate by ``1 + motion_boost``
+    (motion in the periphery draws the eyes, as the curiosity score of 001 assumes for people)."""
     mutual_gaze_boost: float = 5.0
     """Being looked at by the robot multiplies the glance rate by this."""
     mutual_gaze_rad: float = math.radians(10.0)
@@ -424,6 +427,7 @@ class SyntheticPerson:
         else:
             rate = script.glance_rate_per_min / 60.0
             rate *= 1.0 + script.volume_boost * robot.volume
+            rate *= 1.0 + script.motion_boost * robot.motion
             if robot_looks:
                 rate *= script.mutual_gaze_boost
             if t >= self._glance_until and self.rng.random() < rate * dt:

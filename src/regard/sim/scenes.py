@@ -389,8 +389,10 @@ def build_scene(
     Raises
     ------
     ConfigError
-        For an unknown name, naming the known ones.
+        For an unknown name (naming the known ones) or a negative seed.
     """
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ConfigError(f"scene seed must be an integer >= 0, got {seed!r}")
     try:
         recipe = SCENE_RECIPES[name]
     except KeyError:
