@@ -1,0 +1,148 @@
+"""Personalisation: fine-tune a population policy online on one new person (000's point).
+
+000 §III-B-3 trained its policy online "over 7.5 hours with human participants". Here the
+policy is first trained on a simulated population; :func:`personalize` then continues training
+on one new participant only, with a small constant exploration rate (each exploratory step is
+still a -1/0/+1 delta per dimension), and measures after how many steps, and simulated minutes,
+the policy reaches the target time-in-band on that person.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+
+from regard.behavior.modulation.dqn import build_dqn, export_policy, import_policy
+from regard.behavior.modulation.env import make_env
+from regard.behavior.modulation.goals import Goal
+from regard.behavior.modulation.mlp import MLPQPolicy
+from regard.behavior.modulation.training import TrainConfig, evaluate_time_in_band
+from regard.errors import ConfigError
+from regard.types import Participant
+
+__all__ = ["PAPER_ONLINE_MINUTES", "PersonalizationResult", "personalize"]
+
+logger = logging.getLogger(__name__)
+
+PAPER_ONLINE_MINUTES = 7.5 * 60.0
+"""000 §III-B-3: 7.5 hours of online training with people."""
+
+
+@dataclass(frozen=True)
+class PersonalizationResult:
+    """The outcome of :func:`personalize`."""
+
+    target: float
+    """Mean time-in-band over the three goals that counts as reached, 0-1."""
+    steps_to_target: int | None
+    """Fine-tuning steps until the target was reached (0: already at start), ``None``: never."""
+    minutes_to_target: float | None
+    """The same in simulated minutes (steps x step_s / 60)."""
+    initial: dict[Goal, float]
+    """Time-in-band per goal of the population policy on this person."""
+    final: dict[Goal, float]
+    """Time-in-band per goal after fine-tuning."""
+    curve: list[tuple[int, float]]
+    """(step, mean time-in-band) at every evaluation."""
+    policy: MLPQPolicy
+    """The fine-tuned policy."""
+
+    @property
+    def paper_ratio(self) -> float | None:
+        """Simulated minutes to target / 000's 450 minutes of online training."""
+        if self.minutes_to_target is None:
+            return None
+        return self.minutes_to_target / PAPER_ONLINE_MINUTES
+
+
+def personalize(
+    policy: MLPQPolicy,
+    participant: Participant,
+    config: TrainConfig,
+    *,
+    target: float = 0.8,
+    max_steps: int = 3_000,
+    eval_every: int = 300,
+    eval_sessions: int = 3,
+    epsilon: float = 0.05,
+    seed: int = 0,
+) -> PersonalizationResult:
+    """Fine-tune ``policy`` online on ``participant`` until it reaches ``target``.
+
+    Parameters
+    ----------
+    policy
+        The population policy (for example ``load_policy("default")``).
+    participant
+        The new person; training and evaluation sessions are all theirs.
+    config
+        The training configuration (hyperparameters, episode length, observation mode); its
+        exploration schedule is replaced by a constant ``epsilon``.
+    target
+        Mean time-in-band over the goals to reach, 0-1.
+    max_steps
+        Fine-tuning budget, steps.
+    eval_every
+        Steps between evaluations.
+    eval_sessions
+        Evaluation episodes per goal.
+    epsilon
+        Constant exploration rate while fine-tuning, 0-1.
+    seed
+        Seeds the model, the sessions and the evaluations.
+    """
+    if not 0.0 < target <= 1.0:
+        raise ConfigError(f"personalize target={target} is outside (0, 1]")
+    if max_steps < 1 or eval_every < 1 or eval_sessions < 1:
+        raise ConfigError(
+            f"personalize needs max_steps, eval_every and eval_sessions >= 1, got "
+            f"{max_steps}, {eval_every}, {eval_sessions}"
+        )
+    if policy.observation_mode != config.observation:
+        config = dataclasses.replace(config, observation=policy.observation_mode)
+    dqn_config = dataclasses.replace(
+        config.dqn,
+        exploration_initial_eps=epsilon,
+        exploration_final_eps=epsilon,
+        learning_starts=min(config.dqn.learning_starts, max(config.episode_steps * 5, 1)),
+        net_arch=tuple(w.shape[0] for w, _ in policy.layers[:-1]),
+    )
+    env = make_env(
+        participant,
+        max_episode_steps=config.episode_steps,
+        observation=config.observation,
+        step_s=config.step_s,
+        bands=config.bands,
+        initial_levels="random" if config.initial_levels == "random" else None,
+        reward_scale=config.reward_scale,
+    )
+    env.reset(seed=seed)
+    model = build_dqn(env, dqn_config, seed=seed)
+    import_policy(model, policy)
+
+    def score(current: MLPQPolicy, step: int) -> dict[Goal, float]:
+        return evaluate_time_in_band(
+            current, participant, config, sessions=eval_sessions, seed=seed + 7_919 * (step + 1)
+        )
+
+    initial = score(policy, 0)
+    curve = [(0, float(np.mean(list(initial.values()))))]
+    current, final, reached = policy, initial, None
+    if curve[0][1] >= target:
+        reached = 0
+    steps = 0
+    while reached is None and steps < max_steps:
+        chunk = min(eval_every, max_steps - steps)
+        model.learn(total_timesteps=chunk, reset_num_timesteps=False)
+        steps += chunk
+        current = export_policy(model, config.observation, {"personalized_steps": steps})
+        final = score(current, steps)
+        curve.append((steps, float(np.mean(list(final.values())))))
+        logger.info("personalisation step %d: mean time in band %.2f", steps, curve[-1][1])
+        if curve[-1][1] >= target:
+            reached = steps
+    minutes = None if reached is None else reached * config.step_s / 60.0
+    return PersonalizationResult(target, reached, minutes, initial, final, curve, current)
