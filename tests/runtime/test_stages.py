@@ -104,3 +104,18 @@ def test_modulation_rewards_progress_with_eq_4() -> None:
     bus.publish("/dgei", 8.0, _score(8.0, 70.0))
     stage.step(9.0)
     assert bus.latest("/action").payload.reward == 50.0  # type: ignore[union-attr]
+
+
+def test_every_policy_step_reaches_the_robot_even_unchanged() -> None:
+    """000 §III-B: one action per step; a kept gesture level is performed again."""
+    bus = Bus()
+    said: list[str] = []
+    robot = SimulatedRobot(on_say=lambda text, v: said.append(text))
+    robot.connect()
+    stage = RobotStage(bus, robot)
+    for step in range(3):
+        bus.publish("/levels", 3.0 * step, BehaviorLevels(volume=2))
+        stage.step(3.0 * step)
+        stage.step(3.0 * step + 0.01)  # nothing new: nothing sent
+        robot.advance(3.0 * step + 2.9)  # the voice is free again
+    assert said == ["hello there"] * 3

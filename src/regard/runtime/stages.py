@@ -417,12 +417,18 @@ class AnimationStage:
         self.bus.publish("/motor", t, frame)
 
 
-class RobotStage:
-    """Sends the latest ``/motor`` frame and ``/levels`` to the robot at the animation rate.
+_IDLE = object()
+_INITIAL = object()
 
-    While the source is stalled the robot gets the inactive levels (its idle behaviour) once;
-    when data returns the latest levels are sent again. Failed commands are counted, never
-    raised (the adapter retries its connection itself).
+
+class RobotStage:
+    """Sends each new ``/levels`` message and the latest ``/motor`` frame to the robot.
+
+    Every policy step's levels are sent, unchanged ones included, so the robot performs the
+    step's behaviour again (a held gesture level keeps gesturing, 000 §III-B: one action per
+    step). While the source is stalled the robot gets the inactive levels (its idle behaviour)
+    once; when data returns the latest levels are sent again. Failed commands are counted,
+    never raised (the adapter retries its connection itself).
     """
 
     name = "robot"
@@ -439,7 +445,7 @@ class RobotStage:
         self.robot = robot
         self.period_s = period_s
         self._is_stalled = is_stalled
-        self._sent_levels: BehaviorLevels | None = None
+        self._sent_levels: object = None
         self._sent_frame: MotorFrame | None = None
         self.failed = 0
 
@@ -449,15 +455,19 @@ class RobotStage:
         self._sent_frame = None
 
     def step(self, t: float) -> None:
-        """Forward what changed since the last step."""
+        """Forward what is new since the last step."""
         latest = self.bus.latest("/levels")
-        wanted = latest.payload if latest is not None else BehaviorLevels()
+        key: object
         if self._is_stalled():
-            wanted = BehaviorLevels()
-        if wanted != self._sent_levels:
-            if not self.robot.apply_behavior(wanted).ok:
+            key, levels = _IDLE, BehaviorLevels()
+        elif latest is None:
+            key, levels = _INITIAL, BehaviorLevels()
+        else:
+            key, levels = latest, latest.payload
+        if key is not self._sent_levels:
+            if not self.robot.apply_behavior(levels).ok:
                 self.failed += 1
-            self._sent_levels = wanted
+            self._sent_levels = key
         frame = self.bus.latest("/motor")
         if frame is not None and frame.payload is not self._sent_frame:
             if not self.robot.apply_motor_frame(frame.payload).ok:
