@@ -446,6 +446,10 @@ class AttentionEngine:
 
         rows = self._ingest(observations, t)
         n = len(gb)
+        if n == 0:  # an empty room: nothing to score, only time passes
+            self._normaliser.observe(math.nan, math.nan, t)
+            self.latest = AttentionFrame(t, [], np.zeros(0))
+            return self.latest
         # _ingest filled measured[rows]; every other row stays NaN, which the filter holds.
         measured = self._scratch.measured[:n]
         valid = self._filter.update(measured, t, rows=n)
