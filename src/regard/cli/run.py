@@ -119,7 +119,7 @@ def register(app: typer.Typer) -> None:
     def run(
         config: Annotated[
             Path | None,
-            typer.Option("--config", "-c", help="Session TOML file with a [session] table."),
+            typer.Option("--config", "-c", help="Session TOML file with a \\[session] table."),
         ] = None,
         source: Annotated[
             str | None,
@@ -163,7 +163,11 @@ def register(app: typer.Typer) -> None:
             bool, typer.Option("--verbose", "-v", help="Log the stages' warnings.")
         ] = False,
     ) -> None:
-        """Run a session: perception -> engagement -> attention -> behaviour -> robot."""
+        """Run a session: perception -> engagement -> attention -> behaviour -> robot.
+
+        Every stream is recorded to an MCAP file (Foxglove opens it). Ctrl-C or SIGTERM stop
+        cleanly: the robot goes to rest and the recording is closed.
+        """
         from regard.runtime.config import load_session_config
         from regard.runtime.session import Session
 
