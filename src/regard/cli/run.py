@@ -72,6 +72,7 @@ def _print_summary(console: Console, summary: object, report: Path | None = None
         ("people seen", f"{len(summary.people)} ({len(summary.engaged)} judged engaged)"),
         ("robot said", f"{summary.utterances} utterances"),
         ("stalls", f"{len(summary.stalls)}"),
+        ("deadline misses", f"{summary.deadline_misses} animation ticks (wall clock only)"),
         ("stage failures", ", ".join(f"{k}: {v}" for k, v in summary.failures.items()) or "none"),
         ("recording", str(summary.recording) if summary.recording else "not recorded"),
     ]
