@@ -120,3 +120,8 @@ def register(app: typer.Typer) -> None:
         console.print(
             f"{state}: {result.steps} steps in {result.wall_s:.0f} s; policy {result.policy_path}"
         )
+        if result.best_policy_path is not None:
+            console.print(
+                f"best evaluated policy ({result.best_score:.2f} mean time in band): "
+                f"{result.best_policy_path}"
+            )

@@ -102,3 +102,28 @@ def test_pause_checkpoints_and_resume_keeps_the_replay_buffer(tmp_path: Path) ->
     second = again.train()
     assert not second.paused and second.steps == 600
     assert again.model.replay_buffer.size() == buffered + 300
+
+
+def test_numpy_policy_matches_the_torch_q_network() -> None:
+    import torch
+
+    from regard.behavior.modulation.dqn import build_dqn, export_policy, import_policy
+    from regard.behavior.modulation.env import make_env
+
+    for mode in ("paper", "rich"):
+        env = make_env(_person(), max_episode_steps=10, observation=mode)
+        model = build_dqn(env, DQNConfig(net_arch=(16, 8)), seed=1)
+        policy = export_policy(model, mode)
+        obs, _ = env.reset(seed=0)
+        for action in (0, 40, 80, 13):
+            tensors, _ = model.q_net.obs_to_tensor(obs)
+            with torch.no_grad():
+                expected = model.q_net(tensors).numpy()[0]
+            np.testing.assert_allclose(policy.q_values(obs), expected, rtol=1e-5, atol=1e-5)
+            assert policy.act(obs) == int(model.predict(obs, deterministic=True)[0])
+            obs, *_ = env.step(action)
+        other = build_dqn(env, DQNConfig(net_arch=(16, 8)), seed=2)
+        import_policy(other, policy)
+        np.testing.assert_allclose(
+            export_policy(other, mode).q_values(obs), policy.q_values(obs), rtol=1e-6
+        )

@@ -18,6 +18,9 @@ Files written under ``out_dir``:
     pause and at the end.
 ``policy.npz``
     The final greedy policy (:class:`~regard.behavior.modulation.mlp.MLPQPolicy`).
+``best_policy.npz``
+    The greedy policy of the evaluation with the highest mean time-in-band on the evaluation
+    participants (model selection on people held out of training).
 ``tensorboard/``
     SB3's TensorBoard log, when ``tensorboard`` is installed.
 """
@@ -201,7 +204,11 @@ class TrainResult:
     paused: bool
     """Whether training stopped at a pause rather than at the step budget."""
     policy_path: Path
-    """Where the greedy policy was written."""
+    """Where the final greedy policy was written."""
+    best_policy_path: Path | None
+    """The best evaluated policy so far (``None`` without evaluations)."""
+    best_score: float | None
+    """Its mean time-in-band on the evaluation participants."""
     metrics: list[dict[str, float]]
     """The evaluation rows of this call."""
 
@@ -262,6 +269,10 @@ class Trainer:
         )
         self.model = build_dqn(self.env, config.dqn, seed=config.seed, tensorboard_log=tensorboard)
         self._pause_requested = False
+        self.wall_s = 0.0
+        """Wall time spent training so far, seconds (kept across resumes)."""
+        self.best_score: float | None = None
+        """Best mean time-in-band seen at an evaluation (kept across resumes)."""
 
     # -- files -------------------------------------------------------------------------------
 
@@ -284,7 +295,12 @@ class Trainer:
         self.checkpoint_dir.mkdir(parents=True, exist_ok=True)
         self.model.save(self.checkpoint_dir / "model.zip")
         self.model.save_replay_buffer(self.checkpoint_dir / "replay_buffer.pkl")
-        state = {"steps": self.steps_done, "config": to_mapping(self.config)}
+        state = {
+            "steps": self.steps_done,
+            "wall_s": round(self.wall_s, 3),
+            "best_score": self.best_score,
+            "config": to_mapping(self.config),
+        }
         (self.checkpoint_dir / "state.json").write_text(json.dumps(state, indent=2))
         logger.info("checkpoint at step %d in %s", self.steps_done, self.checkpoint_dir)
         return self.checkpoint_dir
@@ -304,6 +320,8 @@ class Trainer:
                 self.checkpoint_dir / "replay_buffer.pkl", truncate_last_traj=True
             )
         self.model = model
+        self.wall_s = float(state.get("wall_s", 0.0))
+        self.best_score = state.get("best_score")
         logger.info("resumed at step %d", state["steps"])
         return int(state["steps"])
 
@@ -314,6 +332,7 @@ class Trainer:
             self.config.observation,
             {
                 "steps": self.steps_done,
+                "train_wall_s": round(self.wall_s, 1),
                 "seed": self.config.seed,
                 "train_config": to_mapping(self.config),
             },
@@ -375,6 +394,7 @@ class Trainer:
                     row = trainer._metrics_row(step, started, episodes[0], rewards)
                     rewards.clear()
                     rows.append(row)
+                    trainer._keep_best(row)
                     trainer._append_metrics(metrics_path, row)
                 if step % trainer.config.checkpoint_every == 0:
                     trainer.save_checkpoint()
@@ -396,13 +416,29 @@ class Trainer:
                 tb_log_name="dqn",
             )
         paused = self._pause_requested
+        self.wall_s += time.perf_counter() - started
         self.save_checkpoint()
         policy_path = self.policy().save(self.out_dir / "policy.npz")
+        best = self.out_dir / "best_policy.npz"
         return TrainResult(
-            self.steps_done, time.perf_counter() - started, paused, policy_path, rows
+            self.steps_done,
+            time.perf_counter() - started,
+            paused,
+            policy_path,
+            best if best.is_file() else None,
+            self.best_score,
+            rows,
         )
 
     # -- internals ---------------------------------------------------------------------------
+
+    def _keep_best(self, row: dict[str, float]) -> None:
+        score = row["tib_mean"]
+        if np.isnan(score) or (self.best_score is not None and score <= self.best_score):
+            return
+        self.best_score = float(score)
+        self.policy().save(self.out_dir / "best_policy.npz")
+        logger.info("new best policy at step %d: %.3f", row["step"], score)
 
     def _epsilon(self) -> float:
         return float(getattr(self.model, "exploration_rate", 0.0))

@@ -1,0 +1,293 @@
+"""Attention regulation (000 §III-B): speed of the environment and the DQN, and how well each
+policy holds a person's DGEI 2.0 in the goal band, on people the policies never trained on.
+
+Figures:
+
+1. Environment steps per second (CPU time of this process, so other jobs on a shared machine do
+   not count): ``GazeModulationEnv.step`` with a simulated participant and the real DGEI 2.0,
+   against the baseline of the same 3-s intervals run as bare ``participant.respond`` +
+   ``DGEI.update_many`` (what any controller pays); aim 2,000 steps/s or more.
+2. DQN training steps per second (SB3 DQN + HER, the shipped hyperparameters) on the
+   environment, against the same DQN on SB3's ``BitFlippingEnv`` (an environment that costs
+   nothing): the ratio is the share of training time the environment leaves to learning.
+3. Time-in-band per goal on a held-out population (population seed 1; the shipped policy
+   trained on population 0): 60-s episodes from random levels, the first 20 s not scored, and
+   Experiment 02 (1 min inactive, 3 min of the mode, n = 30). Policies: the shipped GCRL
+   (rich observation, HER, ``regard train`` default run); GCRL variants trained here on a small
+   budget (paper/rich observation, with/without HER); separate tabular Q-learning per goal
+   (000's prior work [11]); the rule-based heuristic, tuned here by grid search on population
+   0; random actions (the baseline of the ratios).
+4. Personalisation: the shipped policy fine-tuned online on held-out people, steps and simulated
+   minutes until 80 % mean time-in-band, against 000's 7.5 h of online training.
+
+Run: ``.venv/bin/python -m bench.gcrl`` (``--quick`` for a shorter run; ``--variant-steps N``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import itertools
+import time
+import warnings
+from collections.abc import Callable
+
+import numpy as np
+
+from regard.behavior.modulation.actions import N_ACTIONS
+from regard.behavior.modulation.dqn import build_dqn, require_sb3
+from regard.behavior.modulation.env import GazeModulationEnv, make_env
+from regard.behavior.modulation.goals import Goal
+from regard.behavior.modulation.heuristic import HeuristicConfig, HeuristicPolicy
+from regard.behavior.modulation.participants import SampledParticipant
+from regard.behavior.modulation.personalize import PAPER_ONLINE_MINUTES, personalize
+from regard.behavior.modulation.policy import Policy, load_policy
+from regard.behavior.modulation.qlearning import train_qlearning
+from regard.behavior.modulation.random_policy import RandomPolicy
+from regard.behavior.modulation.training import (
+    TrainConfig,
+    Trainer,
+    evaluate_time_in_band,
+    load_train_config,
+)
+from regard.engagement.dgei import DGEI
+from regard.sim import ParticipantPopulation
+from regard.study.evaluation import evaluate
+from regard.study.protocols import EXPERIMENT_02
+from regard.types import BehaviorLevels
+
+TRAIN_POPULATION = 0
+HELD_OUT_POPULATION = 1
+
+
+def _cpu() -> float:
+    return time.process_time()
+
+
+def bench_env(steps: int) -> None:
+    """Figure 1: env steps/s against bare participant + DGEI."""
+    people = ParticipantPopulation(TRAIN_POPULATION)
+    env = GazeModulationEnv(SampledParticipant(people, 50), initial_levels="random")
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    actions = rng.integers(N_ACTIONS, size=steps)
+    start = _cpu()
+    for a in actions:
+        env.step(int(a))
+    env_rate = steps / (_cpu() - start)
+
+    person = people(0)
+    person.reset(np.random.default_rng(0))
+    dgei = DGEI()
+    levels = BehaviorLevels(1, 2, 5, 5)
+    start = _cpu()
+    t = 0.0
+    for _ in range(steps):
+        dgei.update_many(person.respond(levels, t, 3.0))
+        t += 3.0
+    raw_rate = steps / (_cpu() - start)
+    print("1. environment steps per second (CPU time)")
+    print(f"   participant + DGEI only (baseline) {raw_rate:8.0f} steps/s")
+    print(
+        f"   GazeModulationEnv.step             {env_rate:8.0f} steps/s  "
+        f"ratio {env_rate / raw_rate:.2f}  (aim >= 2000: {'yes' if env_rate >= 2000 else 'no'})"
+    )
+
+
+def bench_training(steps: int, config: TrainConfig) -> None:
+    """Figure 2: DQN training steps/s on the env against SB3's BitFlippingEnv."""
+    require_sb3()
+    from stable_baselines3.common.envs import BitFlippingEnv
+
+    people = ParticipantPopulation(TRAIN_POPULATION)
+    dqn = dataclasses.replace(config.dqn, learning_starts=200)
+    env = make_env(
+        SampledParticipant(people, 50),
+        max_episode_steps=config.episode_steps,
+        initial_levels="random",
+        reward_scale=config.reward_scale,
+    )
+    model = build_dqn(env, dqn, seed=0)
+    start = _cpu()
+    model.learn(steps)
+    ours = steps / (_cpu() - start)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        flip = BitFlippingEnv(n_bits=8, continuous=False, max_steps=config.episode_steps)
+        base = build_dqn(flip, dqn, seed=0)
+        start = _cpu()
+        base.learn(steps)
+    theirs = steps / (_cpu() - start)
+    print("2. DQN (+HER) training steps per second (CPU time)")
+    print(f"   on BitFlippingEnv (baseline)       {theirs:8.0f} steps/s")
+    print(f"   on GazeModulationEnv               {ours:8.0f} steps/s  ratio {ours / theirs:.2f}")
+
+
+def tune_heuristic(config: TrainConfig, sessions: int) -> tuple[HeuristicPolicy, float]:
+    """Grid search on the training population: which dimensions move, and the deadband."""
+    people = SampledParticipant(ParticipantPopulation(TRAIN_POPULATION), 200)
+    best: tuple[float, HeuristicPolicy] | None = None
+    for mask in itertools.product((0, 1), repeat=4):
+        if not any(mask):
+            continue
+        for deadband in (1.0, 0.6):
+            up = tuple(int(m) for m in mask)
+            down = tuple(-int(m) for m in mask)
+            policy = HeuristicPolicy(
+                HeuristicConfig(up=up, down=down, deadband=deadband)  # type: ignore[arg-type]
+            )
+            tib = evaluate_time_in_band(policy, people, config, sessions=sessions, seed=11)
+            mean = float(np.mean(list(tib.values())))
+            if best is None or mean > best[0]:
+                best = (mean, policy)
+    assert best is not None
+    return best[1], best[0]
+
+
+def _row(name: str, tib: dict[Goal, float], exp02: dict[Goal, float], random_mean: float) -> None:
+    mean = float(np.mean(list(tib.values())))
+    cells = " ".join(f"{tib[g]:6.2f}" for g in Goal)
+    cells02 = " ".join(f"{exp02[g]:6.2f}" for g in Goal) if exp02 else " " * 20
+    print(f"   {name:<28} {cells} {mean:6.2f} {mean / random_mean:6.2f}x | {cells02}")
+
+
+def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
+    """Figure 3: time-in-band per goal on the held-out population."""
+    held_out_people = ParticipantPopulation(HELD_OUT_POPULATION)
+    held_out = SampledParticipant(held_out_people, 100)
+    policies: list[tuple[str, Policy]] = []
+    notes: list[str] = []
+
+    shipped = load_policy("default")
+    meta = getattr(shipped, "meta", {})
+    policies.append((f"GCRL shipped ({meta.get('steps', '?')} st)", shipped))
+    notes.append(
+        f"shipped GCRL: {meta.get('steps', '?')} training steps, "
+        f"{meta.get('train_wall_s', '?')} s wall on the 2-core shared machine, seed "
+        f"{meta.get('seed', '?')}"
+    )
+    train_people = SampledParticipant(ParticipantPopulation(TRAIN_POPULATION), 200)
+    for observation, her in (("rich", True), ("rich", False), ("paper", True), ("paper", False)):
+        variant = dataclasses.replace(
+            config,
+            steps=args.variant_steps,
+            observation=observation,
+            eval_every=10 * args.variant_steps,
+            checkpoint_every=10 * args.variant_steps,
+            dqn=dataclasses.replace(config.dqn, her=her),
+        )
+        out = f"/tmp/regard-bench-gcrl/{observation}-{'her' if her else 'noher'}"
+        started = time.perf_counter()
+        result = Trainer(variant, train_people, out).train(resume=False)
+        wall = time.perf_counter() - started
+        name = f"GCRL {observation} {'HER' if her else 'no HER'} ({args.variant_steps} st)"
+        policies.append((name, load_policy(result.policy_path)))
+        notes.append(f"{name}: trained in {wall:.0f} s wall")
+
+    qenv = make_env(train_people, max_episode_steps=config.episode_steps, initial_levels="random")
+    started = time.perf_counter()
+    qtable = train_qlearning(qenv, args.qlearning_steps, seed=0)
+    wall = time.perf_counter() - started
+    notes.append(f"Q-learning per goal: {args.qlearning_steps} steps in {wall:.0f} s")
+    policies.append((f"Q-learning per goal ({args.qlearning_steps} st)", qtable))
+    heuristic, train_score = tune_heuristic(config, args.tune_sessions)
+    c = heuristic.config
+    notes.append(
+        f"heuristic tuned on population 0: up {c.up} down {c.down} deadband {c.deadband} "
+        f"(training-population mean {train_score:.2f})"
+    )
+    policies.append(("heuristic, default rules", HeuristicPolicy()))
+    policies.append(("heuristic, tuned", heuristic))
+    policies.append(("random (baseline)", RandomPolicy(seed=0)))
+
+    results: list[tuple[str, dict[Goal, float], dict[Goal, float]]] = []
+    for name, policy in policies:
+        tib = evaluate_time_in_band(policy, held_out, config, sessions=args.sessions, seed=1234)
+        exp02: dict[Goal, float] = {}
+        if args.exp02 > 0:
+            ex = evaluate(policy, held_out_people, EXPERIMENT_02, args.exp02, seed=5)
+            for row in ex.summaries():
+                if row.phase.endswith("/active"):
+                    exp02[Goal[{"LGM": "LOW", "MGM": "MEDIUM", "HGM": "HIGH"}[row.goal]]] = (
+                        row.time_in_band
+                    )
+        results.append((name, tib, exp02))
+    random_mean = float(np.mean(list(results[-1][1].values())))
+    print(
+        f"3. time in band on held-out population {HELD_OUT_POPULATION} "
+        f"({args.sessions} episodes per goal; Experiment 02 n = {args.exp02})"
+    )
+    print(
+        f"   {'policy':<28} {'low':>6} {'medium':>6} {'high':>6} {'mean':>6} {'vs rnd':>7} |"
+        f"  Exp 02 low/medium/high"
+    )
+    for name, tib, exp02 in results:
+        _row(name, tib, exp02, random_mean)
+    for note in notes:
+        print(f"   - {note}")
+
+
+def bench_personalisation(args: argparse.Namespace, config: TrainConfig) -> None:
+    """Figure 4: steps to 80 % on new people, starting from the shipped policy."""
+    shipped = load_policy("default")
+    people = ParticipantPopulation(HELD_OUT_POPULATION)
+    print("4. personalisation of the shipped policy on held-out people (target 0.80 mean)")
+    minutes: list[float] = []
+    for i in range(args.personalize):
+        result = personalize(
+            shipped,  # type: ignore[arg-type]
+            people(100 + i),
+            config,
+            max_steps=args.personalize_steps,
+            eval_every=max(100, args.personalize_steps // 6),
+            seed=i,
+        )
+        start, end = result.curve[0][1], result.curve[-1][1]
+        if result.steps_to_target is None or result.minutes_to_target is None:
+            reached = f"not reached in {args.personalize_steps} steps"
+        else:
+            reached = (
+                f"{result.steps_to_target} steps = {result.minutes_to_target:.1f} simulated min "
+                f"({result.minutes_to_target / PAPER_ONLINE_MINUTES:.3f} of 000's 450 min)"
+            )
+            minutes.append(result.minutes_to_target)
+        print(f"   person p{100 + i}: {start:.2f} -> {end:.2f}; {reached}")
+    if minutes:
+        print(
+            f"   reached by {len(minutes)}/{args.personalize}; median {np.median(minutes):.1f} "
+            f"simulated min vs 000's {PAPER_ONLINE_MINUTES:.0f} min"
+        )
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small budgets everywhere")
+    parser.add_argument("--env-steps", type=int, default=3000)
+    parser.add_argument("--train-steps", type=int, default=2000)
+    parser.add_argument("--variant-steps", type=int, default=8000)
+    parser.add_argument("--qlearning-steps", type=int, default=20000)
+    parser.add_argument("--sessions", type=int, default=10, help="evaluation episodes per goal")
+    parser.add_argument("--tune-sessions", type=int, default=4)
+    parser.add_argument("--exp02", type=int, default=30, help="Experiment 02 sessions")
+    parser.add_argument("--personalize", type=int, default=2, help="people to personalise on")
+    parser.add_argument("--personalize-steps", type=int, default=1200)
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.env_steps, args.train_steps, args.variant_steps = 500, 500, 1000
+        args.qlearning_steps, args.sessions, args.tune_sessions = 3000, 3, 2
+        args.exp02, args.personalize, args.personalize_steps = 6, 1, 300
+    config = load_train_config()
+    sections: list[Callable[[], None]] = [
+        lambda: bench_env(args.env_steps),
+        lambda: bench_training(args.train_steps, config),
+        lambda: bench_policies(args, config),
+        lambda: bench_personalisation(args, config),
+    ]
+    for section in sections:
+        started = time.perf_counter()
+        section()
+        print(f"   ({time.perf_counter() - started:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
