@@ -1,6 +1,8 @@
 """Runtime benchmark: a 10-minute simulated session with 10 people, and the loop on a wall clock.
 
-Run as ``python -m bench.runtime [--minutes M] [--wall-seconds S] [--speed K]``.
+Run as ``python -m bench.runtime [--minutes M] [--wall-seconds S] [--speed K]``; the default
+run (4 minutes of session, about a minute on the shared 2-core machine) keeps within the
+benchmark budget, ``--minutes 10`` gives the issue's 10-minute figure.
 
 1. **Simulated clock**: the whole system (``sim:crowd``: ten people walking through the
    camera's view at all times, plus the seated participant the policy modulates) for
@@ -31,7 +33,7 @@ def _rss_mib() -> float:
 
 
 def simulated(minutes: float, out: Path) -> None:
-    """The 10-minute simulated session."""
+    """The simulated session of ``minutes`` with ten people in view."""
     baseline_rss = _rss_mib()
     cfg = SessionConfig(
         source="sim:crowd",
@@ -100,13 +102,14 @@ def wall(seconds: float, speed: float) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--minutes", type=float, default=10.0, help="simulated session length")
-    parser.add_argument("--wall-seconds", type=float, default=30.0, help="wall-clock run length")
+    parser.add_argument("--minutes", type=float, default=4.0, help="simulated session length")
+    parser.add_argument("--wall-seconds", type=float, default=20.0, help="wall-clock run length")
     parser.add_argument("--speed", type=float, default=4.0, help="wall-clock speed-up")
     args = parser.parse_args()
     logging.basicConfig(level=logging.ERROR)
     with tempfile.TemporaryDirectory() as out:
         simulated(args.minutes, Path(out))
+    print(flush=True)
     wall(args.wall_seconds, args.speed)
 
 
