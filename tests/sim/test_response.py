@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from regard.config import load_toml_section
+from regard.errors import ConfigError
 from regard.sim.response import (
     SeatedParticipantParams,
     attraction,
@@ -65,3 +68,18 @@ def test_attraction_is_monotone_and_bounded(d1: float, d2: float) -> None:
 def test_logistic_does_not_overflow() -> None:
     assert logistic(0.0) == 0.5
     assert logistic(-1e6) == 0.0 and logistic(1e6) == 1.0
+
+
+def test_parameters_load_from_toml(tmp_path: Path) -> None:
+    path = tmp_path / "person.toml"
+    path.write_text(
+        "[participant]\nthreshold = 0.3\nsensitivity = [1.0, 0.5, 2.0, 0.5]\n"
+        "[participant.dropout]\nblink_rate_per_min = 17.0\n",
+        encoding="utf-8",
+    )
+    params = load_toml_section(SeatedParticipantParams, path, "participant")
+    assert params.threshold == 0.3 and params.sensitivity == (1.0, 0.5, 2.0, 0.5)
+    assert params.dropout.blink_rate_per_min == 17.0
+    path.write_text("[participant]\nthreshold = 5.0\n", encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"threshold=5.0 is outside its allowed range"):
+        load_toml_section(SeatedParticipantParams, path, "participant")
