@@ -86,3 +86,19 @@ def test_the_spread_is_configurable(seed: int) -> None:
 def test_bad_population_arguments(call: object, message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         call()  # type: ignore[operator]
+
+
+def test_zero_intensity_silences_and_full_intensity_holds_most_people(seed: int) -> None:
+    """000 §IV-B: low intensity suppresses robot gaze to near zero, high sustains it."""
+    population = ParticipantPopulation(seed)
+    quiet, loud = [], []
+    for i in range(30):
+        for levels, shares in ((BehaviorLevels(0, 0, 0, 0), quiet),
+                               (BehaviorLevels(2, 4, 10, 10), loud)):
+            p = population(i)
+            samples = [s for k in range(20) for s in p.respond(levels, 3.0 * k, 3.0)]
+            valid = [s for s in samples if s.valid]
+            shares.append(sum(s.aoi is not None and s.aoi.startswith("robot") for s in valid)
+                          / len(valid))
+    assert np.mean(np.array(quiet) < 0.05) >= 0.9, quiet
+    assert np.mean(np.array(loud) > 0.75) >= 0.8, loud
