@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import subprocess
@@ -11,6 +12,8 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from regard.behavior.modulation.heuristic import HeuristicPolicy
 from regard.behavior.modulation.policy import Observation
@@ -312,3 +315,26 @@ def test_session_drives_pepper_over_qi_and_restores_it_on_exit(tmp_path: Path) -
         assert naoqi.services["ALAutonomousLife"].state == "solitary"  # restored on exit
         assert naoqi.services["ALBasicAwareness"].enabled is True
         assert naoqi.calls_to("ALMotion", "rest")
+
+
+@settings(max_examples=8, deadline=None)
+@given(
+    camera_hz=st.sampled_from([5.0, 10.0, 15.0, 30.0]),
+    animation_hz=st.sampled_from([20.0, 50.0, 100.0]),
+    step_s=st.sampled_from([0.5, 1.0, 3.0]),
+    duration_s=st.floats(1.0, 6.0),
+)
+def test_each_stage_runs_at_its_own_rate_without_drift(
+    camera_hz: float, animation_hz: float, step_s: float, duration_s: float
+) -> None:
+    cfg = _config(
+        duration_s=duration_s,
+        camera_hz=camera_hz,
+        animation_hz=animation_hz,
+        step_s=step_s,
+        record=False,
+    )
+    ticks = Session(cfg).run().ticks
+    assert ticks["source"] == math.floor(duration_s * camera_hz + 1e-9) + 1
+    assert ticks["robot"] == ticks["animation"] == math.floor(duration_s * animation_hz + 1e-9) + 1
+    assert ticks["modulation"] == math.floor(duration_s / step_s + 1e-9) + 1

@@ -433,7 +433,7 @@ class Session:
         while not self._stop.is_set():
             due = [k * p for k, p in zip(ticks, periods, strict=True)]
             t = min(due)
-            if t > duration:
+            if t > duration + 1e-9:  # k * period may overshoot by an ulp
                 break
             self.clock.sleep_until(t)
             for i, stage in enumerate(stages):
