@@ -13,7 +13,7 @@ from regard.behavior.modulation.env import GazeModulationEnv, make_env
 from regard.behavior.modulation.goals import Goal
 from regard.behavior.modulation.schedules import GoalSequence, RandomGoals
 from regard.errors import ConfigError
-from regard.types import BehaviorLevels
+from regard.types import BehaviorLevels, GazeSample
 from tests.behavior.modulation.doubles import FractionEstimator, ScriptedParticipant
 
 
@@ -158,3 +158,20 @@ def test_one_dimension_delta_changes_only_that_level() -> None:
     env.reset(seed=0)
     env.step(delta_to_action((0, 0, 1, 0)))
     assert env.levels == BehaviorLevels(1, 2, 6, 5)
+
+
+class _Glitchy(ScriptedParticipant):
+    """Emits a sample with a NaN time in every interval."""
+
+    def respond(self, behavior: BehaviorLevels, t: float, dt: float) -> list[GazeSample]:
+        samples = super().respond(behavior, t, dt)
+        return [GazeSample(t=float("nan"), person_id="p", aoi="robot_head"), *samples]
+
+
+def test_bad_samples_are_dropped_and_counted_not_raised() -> None:
+    env = GazeModulationEnv(_Glitchy(), goal_schedule=Goal.LOW)
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(KEEP)
+    assert env.loop.estimator.stats.bad_time == 4  # type: ignore[attr-defined]
+    assert 0.0 <= env.score <= 100.0

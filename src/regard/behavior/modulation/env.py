@@ -33,7 +33,7 @@ from regard.behavior.modulation.actions import (
     N_ACTIONS,
     apply_action,
 )
-from regard.behavior.modulation.goals import Goal, GoalBands, one_hot, parse_goal
+from regard.behavior.modulation.goals import Goal, GoalBands, parse_goal
 from regard.behavior.modulation.loop import GazeLoop, ScoreEstimator
 from regard.behavior.modulation.reward import (
     GOAL_DIM,
@@ -59,6 +59,11 @@ OBSERVATION_MODES: tuple[str, ...] = ("paper", "rich")
 
 F32 = npt.NDArray[np.float32]
 
+# Levels start at 0 on every dimension (BEHAVIOR_BOUNDS), so scaling is a division.
+_SPAN: tuple[float, ...] = tuple(
+    float(hi - lo) for lo, hi in zip(LEVEL_LOW, LEVEL_HIGH, strict=True)
+)
+
 
 def observation_size(mode: str) -> int:
     """Length of the ``observation`` entry in ``mode``."""
@@ -78,19 +83,29 @@ def build_observation(
     goal: Goal,
     bands: GoalBands,
 ) -> dict[str, F32]:
-    """The env's Dict observation from the loop's state (used by the runtime too)."""
-    category = one_hot(bands.category(score))
+    """The env's Dict observation from the loop's state (used by the runtime too).
+
+    Built from plain Python floats with one array per entry: this runs on every step.
+    """
+    category = [0.0, 0.0, 0.0]
+    category[bands.category(score)] = 1.0
     if mode == "paper":
         observation = category
     elif mode == "rich":
-        scaled = (np.asarray(levels.as_tuple()) - LEVEL_LOW) / (LEVEL_HIGH - LEVEL_LOW)
-        observation = np.concatenate(
-            [category, scaled, [score / 100.0, previous_score / 100.0]]
-        ).astype(np.float32)
+        head, navigation, gesture, volume = levels.as_tuple()
+        observation = [
+            *category,
+            head / _SPAN[0],
+            navigation / _SPAN[1],
+            gesture / _SPAN[2],
+            volume / _SPAN[3],
+            min(max(score / 100.0, 0.0), 1.0),
+            min(max(previous_score / 100.0, 0.0), 1.0),
+        ]
     else:
         raise ConfigError(f"unknown observation mode {mode!r}; use one of {OBSERVATION_MODES}")
     return {
-        "observation": np.clip(observation, 0.0, 1.0).astype(np.float32),
+        "observation": np.array(observation, dtype=np.float32),
         "achieved_goal": achieved_goal_vector(previous_score, score, bands),
         "desired_goal": desired_goal_vector(goal, bands),
     }
@@ -200,9 +215,7 @@ class GazeModulationEnv(gym.Env[dict[str, Any], int]):
         self.goal = self._current_goal()
         return self._observation(), self._info()
 
-    def step(
-        self, action: int
-    ) -> tuple[dict[str, Any], float, bool, bool, dict[str, Any]]:
+    def step(self, action: int) -> tuple[dict[str, Any], float, bool, bool, dict[str, Any]]:
         """Apply ``action``, hold the levels for ``step_s``, score and reward (000 eq. (4))."""
         levels = apply_action(self.loop.levels, _action_index(action))
         self.loop.hold(levels, self.step_s)

@@ -11,7 +11,6 @@ the levels to the robot first.
 from __future__ import annotations
 
 import logging
-import math
 from collections.abc import Sequence
 from typing import Any, Protocol
 
@@ -61,8 +60,6 @@ class GazeLoop:
     score, previous_score
         The latest smoothed DGEI score and the one before the last interval, 0-100 (0 until the
         estimator has produced a score).
-    dropped
-        Samples dropped so far because their time was not finite.
     """
 
     def __init__(
@@ -88,7 +85,6 @@ class GazeLoop:
         self.t = 0.0
         self.score = 0.0
         self.previous_score = 0.0
-        self.dropped = 0
         self._origin = 0.0
 
     def reset(self, rng: np.random.Generator, levels: BehaviorLevels | None = None) -> float:
@@ -107,7 +103,8 @@ class GazeLoop:
     def hold(self, levels: BehaviorLevels, duration_s: float) -> list[Any]:
         """Hold ``levels`` for ``duration_s`` seconds; return the estimator's new scores.
 
-        Samples with a non-finite time are dropped and counted in :attr:`dropped`.
+        Bad samples (a time that is not finite or goes backwards) are the estimator's to drop
+        and count (``DGEI.stats``); the loop passes the participant's samples on unfiltered.
         """
         self.levels = levels
         if self.robot is not None:
@@ -117,11 +114,7 @@ class GazeLoop:
         if self.clock is not None:
             self.clock.sleep_until(self._origin + self.t + duration_s)
         samples = self.participant.respond(levels, self.t, duration_s)
-        good = [s for s in samples if math.isfinite(s.t)]
-        if len(good) != len(samples):
-            self.dropped += len(samples) - len(good)
-            logger.debug("dropped %d samples without a finite time", len(samples) - len(good))
-        scores = self.estimator.update_many(good)
+        scores = self.estimator.update_many(samples)
         self.t += duration_s
         self.previous_score = self.score
         if scores:

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from regard.behavior.modulation.goals import Goal, GoalBands, one_hot
+from regard.behavior.modulation.goals import Goal, GoalBands
 
 __all__ = [
     "GOAL_DIM",
@@ -92,19 +92,17 @@ def achieved_goal_vector(
     previous: float, current: float, bands: GoalBands
 ) -> npt.NDArray[np.float32]:
     """The achieved goal after a step: the category of ``current`` and both scores / 100."""
-    vector = np.zeros(GOAL_DIM, dtype=np.float32)
-    vector[: len(Goal)] = one_hot(bands.category(current))
-    vector[len(Goal)] = previous / 100.0
-    vector[len(Goal) + 1] = current / 100.0
-    return vector
+    values = [0.0, 0.0, 0.0, previous / 100.0, current / 100.0]
+    values[bands.category(current)] = 1.0
+    return np.array(values, dtype=np.float32)
 
 
 def desired_goal_vector(goal: Goal | int, bands: GoalBands) -> npt.NDArray[np.float32]:
     """The desired goal of ``goal``: its one-hot and its midpoint G* / 100 twice."""
-    vector = np.zeros(GOAL_DIM, dtype=np.float32)
-    vector[: len(Goal)] = one_hot(goal)
-    vector[len(Goal) :] = bands.midpoint(goal) / 100.0
-    return vector
+    midpoint = bands.midpoint(goal) / 100.0
+    values = [0.0, 0.0, 0.0, midpoint, midpoint]
+    values[int(goal)] = 1.0
+    return np.array(values, dtype=np.float32)
 
 
 def goal_reward(

@@ -157,12 +157,13 @@ def evaluate_time_in_band(
     """The greedy policy's time-in-band per goal, each goal for ``sessions`` episodes.
 
     Each episode starts at random levels (as training does), runs ``episode_steps`` steps and
-    scores the steps after ``eval_settle_steps``.
+    scores the steps after ``eval_settle_steps``. The policy sees the observation mode it was
+    trained on (its ``observation_mode``), else the config's.
     """
     env = make_env(
         participant,
         max_episode_steps=config.episode_steps,
-        observation=config.observation,
+        observation=str(getattr(policy, "observation_mode", config.observation)),
         step_s=config.step_s,
         bands=config.bands,
         initial_levels="random" if config.initial_levels == "random" else None,
