@@ -96,6 +96,15 @@ def test_motor_frame_goes_to_set_angles_within_limits(
     assert speed == pytest.approx(0.2)
 
 
+def test_still_head_sends_nothing(naoqi: StandInNaoqi, robot: PepperRobot) -> None:
+    for i in range(10):
+        robot.apply_motor_frame(MotorFrame(i * 0.01, {"HeadYaw": 0.2 + 0.0001 * i}))
+    robot.apply_motor_frame(MotorFrame(0.1, {"HeadYaw": 0.25}))
+    robot.wait()
+    sent = [c.args[1][0] for c in naoqi.calls_to("ALMotion", "setAngles")]
+    assert sent == pytest.approx([0.2, 0.25])
+
+
 def test_nan_and_foreign_dofs_are_skipped(naoqi: StandInNaoqi, robot: PepperRobot) -> None:
     before = len(naoqi.calls_to("ALMotion", "setAngles"))
     result = robot.apply_motor_frame(MotorFrame(0.0, {"HeadYaw": math.nan, "jaw": 0.2}))

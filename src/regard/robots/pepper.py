@@ -70,6 +70,9 @@ class PepperConfig:
         ``(motor-frame DOF, NAOqi joint, sign)`` triples. The ``pepper`` robot model of
         :mod:`regard.animation.model` already names its DOFs ``HeadYaw``/``HeadPitch`` in NAOqi's
         signs (pitch positive down), hence the identity default.
+    head_deadband_rad
+        A head command closer than this to the last one sent (every joint, rad) is not sent:
+        the 100 Hz animation loop then costs no network traffic while the head holds still.
     retry_initial_s, retry_max_s
         Reconnection backoff: first wait and cap, seconds (doubling in between).
     pending_limit
@@ -85,6 +88,7 @@ class PepperConfig:
         ("HeadYaw", "HeadYaw", 1.0),
         ("HeadPitch", "HeadPitch", 1.0),
     )
+    head_deadband_rad: float = 0.002
     retry_initial_s: float = 0.5
     retry_max_s: float = 8.0
     pending_limit: int = 64
@@ -111,6 +115,10 @@ class PepperConfig:
             raise ConfigError(
                 f"PepperConfig needs 0 < retry_initial_s <= retry_max_s, got "
                 f"{self.retry_initial_s} and {self.retry_max_s}"
+            )
+        if not 0.0 <= self.head_deadband_rad <= 0.1:
+            raise ConfigError(
+                f"PepperConfig.head_deadband_rad={self.head_deadband_rad} is outside 0..0.1 rad"
             )
         if self.pending_limit < 1:
             raise ConfigError(f"PepperConfig.pending_limit={self.pending_limit} must be >= 1")
@@ -311,6 +319,11 @@ class PepperRobot:
         if "HeadPitch" in targets:
             self._frame_pitch = targets["HeadPitch"]
         names, angles = self._head_command(yaw, self._frame_pitch)
+        if all(
+            abs(angle - self._positions.get(name, math.inf)) < self.config.head_deadband_rad
+            for name, angle in zip(names, angles, strict=True)
+        ):
+            return CommandResult(True, "head already there")
         try:
             self._send(
                 self._motion.setAngles(names, angles, self.config.head_speed_fraction, _async=True)
