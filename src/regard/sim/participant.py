@@ -132,6 +132,11 @@ class SeatedParticipant:
             (math.radians(r.half_width_deg), math.radians(r.half_height_deg)) for r in ordered
         ]
         self._label_names = _ORDER
+        # Per AOI: (yaw centre, yaw half-width, pitch centre, pitch half-height), radians.
+        self._region = tuple(
+            (cy, hy, cp, hp)
+            for (cy, cp), (hy, hp) in zip(self._centre, self._half, strict=True)
+        )
         self._noise_rad = math.radians(self.params.fixation.noise_deg)
         self._weights = tuple(float(w) for w in self.params.sensitivity)
         fix = self.params.fixation
@@ -409,7 +414,7 @@ class SeatedParticipant:
                 aoi = _SCREEN
             else:
                 aoi = _HEAD if (u - stay) / (1.0 - stay) < self._p_head else _BODY
-        (cy, cp), (hy, hp) = self._centre[aoi], self._half[aoi]
+        cy, hy, cp, hp = self._region[aoi]
         yaw = cy + hy * (2.0 * uniform() - 1.0)
         pitch = cp + hp * (2.0 * uniform() - 1.0)
         slope, intercept, mu, sigma, min_s = self._fk
@@ -429,9 +434,13 @@ class SeatedParticipant:
         # The fixation sequence continues from the last call: [previous, current, new ...].
         fixations = [self._prev, self._cur]
         cur = self._cur
-        while self._next_onset < t1:
-            cur, self._next_onset = self._next_fixation(self._next_onset, cur)
-            fixations.append(cur)
+        nxt = self._next_onset
+        next_fixation = self._next_fixation
+        append = fixations.append
+        while nxt < t1:
+            cur, nxt = next_fixation(nxt, cur)
+            append(cur)
+        self._next_onset = nxt
         self._prev, self._cur = fixations[-2], cur
 
         rate = self.rate_hz
@@ -467,9 +476,8 @@ class SeatedParticipant:
             yaw.extend(repeat(y1, m))
             pitch.extend(repeat(p1, m))
             aoi.extend(repeat(labels[target], m))
-        noise = self._angle_noise(2 * n)
-        yaw = list(map(add, yaw, noise[:n]))
-        pitch = list(map(add, pitch, noise[n:]))
+        yaw = list(map(add, yaw, self._angle_noise(n)))
+        pitch = list(map(add, pitch, self._angle_noise(n)))
         # Wrong labels: a Bernoulli process over the sample grid, walked by geometric gaps.
         while self._next_flip < k1:
             i = self._next_flip - k0
@@ -491,7 +499,7 @@ class SeatedParticipant:
                 aoi[i0:i1] = repeat(None, m)
                 valid[i0:i1] = repeat(False, m)
                 confidence[i0:i1] = repeat(0.0, m)
-        lost = n - sum(valid)
+        lost = n - sum(valid) if drops else 0
         self.n_samples += n
         self.n_dropped += lost
         return make_samples(ts, self.person_id, yaw, pitch, aoi, confidence, valid)
@@ -519,6 +527,8 @@ class SeatedParticipant:
 
     def _dropouts(self, t0: float, t1: float) -> list[tuple[float, float]]:
         """Blink and face-loss intervals overlapping [t0, t1) (Poisson arrivals)."""
+        if self._next_blink >= t1 and self._next_loss >= t1 and self._drop_until <= t0:
+            return []
         dp = self.params.dropout
         drops: list[tuple[float, float]] = []
         if self._drop_until > t0:
