@@ -117,3 +117,12 @@ def test_several_levels_are_held_in_turn(tmp_path: Path) -> None:
     rows = [line for line in result.output.splitlines() if "│" in line and "," in line]
     assert [r.split("│")[2].strip() for r in rows] == ["0,0,0,0"] * 2 + ["2,4,10,10"] * 2
     assert len(read_gaze_samples(tmp_path / "cycle.csv")) == 360
+
+
+def test_a_robot_that_looks_at_people_gets_asked_for_help(tmp_path: Path) -> None:
+    """002's customer asks once the robot looks at them; a still robot is never asked."""
+    args = ["sim", "scene", "shop", "--seconds", "25", "--out", str(tmp_path / "s.csv")]
+    looking = CliRunner().invoke(build_app(), [*args, "--look-at-nearest"])
+    still = CliRunner().invoke(build_app(), args)
+    assert looking.exit_code == still.exit_code == 0
+    assert "can you help me" in looking.output and "can you help me" not in still.output

@@ -7,7 +7,8 @@ gaze shares and the DGEI 2.0 score every ``--every`` seconds and writes the samp
 CSV that ``regard dgei`` reads.
 
 ``regard sim scene NAME --seconds 60`` runs a scene (``reading``, ``shop``, ``crowd``) with a
-still robot, prints who came by and what they did, and writes each person's observed eye gaze as
+still robot (or, with ``--look-at-nearest``, one that looks at the nearest person it sees),
+prints who came by and what they did, and writes each person's observed eye gaze as
 a gaze CSV (AOI ``robot_head`` when the gaze points within ``--robot-cone`` degrees of the
 camera, ``elsewhere`` otherwise; rows without a visible face are dropouts).
 """
@@ -24,9 +25,10 @@ from rich.console import Console
 from rich.table import Table
 
 from regard.errors import RegardError
+from regard.sim.robot import RobotView
 from regard.types import BehaviorLevels, GazeSample, PersonObservation, is_robot_aoi
 
-__all__ = ["parse_levels", "register", "scene_samples"]
+__all__ = ["nearest_person_view", "parse_levels", "register", "scene_samples"]
 
 
 def parse_levels(text: str) -> BehaviorLevels:
@@ -68,6 +70,30 @@ def scene_samples(
         label = "robot_head" if on_robot else "elsewhere"
         out.append(GazeSample(o.t, o.person_id, o.gaze.yaw, o.gaze.pitch, label))
     return out
+
+
+def nearest_person_view(observations: list[PersonObservation]) -> RobotView | None:
+    """A robot view looking at the eyes of the nearest observed person (None: nobody seen).
+
+    A stand-in for the attention engine in ``regard sim scene --look-at-nearest``.
+    """
+    head = RobotView().head_position
+    best: tuple[float, float, float] | None = None
+    best_distance = math.inf
+    for o in observations:
+        if o.skeleton is None:
+            continue
+        eyes = (o.skeleton.joint("left_eye") + o.skeleton.joint("right_eye")) / 2.0
+        if not all(math.isfinite(v) for v in eyes):
+            continue
+        distance = math.hypot(float(eyes[0]), float(eyes[1]))
+        if distance < best_distance:
+            best_distance = distance
+            best = (float(eyes[0]), float(eyes[1]), float(eyes[2]))
+    if best is None:
+        return None
+    dx, dy, dz = best[0] - head[0], best[1] - head[1], best[2] - head[2]
+    return RobotView(head_yaw=math.atan2(dy, dx), head_pitch=math.atan2(dz, math.hypot(dx, dy)))
 
 
 def register(app: typer.Typer) -> None:
@@ -159,8 +185,12 @@ def register(app: typer.Typer) -> None:
         out: str = typer.Option(
             "sim_scene.csv", "--out", help="Gaze CSV to write (readable by regard dgei)."
         ),
+        look_at_nearest: bool = typer.Option(
+            False, "--look-at-nearest", help="Let the robot look at the nearest person it sees "
+            "(default: a still robot looking ahead)."
+        ),
     ) -> None:
-        """Run a scene with a still robot and report who came by and what they did."""
+        """Run a scene and report who came by and what they did."""
         from regard.perception.recorded import write_gaze_csv
         from regard.sim.scenes import build_scene
 
@@ -180,8 +210,11 @@ def register(app: typer.Typer) -> None:
         samples: list[GazeSample] = []
         events: list[tuple[float, str, str]] = []
         n_frames = round(seconds * fps)
+        view: RobotView | None = None
         for _ in range(n_frames):
-            observations = world.step()
+            observations = world.step(view)
+            if look_at_nearest:
+                view = nearest_person_view(observations)
             samples.extend(scene_samples(observations, math.radians(robot_cone)))
             for o in observations:
                 pid = o.person_id
