@@ -38,6 +38,12 @@ The response model, each mechanism a documented parameter of :class:`SeatedParti
    per-sample angular noise, blinks and lost faces (``valid=False``, a few percent of samples),
    rare wrong labels.
 
+The parameters and the pure functions of steps 1-4 live in :mod:`regard.sim.response`
+(re-exported here). Calibration, checked in ``tests/sim/test_dgei_bands.py`` through the real
+``regard.engagement.dgei`` (W = 3 s, gated fusion): for the median person, levels (0,0,0,0)
+score about 1, (1,2,4,4) about 45 (medium in about two windows out of three) and (2,4,10,10)
+about 90; most individuals of a population reach all three bands, at different levels.
+
 What it does not model: the video's content (its own salient moments), fatigue over a long
 session, the participant's speech or facial expression, any memory of the robot across
 sessions, and head movements as such (only where the gaze lands).
