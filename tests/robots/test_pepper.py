@@ -185,14 +185,35 @@ def test_missing_optional_services_are_left_alone() -> None:
         assert robot.rest().ok
 
 
-def test_connection_refused_is_a_failed_result() -> None:
+def test_connection_refused_is_a_failed_result_and_retried() -> None:
     with StandInNaoqi() as server:
         url = server.url
-    robot = PepperRobot(PepperConfig(url=url))
+    now = [0.0]
+    robot = PepperRobot(PepperConfig(url=url), monotonic=lambda: now[0])
     result = robot.connect()
     assert not result.ok
     assert f"cannot connect to {url}" in result.message
     assert not robot.apply_motor_frame(MotorFrame(0.0, {"HeadYaw": 0.0})).ok
+    with StandInNaoqi(listen=url) as late:  # the robot finishes booting
+        now[0] = 1.0
+        assert robot.apply_motor_frame(MotorFrame(1.0, {"HeadYaw": 0.1})).ok
+        assert late.calls_to("ALAutonomousLife", "setState")[0].args == ("disabled",)
+        robot.rest()
+
+
+def test_rest_after_a_dropped_connection_reconnects_to_restore(naoqi: StandInNaoqi) -> None:
+    robot = PepperRobot(PepperConfig(url=naoqi.url))
+    robot.connect()
+    naoqi.close()
+    for _ in range(50):
+        if not robot.connected:
+            break
+        robot.wait(0.02)
+    with StandInNaoqi(listen=naoqi.url) as again:
+        again.services["ALAutonomousLife"].state = "disabled"  # as regard left it
+        assert robot.rest().ok
+        # the saved state is the one from before regard took over, not the rebooted one
+        assert again.services["ALAutonomousLife"].state == "solitary"
 
 
 def test_lost_connection_retries_with_backoff(naoqi: StandInNaoqi) -> None:

@@ -180,6 +180,7 @@ class PepperRobot:
         self._next_retry = 0.0
         self._backoff = self.config.retry_initial_s
         self._message = "not connected"
+        self._attempted = False
         self.errors = 0
         """Commands that failed (lost connection, refused call) since construction."""
 
@@ -193,7 +194,11 @@ class PepperRobot:
         return self._session is not None and bool(self._session.isConnected())
 
     def connect(self) -> CommandResult:
-        """Connect, take the head from autonomous life and awareness, wake up, stiffen the head."""
+        """Connect, take the head from autonomous life and awareness, wake up, stiffen the head.
+
+        A failure is returned, not raised; later commands retry with backoff.
+        """
+        self._attempted = True
         try:
             session = self._session_factory()
             session.connect(self.config.url)
@@ -255,7 +260,7 @@ class PepperRobot:
             self._session = None
             self._schedule_retry()
             return False
-        if self._saved is None or self._monotonic() < self._next_retry:
+        if not self._attempted or self._monotonic() < self._next_retry:
             return False
         return self.connect().ok
 
@@ -384,9 +389,15 @@ class PepperRobot:
         return CommandResult(True)
 
     def rest(self) -> CommandResult:
-        """Return to the start position, rest, and restore life, awareness and volume."""
+        """Return to the start position, rest, and restore life, awareness and volume.
+
+        After a lost connection one reconnection is tried at once, so that the robot is not
+        left with its autonomous life switched off.
+        """
+        if not self.connected and self._saved is not None:
+            self.connect()
         if not self.connected:
-            return CommandResult(False, "not connected: nothing to restore")
+            return CommandResult(False, f"not connected: nothing restored ({self._message})")
         try:
             self.wait()
             self._tts.stopAll()
