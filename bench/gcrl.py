@@ -174,7 +174,11 @@ def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
             observation=observation,
             eval_every=10 * args.variant_steps,
             checkpoint_every=10 * args.variant_steps,
-            dqn=dataclasses.replace(config.dqn, her=her),
+            dqn=dataclasses.replace(
+                config.dqn,
+                her=her,
+                learning_starts=min(config.dqn.learning_starts, args.variant_steps // 5),
+            ),
         )
         out = f"/tmp/regard-bench-gcrl/{observation}-{'her' if her else 'noher'}"
         started = time.perf_counter()
@@ -238,6 +242,7 @@ def bench_personalisation(args: argparse.Namespace, config: TrainConfig) -> None
             shipped,  # type: ignore[arg-type]
             people(100 + i),
             config,
+            eval_participant=ParticipantPopulation(HELD_OUT_POPULATION)(100 + i),
             max_steps=args.personalize_steps,
             eval_every=max(100, args.personalize_steps // 6),
             seed=i,

@@ -9,6 +9,7 @@ the policy reaches the target time-in-band on that person.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import logging
 from dataclasses import dataclass
@@ -69,6 +70,8 @@ def personalize(
     eval_sessions: int = 3,
     epsilon: float = 0.05,
     seed: int = 0,
+    learning_rate: float | None = None,
+    eval_participant: Participant | None = None,
 ) -> PersonalizationResult:
     """Fine-tune ``policy`` online on ``participant`` until it reaches ``target``.
 
@@ -93,6 +96,13 @@ def personalize(
         Constant exploration rate while fine-tuning, 0-1.
     seed
         Seeds the model, the sessions and the evaluations.
+    learning_rate
+        Adam step size while fine-tuning; default a fifth of the config's, so that the first
+        few hundred transitions of one person do not wash out what the population taught.
+    eval_participant
+        The same person for the evaluation sessions, as a separate object (a participant's
+        session time only runs forwards, and training and evaluation interleave); default a
+        deep copy of ``participant``.
     """
     if not 0.0 < target <= 1.0:
         raise ConfigError(f"personalize target={target} is outside (0, 1]")
@@ -101,12 +111,22 @@ def personalize(
             f"personalize needs max_steps, eval_every and eval_sessions >= 1, got "
             f"{max_steps}, {eval_every}, {eval_sessions}"
         )
+    evaluated = eval_participant
+    if evaluated is None:
+        try:
+            evaluated = copy.deepcopy(participant)
+        except TypeError as exc:
+            raise ConfigError(
+                "personalize could not copy the participant for evaluation; pass "
+                "eval_participant (the same person as a separate object)"
+            ) from exc
     if policy.observation_mode != config.observation:
         config = dataclasses.replace(config, observation=policy.observation_mode)
     dqn_config = dataclasses.replace(
         config.dqn,
         exploration_initial_eps=epsilon,
         exploration_final_eps=epsilon,
+        learning_rate=config.dqn.learning_rate / 5.0 if learning_rate is None else learning_rate,
         learning_starts=min(config.dqn.learning_starts, max(config.episode_steps * 5, 1)),
         net_arch=tuple(w.shape[0] for w, _ in policy.layers[:-1]),
     )
@@ -125,7 +145,7 @@ def personalize(
 
     def score(current: MLPQPolicy, step: int) -> dict[Goal, float]:
         return evaluate_time_in_band(
-            current, participant, config, sessions=eval_sessions, seed=seed + 7_919 * (step + 1)
+            current, evaluated, config, sessions=eval_sessions, seed=seed + 7_919 * (step + 1)
         )
 
     initial = score(policy, 0)
