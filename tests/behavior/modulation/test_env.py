@@ -13,7 +13,8 @@ from regard.behavior.modulation.env import GazeModulationEnv, make_env
 from regard.behavior.modulation.goals import Goal
 from regard.behavior.modulation.schedules import GoalSequence, RandomGoals
 from regard.errors import ConfigError
-from regard.types import BehaviorLevels, GazeSample
+from regard.runtime.clock import WallClock
+from regard.types import BehaviorLevels, CommandResult, GazeSample
 from tests.behavior.modulation.doubles import FractionEstimator, ScriptedParticipant
 
 
@@ -175,3 +176,49 @@ def test_bad_samples_are_dropped_and_counted_not_raised() -> None:
         env.step(KEEP)
     assert env.loop.estimator.stats.bad_time == 4  # type: ignore[attr-defined]
     assert 0.0 <= env.score <= 100.0
+
+
+class _FakeWall:
+    """A wall clock whose sleeps are recorded instead of slept."""
+
+    def __init__(self) -> None:
+        self.now_s = 100.0
+        self.sleeps: list[float] = []
+
+    def monotonic(self) -> float:
+        return self.now_s
+
+    def sleep(self, seconds: float) -> None:
+        self.sleeps.append(seconds)
+        self.now_s += seconds
+
+
+class _Robot:
+    def __init__(self) -> None:
+        self.applied: list[BehaviorLevels] = []
+
+    def apply_behavior(self, levels: BehaviorLevels) -> CommandResult:
+        self.applied.append(levels)
+        return CommandResult(ok=len(self.applied) != 2, message="busy")
+
+
+def test_online_steps_wait_for_real_time_and_drive_the_robot() -> None:
+    fake = _FakeWall()
+    robot = _Robot()
+    env = GazeModulationEnv(
+        ScriptedParticipant(),
+        goal_schedule=Goal.HIGH,
+        estimator=FractionEstimator(),
+        clock=WallClock(monotonic=fake.monotonic, sleep=fake.sleep),
+        robot=robot,  # type: ignore[arg-type]
+    )
+    env.reset(seed=0)
+    env.step(80)
+    env.step(KEEP)
+    # The warm-up and each step last step_s of (fake) wall time, in order.
+    assert fake.sleeps == pytest.approx([3.0, 3.0, 3.0])
+    assert robot.applied == [
+        BehaviorLevels(),
+        BehaviorLevels(1, 3, 1, 1),
+        BehaviorLevels(1, 3, 1, 1),
+    ]
