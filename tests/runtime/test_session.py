@@ -248,6 +248,12 @@ def test_scene_session_streams_and_replay(tmp_path: Path) -> None:
     assert len(summary.people) > 1  # the participant and people of the scene
     assert sum(summary.states.values()) == pytest.approx(25.0, abs=0.2)
     rec = read_recording(path)
+    every_stream = {
+        "/gaze", "/observations", "/dgei", "/engagement", "/attention", "/selection",
+        "/goal", "/action", "/levels", "/motor",
+    }  # fmt: skip
+    assert set(rec.topics()) == every_stream
+    assert {"session", "engagement", "versions"} <= set(rec.metadata)
     n_frames = len(rec.of("/observations"))
     assert n_frames == summary.ticks["scene"]
     for topic in ("/engagement", "/attention", "/selection"):
