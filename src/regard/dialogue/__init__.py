@@ -1,1 +1,38 @@
-"""002's HRI model: engagement-timed turn taking and speech in and out."""
+"""002's HRI model: engagement-timed turn taking, offline intents, speech in and out.
+
+- :mod:`regard.dialogue.domain`: intents, prompts and catalogues from TOML (bundled: ``shop``).
+- :mod:`regard.dialogue.intents`: the offline intent matcher and its replaceable protocol.
+- :mod:`regard.dialogue.manager`: the turn-taking state machine, :class:`DialogueManager`.
+- :mod:`regard.dialogue.inputs`: :class:`DialogueInputs`, built from the engagement stage.
+"""
+
+from regard.dialogue.config import DialogueConfig
+from regard.dialogue.domain import CatalogueEntry, Domain, Intent, load_domain
+from regard.dialogue.inputs import DialogueInputs, inputs_from_engagement
+from regard.dialogue.intents import IntentMatch, IntentMatcher, MatcherConfig, PatternMatcher
+from regard.dialogue.manager import (
+    TRANSITIONS,
+    DialogueManager,
+    DialogueState,
+    Transition,
+    Utterance,
+)
+
+__all__ = [
+    "TRANSITIONS",
+    "CatalogueEntry",
+    "DialogueConfig",
+    "DialogueInputs",
+    "DialogueManager",
+    "DialogueState",
+    "Domain",
+    "Intent",
+    "IntentMatch",
+    "IntentMatcher",
+    "MatcherConfig",
+    "PatternMatcher",
+    "Transition",
+    "Utterance",
+    "inputs_from_engagement",
+    "load_domain",
+]
