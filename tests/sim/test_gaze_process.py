@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -103,3 +105,14 @@ def test_random_pool_is_a_deterministic_function_of_the_generator() -> None:
     assert draws_a[:7] == expected
     with pytest.raises(ConfigError, match="chunk=0"):
         RandomPool(np.random.default_rng(0), chunk=0)
+
+
+def test_fast_samples_are_genuine_gaze_samples() -> None:
+    (sample,) = make_samples([0.5], "p1", [0.1], [0.2], ["robot_head"], [0.9], [True])
+    reference = GazeSample(0.5, "p1", 0.1, 0.2, "robot_head", 0.9, True)
+    assert type(sample) is GazeSample and sample == reference
+    assert hash(sample) == hash(reference) and pickle.loads(pickle.dumps(sample)) == reference
+    assert repr(sample) == repr(reference)
+    assert dataclasses.replace(sample, t=1.0) == dataclasses.replace(reference, t=1.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        sample.aoi = "screen"  # type: ignore[misc]

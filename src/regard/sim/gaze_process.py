@@ -32,14 +32,14 @@ fixation duration on what is looked at.
 Speed: a 3-s step of 90 samples must cost well under 200 µs (issue 3). Random numbers are drawn
 by numpy in chunks (:class:`RandomPool`) and consumed as Python floats; the participant renders
 samples with plain lists (cheaper than a dozen small numpy calls at this size); and
-:func:`make_samples` builds the frozen :class:`~regard.types.GazeSample` values through their
-slot descriptors, about twice as fast as the dataclass ``__init__``, with equal values.
+:func:`make_samples` fills the frozen :class:`~regard.types.GazeSample` values as plain slot
+objects and retypes them, about three times as fast as the dataclass ``__init__``, with equal
+values.
 """
 
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from itertools import repeat
@@ -242,6 +242,37 @@ class RandomPool:
         return self._rng
 
 
+class _Draft:
+    """A mutable twin of :class:`GazeSample` with exactly its slots (see :func:`make_samples`)."""
+
+    # The order is GazeSample's field order: the memory layouts must match, so no sorting.
+    __slots__ = ("t", "person_id", "yaw", "pitch", "aoi", "confidence", "valid")  # noqa: RUF023
+    t: float
+    person_id: str
+    yaw: float
+    pitch: float
+    aoi: str | None
+    confidence: float
+    valid: bool
+
+
+def _retyping_works() -> bool:
+    """Whether a filled :class:`_Draft` can become a :class:`GazeSample` (same slot layout)."""
+    if _Draft.__slots__ != GazeSample.__slots__:  # pragma: no cover - regard.types changed
+        return False
+    draft = _Draft()
+    for name in _Draft.__slots__:
+        setattr(draft, name, None)
+    try:
+        draft.__class__ = GazeSample  # type: ignore[assignment]
+    except TypeError:  # pragma: no cover - only if regard.types changes GazeSample's layout
+        return False
+    return True
+
+
+_RETYPE = _retyping_works()
+
+
 def make_samples(
     t: Sequence[float],
     person_id: str,
@@ -253,19 +284,33 @@ def make_samples(
 ) -> list[GazeSample]:
     """Build many :class:`GazeSample` values quickly; equal to ``GazeSample(t, person_id, ...)``.
 
-    The frozen dataclass ``__init__`` routes every field through ``object.__setattr__``; creating
-    the objects empty and writing each slot column through its descriptor with ``map`` runs in C
-    and costs about 1 µs per sample instead of about 2 µs. All sequences must have the length of
-    ``t``.
+    The frozen dataclass ``__init__`` routes every field through ``object.__setattr__`` (about
+    2 µs per sample on the reference machine). Here each sample is filled as a :class:`_Draft`,
+    a plain class with the same ``__slots__``, whose attribute stores are the interpreter's fast
+    path, and then given its final class by ``__class__`` assignment, which CPython allows
+    between classes of identical slot layout (about 0.7 µs per sample). The result *is* a
+    ``GazeSample``: frozen, equal, hashable and picklable like one built by its constructor
+    (tested). Should ``GazeSample``'s layout ever change, the plain constructor is used. All
+    sequences must have the length of ``t``.
     """
     n = len(t)
     if not (len(yaw) == len(pitch) == len(aoi) == len(confidence) == len(valid) == n):
         raise ConfigError("make_samples needs sequences of equal length")
-    out = list(map(object.__new__, repeat(GazeSample, n)))
-    sink: deque[object] = deque(maxlen=0)
-    consume = sink.extend
-    slots = GazeSample.__dict__
-    columns = (t, repeat(person_id, n), yaw, pitch, aoi, confidence, valid)
-    for name, column in zip(GazeSample.__slots__, columns, strict=True):
-        consume(map(slots[name].__set__, out, column))
+    if not _RETYPE:  # pragma: no cover - see _retyping_works
+        return list(map(GazeSample, t, repeat(person_id), yaw, pitch, aoi, confidence, valid))
+    out: list[GazeSample] = []
+    append = out.append
+    draft = _Draft
+    final = GazeSample
+    for ti, yi, pi, ai, ci, vi in zip(t, yaw, pitch, aoi, confidence, valid, strict=True):
+        sample = draft()
+        sample.t = ti
+        sample.person_id = person_id
+        sample.yaw = yi
+        sample.pitch = pi
+        sample.aoi = ai
+        sample.confidence = ci
+        sample.valid = vi
+        sample.__class__ = final  # type: ignore[assignment]
+        append(sample)  # type: ignore[arg-type]
     return out
