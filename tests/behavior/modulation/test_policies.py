@@ -194,3 +194,16 @@ def test_qtable_untrained_keeps_and_learns_the_obvious_rule() -> None:
     # Below the high band the learned action raises the intensity, above the low band lowers it.
     assert sum(action_to_delta(policy.act(_obs(5.0, Goal.HIGH)))) >= 2
     assert sum(action_to_delta(policy.act(_obs(50.0, Goal.LOW)))) <= -2
+
+
+def test_qtable_equal_width_bins() -> None:
+    table = np.zeros((3, 5, 81))
+    table[2, 4, 7] = 1.0  # high goal, score bin 80-100
+    table[2, 0, 9] = 1.0  # high goal, score bin 0-20
+    policy = QTablePolicy(table)
+    assert policy.act(_obs(95.0, Goal.HIGH)) == 7
+    assert policy.act(_obs(100.0, Goal.HIGH)) == 7
+    assert policy.act(_obs(10.0, Goal.HIGH)) == 9
+    assert policy.act(_obs(50.0, Goal.HIGH)) == KEEP
+    with pytest.raises(ConfigError, match=r"shape \(3, n_states, 81\), got \(3, 5\)"):
+        QTablePolicy(np.zeros((3, 5)))

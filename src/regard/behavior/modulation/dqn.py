@@ -46,7 +46,10 @@ class DQNConfig:
     gradient_steps: int = 1
     """Gradient steps per update (>= 1)."""
     target_update_interval: int = 500
-    """Steps between target-network copies (>= 1)."""
+    """Steps between target-network updates (>= 1)."""
+    tau: float = 1.0
+    """Target update coefficient, 0-1: 1 copies the online network (DQN's hard update), a
+    small value with ``target_update_interval = 1`` is a Polyak average (steadier targets)."""
     exploration_fraction: float = 0.3
     """Fraction of training over which epsilon decays linearly, 0-1."""
     exploration_initial_eps: float = 1.0
@@ -67,6 +70,7 @@ class DQNConfig:
     def __post_init__(self) -> None:
         for name in (
             "gamma",
+            "tau",
             "exploration_fraction",
             "exploration_initial_eps",
             "exploration_final_eps",
@@ -148,6 +152,7 @@ def build_dqn(
         train_freq=config.train_freq,
         gradient_steps=config.gradient_steps,
         target_update_interval=config.target_update_interval,
+        tau=config.tau,
         exploration_fraction=config.exploration_fraction,
         exploration_initial_eps=config.exploration_initial_eps,
         exploration_final_eps=config.exploration_final_eps,
