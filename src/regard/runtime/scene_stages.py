@@ -142,7 +142,6 @@ class AttentionStage:
     def __init__(self, bus: Bus, rng: np.random.Generator, *, period_s: float) -> None:
         self.bus = bus
         self.period_s = period_s
-        self._rng = rng
         self._frames = bus.subscribe("/observations", maxlen=256)
         self.engine = AttentionEngine(rng=rng)
         self.machine = SelectionMachine()

@@ -84,7 +84,6 @@ class ParticipantSource:
         self.period_s = period_s
         self.outages = tuple(outages)
         self._on_data = on_data
-        self._rng = rng
         self._t: float | None = None
         self.samples = 0
         for participant in self.participants:
