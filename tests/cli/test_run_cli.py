@@ -128,3 +128,20 @@ def test_sigkill_of_regard_run_loses_at_most_the_last_second(tmp_path: Path) -> 
     assert not rec.complete
     assert {"/gaze", "/observations", "/motor", "/selection"} <= set(rec.topics())
     assert max(m.t for m in rec.messages) >= ran_s - 1.0
+
+
+def test_run_reads_a_toml_config_and_flags_override_it(tmp_path: Path) -> None:
+    config = tmp_path / "session.toml"
+    config.write_text(
+        '[session]\npolicy = "heuristic"\nduration_s = 30.0\ngoals = [[0.0, "medium"]]\n'
+        f'out_dir = "{tmp_path / "runs"}"\n'
+    )
+    code, out = _run("run", "--config", str(config), "--duration", "6")
+    assert code == 0, out
+    assert "6 s in" in out  # the flag won over the file's 30 s
+    assert "medium" in out
+    assert len(list((tmp_path / "runs").glob("*.mcap"))) == 1
+    config.write_text("[session]\nduraton_s = 3.0\n")
+    code, out = _run("run", "--config", str(config))
+    assert code == 2
+    assert "unknown field(s) duraton_s" in out
