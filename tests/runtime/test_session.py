@@ -140,6 +140,13 @@ def test_failing_stage_is_restarted_and_the_session_goes_on(tmp_path: Path) -> N
     assert len(rec.of("/action")) >= 25
 
 
+def test_a_session_that_is_not_run_can_be_closed(tmp_path: Path) -> None:
+    session = Session(_config(), recording=tmp_path / "unused.mcap")
+    session.close()
+    rec = read_recording(tmp_path / "unused.mcap")
+    assert rec.complete and not rec.messages and "session" in rec.metadata
+
+
 def test_goal_changed_through_the_api(tmp_path: Path) -> None:
     session = Session(_config(goals=((0.0, "low"), (20.0, "medium")), record=False))
     session.set_goal("high")

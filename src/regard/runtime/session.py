@@ -363,6 +363,11 @@ class Session:
         """Ask the loop to end after the current tick (thread- and signal-safe)."""
         self._stop.set()
 
+    def close(self) -> None:
+        """Close the recording of a session that will not be run (``run`` closes it itself)."""
+        if self.recorder is not None:
+            self.recorder.close()
+
     @contextmanager
     def _signals(self) -> Iterator[None]:
         if threading.current_thread() is not threading.main_thread():
