@@ -192,17 +192,16 @@ class Sensor:
         return self._ids[key]
 
     def visible(self, points: np.ndarray) -> np.ndarray:
-        """Boolean mask of the (n, 3) points inside the field of view and range."""
+        """Boolean mask of the points (shape ``(..., 3)``) inside the field of view and range."""
         c = self.config
         rel = points - np.asarray(c.camera_position)
-        horizontal = np.hypot(rel[:, 0], rel[:, 1])
-        dist = np.sqrt(horizontal**2 + rel[:, 2] ** 2)
-        az = np.arctan2(rel[:, 1], rel[:, 0])
-        el = np.arctan2(rel[:, 2], horizontal)
+        x, y, z = rel[..., 0], rel[..., 1], rel[..., 2]
+        horizontal = np.hypot(x, y)
+        dist = np.hypot(horizontal, z)
         return (
-            (rel[:, 0] > 0)
-            & (np.abs(az) <= self._half_h)
-            & (np.abs(el) <= self._half_v)
+            (x > 0)
+            & (np.abs(np.arctan2(y, x)) <= self._half_h)
+            & (np.abs(np.arctan2(z, horizontal)) <= self._half_v)
             & (dist >= c.min_range_m)
             & (dist <= c.max_range_m)
         )
@@ -216,16 +215,23 @@ class Sensor:
         for truth in truths:
             if truth.utterance is not None:
                 self._speech[truth.key] = (truth.utterance, t)
-            mask = self.visible(truth.skeleton)
-            if int(mask.sum()) < c.min_visible_joints:
+        if not truths:
+            return out
+        # The whole frame at once: who is in view, and the joint noise of everyone.
+        masks = self.visible(np.stack([truth.skeleton for truth in truths]))
+        counts = masks.sum(axis=1)
+        joint_noise = rng.standard_normal((len(truths), *truths[0].skeleton.shape))
+        for k, truth in enumerate(truths):
+            if counts[k] < c.min_visible_joints:
                 continue
+            mask = masks[k]
             if rng.random() < c.miss_prob:
                 self.misses += 1
                 continue
             head = truth.head_point
             dist = math.dist(head, cam)
             sd = c.joint_noise_m + c.joint_noise_per_m2 * dist * dist
-            joints = truth.skeleton + rng.normal(0.0, sd, truth.skeleton.shape)
+            joints = truth.skeleton + sd * joint_noise[k]
             joints[~mask] = np.nan
             head_yaw, head_pitch = camera_angles(truth.head_direction, head, cam)
             head_pose = None
@@ -236,8 +242,10 @@ class Sensor:
                 and abs(head_yaw) <= math.radians(c.face_max_yaw_deg)
                 and (dist <= c.face_max_range_m)
             ):
-                noise = rng.normal(0.0, math.radians(c.head_noise_deg), 3)
-                head_pose = HeadPose(head_yaw + noise[0], head_pitch + noise[1], float(noise[2]))
+                hnoise = rng.normal(0.0, math.radians(c.head_noise_deg), 3)
+                head_pose = HeadPose(
+                    head_yaw + hnoise[0], head_pitch + hnoise[1], float(hnoise[2])
+                )
                 if abs(head_yaw) <= math.radians(c.gaze_max_yaw_deg) and (
                     dist <= c.gaze_max_range_m
                 ):
