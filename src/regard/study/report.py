@@ -195,6 +195,19 @@ _INTRO = (
 )
 
 
+_CAPTIONS = (
+    "Top: the participant's DGEI 2.0 score (black) and the band of the goal in force "
+    "(shaded; grey spans are source stalls, when the robot fell back to idle). Middle: the "
+    "four behaviour levels the policy set every step. Bottom: the reward of eq. (4): 50 in "
+    "the band, positive when the score moved towards it, negative when away.",
+    "Top: the curiosity score of everyone in view; motion, closeness and waving raise it, "
+    "habituation lowers it while the robot looks at them. Bottom: the selection machine's "
+    "state; a familiar guest gets an Acknowledge nod.",
+    "The filtered probability that each person in view is engaged, from whether they look "
+    "at the robot, face it and act towards it (the dashed line is the decision threshold).",
+)
+
+
 def write_report(
     recording: str | Path, out: str | Path | None = None, *, summary: Any | None = None
 ) -> Path:
@@ -218,18 +231,18 @@ def write_report(
     target = Path(out) if out is not None else Path(recording).with_suffix(".html")
     end = max((m.t for m in rec.messages), default=0.0)
     sections = [
-        ("Engagement modulation (000)", _modulation_plot(rec, end)),
-        ("Attention and selection (001)", _attention_plot(rec)),
-        ("Engagement detection (002)", _detection_plot(rec)),
+        ("Engagement modulation (000)", _modulation_plot(rec, end), _CAPTIONS[0]),
+        ("Attention and selection (001)", _attention_plot(rec), _CAPTIONS[1]),
+        ("Engagement detection (002)", _detection_plot(rec), _CAPTIONS[2]),
     ]
     rows = "".join(
         f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>"
         for k, v in _summary_rows(rec, summary)
     )
     body = "".join(
-        f"<h2>{html.escape(title)}</h2><img alt='{html.escape(title)}' "
+        f"<h2>{html.escape(title)}</h2><p>{caption}</p><img alt='{html.escape(title)}' "
         f"src='data:image/png;base64,{png}'>"
-        for title, png in sections
+        for title, png, caption in sections
         if png is not None
     )
     target.parent.mkdir(parents=True, exist_ok=True)
