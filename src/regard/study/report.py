@@ -204,7 +204,7 @@ _CAPTIONS = (
     "habituation lowers it while the robot looks at them. Bottom: the selection machine's "
     "state; a familiar guest gets an Acknowledge nod.",
     "The filtered probability that each person in view is engaged, from whether they look "
-    "at the robot, face it and act towards it (the dashed line is the decision threshold).",
+    "at the robot, face it and act towards it (002 §3.1; the dashed line marks 0.5).",
 )
 
 
