@@ -39,6 +39,7 @@ TINY = TrainConfig(
         batch_size=32,
         target_update_interval=200,
         exploration_fraction=0.3,
+        train_freq=2,
     ),
 )
 
