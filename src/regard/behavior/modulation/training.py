@@ -274,6 +274,7 @@ class Trainer:
         """Wall time spent training so far, seconds (kept across resumes)."""
         self.best_score: float | None = None
         """Best mean time-in-band seen at an evaluation (kept across resumes)."""
+        self._session_started: float | None = None
 
     # -- files -------------------------------------------------------------------------------
 
@@ -333,7 +334,7 @@ class Trainer:
             self.config.observation,
             {
                 "steps": self.steps_done,
-                "train_wall_s": round(self.wall_s, 1),
+                "train_wall_s": round(self.wall_s + self._running_s(), 1),
                 "seed": self.config.seed,
                 "train_config": to_mapping(self.config),
             },
@@ -381,6 +382,7 @@ class Trainer:
         rows: list[dict[str, float]] = []
         trainer = self
         started = time.perf_counter()
+        self._session_started = started
         self._pause_requested = False
         rewards: list[float] = []
         episodes = [0]
@@ -418,6 +420,7 @@ class Trainer:
             )
         paused = self._pause_requested
         self.wall_s += time.perf_counter() - started
+        self._session_started = None
         self.save_checkpoint()
         policy_path = self.policy().save(self.out_dir / "policy.npz")
         best = self.out_dir / "best_policy.npz"
@@ -440,6 +443,10 @@ class Trainer:
         self.best_score = float(score)
         self.policy().save(self.out_dir / "best_policy.npz")
         logger.info("new best policy at step %d: %.3f", row["step"], score)
+
+    def _running_s(self) -> float:
+        started = self._session_started
+        return 0.0 if started is None else time.perf_counter() - started
 
     def _epsilon(self) -> float:
         return float(getattr(self.model, "exploration_rate", 0.0))
