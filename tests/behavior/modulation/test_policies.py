@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -207,3 +209,21 @@ def test_qtable_equal_width_bins() -> None:
     assert policy.act(_obs(50.0, Goal.HIGH)) == KEEP
     with pytest.raises(ConfigError, match=r"shape \(3, n_states, 81\), got \(3, 5\)"):
         QTablePolicy(np.zeros((3, 5)))
+
+
+def test_acting_with_the_shipped_policy_imports_no_torch() -> None:
+    code = (
+        "import sys\n"
+        "from regard.behavior.modulation.env import build_observation\n"
+        "from regard.behavior.modulation.goals import Goal, GoalBands\n"
+        "from regard.behavior.modulation.policy import load_policy\n"
+        "from regard.behavior.modulation import training, personalize, qlearning\n"
+        "from regard.types import BehaviorLevels\n"
+        "p = load_policy('default')\n"
+        "obs = build_observation(p.observation_mode, score=10.0, previous_score=5.0,\n"
+        "    levels=BehaviorLevels(), goal=Goal.HIGH, bands=GoalBands())\n"
+        "assert 0 <= p.act(obs) < 81\n"
+        "assert 'torch' not in sys.modules and 'stable_baselines3' not in sys.modules\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
