@@ -140,7 +140,8 @@ def write_figures(results: Results, out_dir: str | Path) -> list[Path]:
                     phases,
                     phases[1],
                     out / f"fig{number}_{goal.mode}.png",
-                    f"Experiment 02, {goal.mode} ({who})",
+                    f"Experiment 02, {goal.mode} ({results.policy}, "
+                    f"n = {results.traces[phases[1]].scores.shape[0]})",
                 )
             )
     return written
