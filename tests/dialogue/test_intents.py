@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -144,8 +146,9 @@ def test_fuzzy_cutoff_from_config() -> None:
     ],
 )
 def test_matcher_config_ranges(field: str, value: float, message: str) -> None:
+    kwargs: dict[str, Any] = {field: value}
     with pytest.raises(ConfigError, match=message):
-        MatcherConfig(**{field: value})
+        MatcherConfig(**kwargs)
 
 
 def test_pattern_matcher_implements_the_protocol() -> None:

@@ -343,16 +343,19 @@ class DialogueManager:
             self._conversation.agenda = [s for s in self._conversation.agenda if not s.go_on]
         intent = self.domain.intents.get(match.intent)
         follow_up = intent is not None and intent.follow_up
-        self._conversation.agenda.append(
-            _Say(
-                "answer",
-                person_id,
-                expires_t=t + self.config.request_hold_s,
-                match=match,
-                apology=negative,
-                go_on=positive and follow_up and not person.backed_off,
-            )
+        closing = self._conversation.state is DialogueState.CLOSING
+        answer = _Say(
+            "answer",
+            person_id,
+            expires_t=t + self.config.request_hold_s,
+            match=match,
+            apology=negative,
+            go_on=positive and follow_up and not person.backed_off and not closing,
         )
+        # The person asked: answer before closing the topic.
+        agenda = self._conversation.agenda
+        at = next((i for i, s in enumerate(agenda) if s.kind == "wrap_up"), len(agenda))
+        agenda.insert(at, answer)
 
     # --- transitions --------------------------------------------------------------------------
 
