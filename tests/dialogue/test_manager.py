@@ -378,3 +378,29 @@ def test_reset_forgets_everything() -> None:
     assert w.manager.state is DialogueState.IDLE
     assert w.manager.interlocutor is None
     assert list(w.manager.utterances) == []
+
+
+def test_a_failing_matcher_does_not_stop_the_loop() -> None:
+    class Broken:
+        def match(self, text: str) -> IntentMatch:
+            raise TimeoutError("dialogflow did not answer")
+
+    manager = DialogueManager(FAST, np.random.default_rng(0), matcher=Broken())
+    w = World(manager)
+    w.run(3.5, {"a": True})
+    w.run(0.5, {"a": True}, say={"a": "where is the milk"})
+    assert w.said[1].intent == "fallback"
+    assert w.said[1].text in manager.domain.intents["fallback"].responses
+    assert manager.n_matcher_errors == 1
+
+
+def test_a_matcher_naming_an_unknown_entry_gets_the_missing_slot_answer() -> None:
+    class Wrong:
+        def match(self, text: str) -> IntentMatch:
+            return IntentMatch("product_location", 1.0, {"product": "unicorn"}, text)
+
+    manager = DialogueManager(FAST, np.random.default_rng(0), matcher=Wrong())
+    w = World(manager)
+    w.run(3.5, {"a": True})
+    w.run(0.5, {"a": True}, say={"a": "where is the unicorn"})
+    assert w.said[1].text in manager.domain.intents["product_location"].missing_slot

@@ -62,7 +62,7 @@ from types import MappingProxyType
 import numpy as np
 
 from regard.dialogue.config import DialogueConfig
-from regard.dialogue.domain import Domain, load_domain
+from regard.dialogue.domain import FALLBACK, CatalogueEntry, Domain, load_domain
 from regard.dialogue.inputs import DialogueInputs
 from regard.dialogue.intents import IntentMatch, IntentMatcher, PatternMatcher
 from regard.engagement.comfort import ComfortEvent, ComfortStage
@@ -242,6 +242,8 @@ class DialogueManager:
         """The latest state transitions, oldest first."""
         self.n_dropped = 0
         """Updates dropped for a non-finite or decreasing time."""
+        self.n_matcher_errors = 0
+        """Requests the intent matcher failed on (answered with the fallback)."""
 
     @property
     def state(self) -> DialogueState:
@@ -334,7 +336,13 @@ class DialogueManager:
     def _queue_answer(
         self, person: _Person, person_id: str, text: str, naturalness: float | None, t: float
     ) -> None:
-        match = self.matcher.match(text)
+        try:
+            match = self.matcher.match(text)
+        except Exception:  # a plugged-in matcher (a network service) must not stop the loop
+            logger.warning("intent matcher failed on %r; answering with the fallback", text,
+                           exc_info=True)
+            self.n_matcher_errors += 1
+            match = IntentMatch(FALLBACK, 0.0, text=text)
         negative = naturalness is not None and naturalness <= self.config.negative_feedback
         positive = naturalness is not None and naturalness >= self.config.positive_feedback
         if negative:
@@ -459,7 +467,10 @@ class DialogueManager:
             return []
         item = conv.agenda[0]
         person = self._people.get(item.person_id)
-        if person is None or person.inputs.speaking:
+        if person is None:  # forgotten meanwhile: nobody to say it to
+            conv.agenda.pop(0)
+            return []
+        if person.inputs.speaking:
             return []
         conv.agenda.pop(0)
         text, intent = self._render(item, t)
@@ -502,9 +513,9 @@ class DialogueManager:
         if match.response is not None:
             text = match.response
         else:
-            intent = self.domain.intents.get(match.intent) or self.domain.intents["fallback"]
-            if intent.slot is not None and intent.slot in match.slots:
-                entry = self.domain.entry(intent.slot, match.slots[intent.slot])
+            intent = self.domain.intents.get(match.intent) or self.domain.intents[FALLBACK]
+            entry = self._entry(intent.slot, match.slots)
+            if entry is not None:
                 fields.update(entry.template_fields())
                 text = self._variant(intent.name, intent.responses).format(**fields)
             elif intent.slot is not None:
@@ -517,6 +528,17 @@ class DialogueManager:
         if item.go_on:
             text = f"{text} {self._prompt('go_on', fields)}"
         return text, match.intent
+
+    def _entry(self, slot: str | None, slots: Mapping[str, str]) -> CatalogueEntry | None:
+        """The catalogue entry a match names for ``slot``; ``None`` if it names none (or one the
+        catalogue lacks, as a plugged-in matcher might)."""
+        if slot is None or slot not in slots:
+            return None
+        try:
+            return self.domain.entry(slot, slots[slot])
+        except KeyError:
+            logger.warning("no %s entry %r in %s", slot, slots[slot], self.domain.source)
+            return None
 
     def _volume(self, person: _Person) -> float:
         c = self.config
