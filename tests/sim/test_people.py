@@ -8,7 +8,13 @@ import numpy as np
 import pytest
 
 from regard.errors import ConfigError
-from regard.sim.people import PersonScript, SyntheticPerson, Waypoint, skeleton_points
+from regard.sim.people import (
+    PersonScript,
+    PersonTruth,
+    SyntheticPerson,
+    Waypoint,
+    skeleton_points,
+)
 from regard.sim.robot import RobotView
 from regard.types import JOINTS, Skeleton
 
@@ -187,5 +193,135 @@ def test_a_customer_waits_for_the_robot_s_gaze_then_speaks() -> None:
     ],
 )
 def test_bad_scripts(factory: object, message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        factory()  # type: ignore[operator]
+
+
+def play(script: PersonScript, seconds: float, view: RobotView | None = None,
+         dt: float = 0.1, seed: int = 0) -> list[PersonTruth]:
+    person = SyntheticPerson(script, np.random.default_rng(seed))
+    view = view if view is not None else RobotView()
+    out = []
+    for k in range(round(seconds / dt)):
+        truth = person.step(k * dt, dt, view)
+        if truth is not None:
+            out.append(truth)
+    return out
+
+
+def helper(**kwargs: object) -> PersonScript:
+    """Walks along an aisle at x = 3 (side to the robot), turns, walks up to (1.5, 0), stays 10 s
+    looking at the robot with look-aways that all go down, and leaves with the back to it."""
+    return PersonScript(
+        "h", 0.0, (3.0, 3.0),
+        (
+            Waypoint(3.0, 1.0, speed_mps=1.0),
+            Waypoint(1.5, 0.0, speed_mps=1.0, dwell_s=10.0, look="robot", approach_look="robot",
+                     engaged=True, intention="attention"),
+            Waypoint(6.0, 0.0, speed_mps=1.5),
+        ),
+        look_away_s=1.0, mutual_gaze_s=2.0, look_down_share=1.0,
+        **kwargs,  # type: ignore[arg-type]
+    )
+
+
+def test_labelling_rule_engaged_from_the_turn_until_leaving() -> None:
+    """The annotator's rule (people.py docstring): not engaged walking along the aisle with the
+    side to the robot; engaged from the turn to it; looking down at a product during the stay
+    stays engaged; not engaged again once they turn away to leave."""
+    truths = play(helper(glance_rate_per_min=0.0), 25.0)
+    labels = [t.truth.engaged for t in truths]
+    first = labels.index(True)
+    # The aisle walk (2 m at 1 m/s) is not engaged; the turn at 2 s is.
+    assert truths[first].t == pytest.approx(2.0, abs=0.15)
+    assert all(not t.truth.engaged and t.truth.intention == "unawareness"
+               for t in truths[:first])
+    episode = [t for t in truths if t.truth.engaged]
+    assert all(t.truth.intention == "attention" for t in episode)
+    # One unbroken episode (no flicker), ending when they leave after the 10-s stay.
+    last = max(i for i, v in enumerate(labels) if v)
+    assert all(labels[first:last + 1])
+    assert truths[last + 1].walking and not any(labels[last + 1:])
+    # Inside it they look down now and then (head pitched down, not at the robot), engaged.
+    down = [t for t in episode if not t.walking and not t.looking_at_robot]
+    assert down and all(t.gaze_direction[1] < -0.45 for t in down)
+
+
+def test_walking_up_with_the_back_turned_is_not_engaged() -> None:
+    """An engaged leg walked away from the robot (back turned) is labelled from the moment the
+    person stands and turns to it, not before."""
+    script = PersonScript(
+        "b", 0.0, (1.0, 0.0),
+        (Waypoint(3.0, 0.0, speed_mps=1.0, dwell_s=3.0, look="robot", engaged=True,
+                  intention="attention"),),
+        glance_rate_per_min=0.0,
+    )
+    truths = play(script, 6.0)
+    walking = [t for t in truths if t.walking]
+    assert walking and not any(t.truth.engaged for t in walking)
+    standing = [t for t in truths if not t.walking]
+    assert standing and all(t.truth.engaged for t in standing)
+
+
+def test_a_gesture_marks_the_turn_even_when_looking_elsewhere() -> None:
+    """Waving at the robot counts as turning to it (an interaction action)."""
+    script = PersonScript(
+        "w", 0.0, (2.0, 0.0),
+        (Waypoint(2.0, 0.0, dwell_s=2.0, look="away", action="wave", action_s=1.0,
+                  engaged=True, intention="openness"),),
+        glance_rate_per_min=0.0,
+    )
+    truths = play(script, 3.0)
+    assert all(t.truth.engaged for t in truths)
+    # The wave lasts action_s = 1 s from arrival.
+    assert {round(t.t, 1) for t in truths if "wave" in t.actions} == {
+        round(0.1 * k, 1) for k in range(10)}
+
+
+def test_stance_turns_the_body_and_the_head_makes_up_the_rest() -> None:
+    """A person at (2, 0) standing 40 degrees off facing the robot squarely: the body heading is
+    pi + 40 degrees; the head turns 70 % of the way back (head_share 0.7)."""
+    script = PersonScript(
+        "s", 0.0, (2.0, 0.0),
+        (Waypoint(2.0, 0.0, dwell_s=5.0, look="robot"),),
+        stance_yaw_rad=math.radians(40.0), mutual_gaze_s=100.0,
+    )
+    truth = play(script, 1.0)[-1]
+    assert truth.looking_at_robot
+    assert truth.heading == pytest.approx(math.pi + math.radians(40.0) - 2 * math.pi)
+    offset = (truth.head_direction[0] - math.pi + math.pi) % (2 * math.pi) - math.pi
+    assert offset == pytest.approx(math.radians(40.0) * 0.3, abs=1e-9)
+
+
+def test_gaze_share_follows_the_bout_lengths() -> None:
+    """Median bouts of 1 s at the robot and 3 s away give a robot share near 1/4; 6 s and 0.5 s
+    near 12/13 (log-normal means differ a little from the medians)."""
+    def share(mutual: float, away: float) -> float:
+        script = PersonScript("g", 0.0, (1.5, 0.0),
+                              (Waypoint(1.5, 0.0, dwell_s=900.0, look="robot"),),
+                              mutual_gaze_s=mutual, look_away_s=away)
+        truths = play(script, 600.0)
+        return float(np.mean([t.looking_at_robot for t in truths]))
+
+    assert 0.15 < share(1.0, 3.0) < 0.35
+    assert share(6.0, 0.5) > 0.85
+
+
+@pytest.mark.parametrize(
+    ("factory", "message"),
+    [
+        pytest.param(lambda: Waypoint(0, 0, approach_look="up"),
+                     "Waypoint.approach_look='up' is not one of", id="approach-look"),
+        pytest.param(lambda: Waypoint(0, 0, action_s=0.0), r"Waypoint.action_s=0.0 must be > 0",
+                     id="action-s"),
+        pytest.param(lambda: PersonScript("k", 0, (0, 0), (Waypoint(1, 1),), look_down_share=2.0),
+                     r"look_down_share=2.0 is outside \[0, 1\]", id="look-down"),
+        pytest.param(lambda: PersonScript("k", 0, (0, 0), (Waypoint(1, 1),), mutual_gaze_s=0.0),
+                     "mutual_gaze_s=0.0 and look_away_s=0.7 must be > 0 s", id="bouts"),
+        pytest.param(lambda: PersonScript("k", 0, (0, 0), (Waypoint(1, 1),), stance_yaw_rad=2.0),
+                     r"stance_yaw_rad=2.0 is outside \[-pi/2, pi/2\]", id="stance"),
+    ],
+)
+def test_bad_gaze_styles(factory: object, message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         factory()  # type: ignore[operator]

@@ -84,16 +84,23 @@ def test_reading_scene_has_a_close_comer_and_a_familiar_waver(seed: int) -> None
 
 
 def test_shop_helper_asks_only_once_the_robot_looks_at_them(seed: int) -> None:
-    """002 §4.1: a customer who wants help looks at the robot for a while."""
-    def utterances(robot: RobotView | None) -> list[str]:
-        return [o.utterance for frame in run("shop", seed, 30.0, robot) for o in frame
-                if o.utterance]
+    """002 §4.1: a customer who wants help looks at the robot until it looks back, then asks."""
+    def utterances(look_at_helper: bool) -> list[str]:
+        scene = build_scene("shop", seed, fps=10.0)
+        robot: RobotView | None = None
+        said = []
+        for _ in range(600):
+            said += [o.utterance for o in scene.step(robot) if o.utterance]
+            helper = next((p for p in scene.truths if p.key == "help-0"), None)
+            robot = RobotView(head_yaw=math.pi / 2)  # looking aside, at nobody
+            if look_at_helper and helper is not None:
+                x, y, z = helper.head_point
+                robot = RobotView(head_yaw=math.atan2(y, x),
+                                  head_pitch=math.atan2(z - 1.2, math.hypot(x, y)))
+        return said
 
-    # The helper stands at (1.5, 0.5); their eyes are ~0.42 m above the robot's head.
-    at_helper = RobotView(head_yaw=math.atan2(0.5, 1.5),
-                          head_pitch=math.atan2(1.62 - 1.2, math.hypot(1.5, 0.5)))
-    assert any("help" in u for u in utterances(at_helper))
-    assert not any("help" in u for u in utterances(None))
+    assert any("can you help me" in u for u in utterances(True))
+    assert not any("can you help me" in u for u in utterances(False))
 
 
 def test_shop_has_a_raised_hand_and_a_passer_who_does_not_look(seed: int) -> None:

@@ -13,13 +13,29 @@ How people react to the robot (:class:`~regard.sim.robot.RobotView`):
   process, ``glance_rate_per_min``); a loud robot multiplies that rate by ``1 + volume_boost x
   volume``, a moving one by ``1 + motion_boost x motion``, and a robot looking at them (mutual
   gaze within ``mutual_gaze_rad``) by ``mutual_gaze_boost``: being looked at draws a look back.
-- Standing with ``look="robot"`` they hold mutual gaze in bouts of about 3.3 s (the preferred
-  eye-contact duration, Binetti et al. 2016) with short look-aways in between.
+- Looking at the robot on purpose (``look="robot"`` standing, ``approach_look="robot"`` while
+  walking up) they hold mutual gaze in log-normal bouts around ``mutual_gaze_s`` (3.3 s by
+  default, the preferred eye-contact duration, Binetti et al. 2016) with log-normal look-aways
+  around ``look_away_s`` in between: down at a product with probability ``look_down_share``
+  (002 §2.2: "looking downward in contemplation"), otherwise aside at a shelf. Standing, their
+  body turns to the robot, offset by ``stance_yaw_rad`` (a person who stands at an angle).
 - A waypoint may wait for the robot's attention (``wait_for_gaze_s``): the person stays until the
   robot has looked at them for ``gaze_needed_s`` (or the wait runs out), then speaks.
 
 Gaze is split between head and eyes: the head takes ``head_share`` of a gaze shift and the eyes
 the rest, clipped to ±35 degrees (eye-head coordination, Freedman 2008; REFERENCE.md §4).
+
+Ground truth, the labelling rule (how a human annotator of 002's videos labels engagement):
+
+- A leg whose :class:`Waypoint` has ``engaged=True`` is one interaction episode. Within it the
+  person is labelled engaged from the first frame in which they turn to the robot -- their head
+  within :data:`ANNOTATOR_FACING_RAD` (45 degrees) of the direction to the robot's head -- or do
+  an interaction action (wave, raised hand) or speak, until the leg ends, i.e. until they turn
+  away to leave. Brief look-aways (down at a product, aside) inside the episode stay engaged
+  (002 §2.2: people "do not maintain constant eye contact").
+- Walking up with the back or side turned to the robot is not engaged, even on an engaged leg;
+  every frame outside an engaged leg is not engaged. The intention label of an engaged leg
+  applies only while engaged; before that it is ``"unawareness"`` (002 Table 3).
 
 What is not modelled: collisions and avoidance between people, groups walking together, sitting,
 occlusion of one person by another, arm motions other than walking swing, waving and a raised
@@ -40,6 +56,7 @@ from regard.sim.robot import RobotView
 from regard.types import JOINTS, Emotion, GroundTruth
 
 __all__ = [
+    "ANNOTATOR_FACING_RAD",
     "LOOK_MODES",
     "PersonScript",
     "PersonTruth",
@@ -53,6 +70,10 @@ FloatArray = npt.NDArray[np.float64]
 LOOK_MODES: tuple[str, ...] = ("path", "robot", "away")
 """Where a person looks at a waypoint: along the path (walking) / straight ahead, at the robot's
 head, or away (at a shelf, a book, the other side)."""
+
+ANNOTATOR_FACING_RAD = math.radians(45.0)
+"""Ground truth: on an engaged leg a person counts as turned to the robot once their head points
+within this angle of the robot's head (an annotator's "facing it"), radians."""
 
 # Joint offsets of a 1.70-m person standing, metres, in body coordinates (forward, left, up),
 # in the order of regard.types.JOINTS. Proportions after Drillis & Contini's segment ratios.
@@ -147,8 +168,13 @@ class Waypoint:
     """How long to stand at the waypoint, seconds."""
     look: str = "path"
     """Where to look while standing: one of :data:`LOOK_MODES`."""
+    approach_look: str = "path"
+    """Where to look while walking to the waypoint: one of :data:`LOOK_MODES` (``"robot"``:
+    turned to the robot while walking up to it)."""
     action: str | None = None
     """Action while standing: ``"wave"``, ``"raise_hand"`` or None."""
+    action_s: float = math.inf
+    """How long the action lasts from arrival, seconds (inf: the whole dwell)."""
     emotion: Emotion = Emotion.NEUTRAL
     """Facial expression on the way to and at this waypoint."""
     engaged: bool = False
@@ -163,6 +189,8 @@ class Waypoint:
     """How long the robot must look at the person to end the wait, seconds."""
 
     def __post_init__(self) -> None:
+        if not (self.action_s > 0):
+            raise ConfigError(f"Waypoint.action_s={self.action_s!r} must be > 0 s")
         for name in ("x", "y", "speed_mps", "dwell_s", "wait_for_gaze_s", "gaze_needed_s"):
             value = getattr(self, name)
             if not math.isfinite(value):
@@ -173,6 +201,11 @@ class Waypoint:
             raise ConfigError("Waypoint dwell_s, wait_for_gaze_s and gaze_needed_s must be >= 0")
         if self.look not in LOOK_MODES:
             raise ConfigError(f"Waypoint.look={self.look!r} is not one of {', '.join(LOOK_MODES)}")
+        if self.approach_look not in LOOK_MODES:
+            raise ConfigError(
+                f"Waypoint.approach_look={self.approach_look!r} is not one of "
+                f"{', '.join(LOOK_MODES)}"
+            )
         if self.action not in (None, "wave", "raise_hand"):
             raise ConfigError(
                 f"Waypoint.action={self.action!r} is not None, 'wave' or 'raise_hand'"
@@ -208,6 +241,17 @@ class PersonScript:
     """The robot looks at the person when its gaze passes within this angle of their head."""
     head_share: float = 0.7
     """Share of a gaze shift taken by the head; the eyes take the rest."""
+    mutual_gaze_s: float = 3.3
+    """Median bout of mutual gaze while looking at the robot on purpose, seconds (log-normal,
+    sigma 0.4; 3.3 s is the preferred eye-contact duration, Binetti et al. 2016)."""
+    look_away_s: float = 0.7
+    """Median look-away between two bouts of mutual gaze, seconds (log-normal, sigma 0.5)."""
+    look_down_share: float = 0.5
+    """Share of look-aways that go down (at a product, "in contemplation", 002 §2.2); the rest
+    go aside (a shelf), in [0, 1]."""
+    stance_yaw_rad: float = 0.0
+    """Standing for the robot, the body turns to it offset by this, radians (0: squarely;
+    the head and eyes make up the rest of the turn)."""
     familiar: bool = False
     """Ground truth for 001's Acknowledge state: the robot knows this person."""
 
@@ -220,6 +264,19 @@ class PersonScript:
             raise ConfigError(f"PersonScript.head_share={self.head_share} is outside [0, 1]")
         if self.glance_rate_per_min < 0 or self.glance_s <= 0:
             raise ConfigError("PersonScript glance_rate_per_min must be >= 0 and glance_s > 0")
+        if not (self.mutual_gaze_s > 0 and self.look_away_s > 0):
+            raise ConfigError(
+                f"PersonScript mutual_gaze_s={self.mutual_gaze_s} and "
+                f"look_away_s={self.look_away_s} must be > 0 s"
+            )
+        if not 0.0 <= self.look_down_share <= 1.0:
+            raise ConfigError(
+                f"PersonScript.look_down_share={self.look_down_share} is outside [0, 1]"
+            )
+        if not abs(self.stance_yaw_rad) <= math.pi / 2:
+            raise ConfigError(
+                f"PersonScript.stance_yaw_rad={self.stance_yaw_rad} is outside [-pi/2, pi/2]"
+            )
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -326,6 +383,7 @@ class _Leg:
     leave_t: float | None = None
     spoken: bool = False
     robot_gaze_s: float = 0.0
+    engaged_from: float | None = None
 
 
 @dataclass(slots=True)
@@ -350,6 +408,8 @@ class SyntheticPerson:
     _glance_until: float = field(init=False, default=-math.inf)
     _away_until: float = field(init=False, default=-math.inf)
     _next_away: float = field(init=False, default=math.inf)
+    _away_dir: tuple[float, float] = field(init=False, default=(0.6, -0.1))
+    _bouts_started: bool = field(init=False, default=False)
     _t: float | None = field(init=False, default=None)
 
     def __post_init__(self) -> None:
@@ -385,7 +445,6 @@ class SyntheticPerson:
                 if wp.utterance and wp.wait_for_gaze_s <= 0:
                     utterance = wp.utterance
                     self._leg.spoken = True
-                self._next_away = t + self._bout()
             else:
                 self.position = (
                     self.position[0] + dx / dist * step,
@@ -418,13 +477,17 @@ class SyntheticPerson:
                 wp = script.waypoints[self._leg.index]
                 walking = True
         # Where the person looks.
-        look = "path" if walking else wp.look
-        if look == "robot" and not walking:
+        look = wp.approach_look if walking else wp.look
+        if look == "robot":
+            if not self._bouts_started:
+                self._bouts_started = True
+                self._next_away = t + self._bout()
             if t >= self._next_away:
-                self._away_until = t + 0.4 + 0.6 * float(self.rng.random())
+                self._away_until = t + self._look_away()
                 self._next_away = self._away_until + self._bout()
             on_robot = t >= self._away_until
         else:
+            self._bouts_started = False
             rate = script.glance_rate_per_min / 60.0
             rate *= 1.0 + script.volume_boost * robot.volume
             rate *= 1.0 + script.motion_boost * robot.motion
@@ -438,20 +501,25 @@ class SyntheticPerson:
         to_robot_pitch = math.atan2(ez - head_z, math.hypot(ex - head[0], ey - head[1]))
         if on_robot:
             gaze = (to_robot_yaw, to_robot_pitch)
+        elif look == "robot":
+            gaze = (_wrap(to_robot_yaw + self._away_dir[0]), self._away_dir[1])
         elif look == "away":
             gaze = (_wrap(self.heading + 0.6), -0.35)
         else:
             gaze = (self.heading, -0.15 if walking else 0.0)
         # Body heading when standing: towards the robot when looking at it on purpose.
         if not walking and look == "robot":
-            self.heading = to_robot_yaw
+            self.heading = _wrap(to_robot_yaw + script.stance_yaw_rad)
         rel_yaw = _wrap(gaze[0] - self.heading)
         head_yaw_rel = rel_yaw * script.head_share
         if abs(rel_yaw - head_yaw_rel) > _EYE_LIMIT:
             head_yaw_rel = rel_yaw - math.copysign(_EYE_LIMIT, rel_yaw)
         head_pitch = gaze[1] * script.head_share
         head_dir = (_wrap(self.heading + head_yaw_rel), head_pitch)
-        action = None if walking else wp.action
+        arrived = self._leg.arrived_t
+        action = None
+        if not walking and arrived is not None and t - arrived < wp.action_s:
+            action = wp.action
         phase = 2.0 * math.pi * self._walked_m / 1.4 if walking else None
         skeleton = skeleton_points(
             self.position,
@@ -464,6 +532,17 @@ class SyntheticPerson:
             t,
         )
         actions = frozenset() if action is None else frozenset({action})
+        engaged = False
+        if wp.engaged:
+            leg = self._leg
+            if leg.engaged_from is None and (
+                action is not None
+                or utterance is not None
+                or abs(_wrap(head_dir[0] - to_robot_yaw)) <= ANNOTATOR_FACING_RAD
+            ):
+                leg.engaged_from = t
+            engaged = leg.engaged_from is not None
+        intention = wp.intention if engaged or not wp.engaged else "unawareness"
         return PersonTruth(
             key=script.key,
             t=t,
@@ -476,14 +555,25 @@ class SyntheticPerson:
             actions=actions,
             emotion=wp.emotion,
             utterance=utterance,
-            truth=GroundTruth(engaged=wp.engaged, intention=wp.intention),
+            truth=GroundTruth(engaged=engaged, intention=intention),
             familiar=script.familiar,
             walking=walking,
         )
 
     def _bout(self) -> float:
-        """Length of a bout of mutual gaze, s: log-normal around 3.3 s (Binetti et al. 2016)."""
-        return 3.3 * math.exp(0.4 * float(self.rng.standard_normal()))
+        """Length of a bout of mutual gaze, s: log-normal around ``mutual_gaze_s``."""
+        return self.script.mutual_gaze_s * math.exp(0.4 * float(self.rng.standard_normal()))
+
+    def _look_away(self) -> float:
+        """Start a look-away: pick its direction (down or aside) and return its length, s."""
+        rng = self.rng
+        if rng.random() < self.script.look_down_share:
+            # Down at a product held or on the counter, a little to either side.
+            self._away_dir = (float(rng.normal(0.0, 0.15)), -float(rng.uniform(0.5, 0.8)))
+        else:
+            side = 1.0 if rng.random() < 0.5 else -1.0
+            self._away_dir = (side * float(rng.uniform(0.6, 1.2)), -0.1)
+        return self.script.look_away_s * math.exp(0.5 * float(rng.standard_normal()))
 
     def _advance_leg(self) -> None:
         if self._leg.index + 1 >= len(self.script.waypoints):

@@ -8,22 +8,26 @@ camera delivers, with field of view, noise, misses and id switches applied
 people react to where it looks and how loud it is (:mod:`regard.sim.people`).
 
 Each scene repeats a cycle of scripted characters (every ``cycle_s`` seconds a new cast, new
-people) and adds random passers-by as a Poisson process, so it runs for as long as asked:
+people, drawn from the distributions of :mod:`regard.sim.casting`, so that no two cycles and
+no two seeds play the same people) and adds random passers-by as a Poisson process, so it runs
+for as long as asked:
 
 ``reading``
     001 §IV's elderly man reading on a bench: passers-by at 2.5-8 m at varied speeds, a person
-    who comes close (0.9 m) and stares for a while, a familiar person who approaches, waves and
-    says hello, a jogger.
+    who comes close (0.75-1.05 m) and stares for a while, a familiar person who walks up, waves
+    and says hello, a jogger.
 ``shop``
-    002 §4.1's retail scene: customers browsing shelves (looking away), one who wants help and
-    looks at the robot until it looks back (then asks), one who raises a hand, one who just
-    passes by.
+    002 §4.1's retail scene: customers browsing shelves (looking away), one who wants help
+    (``help-k``: walks along an aisle, turns to the robot, waits to be looked at, asks, stays
+    4-40 s, sometimes leaves and comes back, sometimes stands where the camera sees them
+    poorly), one who raises a hand, one who just passes by.
 ``crowd``
     Ten people wandering in view at all times, coming and going: a load test (bench/sim.py).
 
-Ground truth (``GroundTruth.engaged`` and ``intention`` of 002 Table 3) comes from the scripts:
-engaged while a person stands for the robot (looking at it, waving, asking), otherwise
-``"unawareness"``.
+Ground truth (``GroundTruth.engaged`` and ``intention`` of 002 Table 3) is labelled as a human
+annotator would (the rule is in :mod:`regard.sim.people`): engaged from the moment a person on
+an engaged leg of their script turns to the robot (or gestures, or speaks) until they turn away
+to leave, glances down during the interaction included; otherwise ``"unawareness"``.
 """
 
 from __future__ import annotations
@@ -36,10 +40,11 @@ from types import MappingProxyType
 import numpy as np
 
 from regard.errors import ConfigError
+from regard.sim.casting import reading_cast, shop_cast
 from regard.sim.people import PersonScript, PersonTruth, SyntheticPerson, Waypoint
 from regard.sim.robot import RobotView
 from regard.sim.sensor import Sensor, SensorConfig
-from regard.types import Emotion, PersonObservation
+from regard.types import PersonObservation
 
 __all__ = ["SCENES", "Scene", "SceneRecipe", "build_scene"]
 
@@ -122,137 +127,6 @@ def _wanderer(key: str, t: float, rng: np.random.Generator) -> PersonScript:
     )
 
 
-def _reading_cast(k: int, t0: float, rng: np.random.Generator) -> list[PersonScript]:
-    """001's scene: the close-comer, the familiar waver and a jogger, once per cycle."""
-    return [
-        PersonScript(
-            key=f"close-{k}",
-            enter_t=t0 + 10.0,
-            start=(5.0, 6.0),
-            waypoints=(
-                Waypoint(
-                    0.9,
-                    0.3,
-                    speed_mps=1.1,
-                    dwell_s=float(rng.uniform(5.0, 8.0)),
-                    look="robot",
-                    engaged=True,
-                    intention="attention",
-                ),
-                Waypoint(4.0, -9.0, speed_mps=1.2),
-            ),
-        ),
-        PersonScript(
-            key=f"familiar-{k}",
-            enter_t=t0 + 32.0,
-            start=(7.0, -6.0),
-            waypoints=(
-                Waypoint(
-                    1.6,
-                    -0.4,
-                    speed_mps=1.3,
-                    dwell_s=4.0,
-                    look="robot",
-                    action="wave",
-                    emotion=Emotion.HAPPY,
-                    engaged=True,
-                    intention="openness",
-                    utterance="Hello there, good to see you!",
-                ),
-                Waypoint(6.0, 9.0, speed_mps=1.3),
-            ),
-            familiar=True,
-        ),
-        PersonScript(
-            key=f"jogger-{k}",
-            enter_t=t0 + 50.0,
-            start=(5.0, 9.0),
-            waypoints=(Waypoint(5.0, -9.0, speed_mps=2.8),),
-            glance_rate_per_min=1.0,
-        ),
-    ]
-
-
-def _shop_cast(k: int, t0: float, rng: np.random.Generator) -> list[PersonScript]:
-    """002's scene: browsers, a customer who wants help, one who raises a hand, a passer."""
-    browsers = [
-        PersonScript(
-            key=f"browser-{k}-{j}",
-            enter_t=t0 + start,
-            start=(8.0, side * 5.0),
-            waypoints=(
-                Waypoint(
-                    3.5,
-                    side * 2.5,
-                    speed_mps=1.0,
-                    dwell_s=float(rng.uniform(8.0, 14.0)),
-                    look="away",
-                ),
-                Waypoint(
-                    5.0,
-                    -side * 1.5,
-                    speed_mps=0.9,
-                    dwell_s=float(rng.uniform(6.0, 10.0)),
-                    look="away",
-                ),
-                Waypoint(8.0, -side * 9.0, speed_mps=1.1),
-            ),
-            glance_rate_per_min=1.0,
-        )
-        for j, (start, side) in enumerate(((1.0, 1.0), (28.0, -1.0)))
-    ]
-    return [
-        *browsers,
-        PersonScript(
-            key=f"help-{k}",
-            enter_t=t0 + 6.0,
-            start=(7.0, 6.0),
-            waypoints=(
-                Waypoint(
-                    1.5,
-                    0.5,
-                    speed_mps=1.1,
-                    dwell_s=6.0,
-                    look="robot",
-                    engaged=True,
-                    intention="attention",
-                    wait_for_gaze_s=15.0,
-                    gaze_needed_s=1.0,
-                    utterance="Excuse me, can you help me find the batteries?",
-                ),
-                Waypoint(6.0, -9.0, speed_mps=1.2),
-            ),
-        ),
-        PersonScript(
-            key=f"passer-{k}",
-            enter_t=t0 + 20.0,
-            start=(2.5, -9.0),
-            waypoints=(Waypoint(2.5, 9.0, speed_mps=1.4),),
-            glance_rate_per_min=0.0,
-        ),
-        PersonScript(
-            key=f"hand-{k}",
-            enter_t=t0 + 40.0,
-            start=(6.0, -7.0),
-            waypoints=(
-                Waypoint(
-                    2.2,
-                    -1.0,
-                    speed_mps=1.2,
-                    dwell_s=3.0,
-                    look="robot",
-                    action="raise_hand",
-                    emotion=Emotion.HAPPY,
-                    engaged=True,
-                    intention="addressing",
-                    utterance="Hi! Over here!",
-                ),
-                Waypoint(7.0, 9.0, speed_mps=1.2),
-            ),
-        ),
-    ]
-
-
 def _no_cast(k: int, t0: float, rng: np.random.Generator) -> list[PersonScript]:
     return []
 
@@ -263,14 +137,14 @@ SCENE_RECIPES: Mapping[str, SceneRecipe] = MappingProxyType(
             "reading",
             "001's elderly man reading: passers-by, a person who comes close, a familiar waver",
             cycle_s=60.0,
-            cast=_reading_cast,
+            cast=reading_cast,
             passer_rate_per_min=5.0,
         ),
         "shop": SceneRecipe(
             "shop",
             "002's shop: browsing customers, one who wants help, one who raises a hand, a passer",
             cycle_s=60.0,
-            cast=_shop_cast,
+            cast=shop_cast,
             passer_rate_per_min=2.0,
         ),
         "crowd": SceneRecipe(
