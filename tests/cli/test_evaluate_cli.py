@@ -31,6 +31,7 @@ def test_detection_report(tmp_path: Path) -> None:
     assert [s["subject"] for s in data["subjects"]] == ["S1", "S2"]
     assert 0.0 <= data["mean_f1"] <= 1.0
     assert f"mean F1 {100 * data['mean_f1']:.1f} %" in stdout
+    assert f"per subject {100 * data['f1_min']:.1f}-{100 * data['f1_max']:.1f} %" in stdout
 
 
 def test_bad_options() -> None:
@@ -38,6 +39,8 @@ def test_bad_options() -> None:
     assert code == 2 and "scenario 'moon' has no designated subject" in stderr
     code, _, stderr = run("detection", "--undetected", "sometimes")
     assert code == 2 and "--undetected 'sometimes' is not one of" in stderr
+    code, _, stderr = run("detection", "--frames", "some")
+    assert code == 2 and "--frames 'some' is not one of in_view, present" in stderr
     code, _, stderr = run("detection", "--decision", "coin", "--subjects", "1")
     assert code == 2 and "decision='coin'" in stderr
 

@@ -99,6 +99,10 @@ def test_bad_options_are_rejected() -> None:
         simulate_subject("crowd", 0)
     with pytest.raises(ConfigError, match="subjects=0 must be >= 1"):
         evaluate_scenario("shop", 0)
+    with pytest.raises(ConfigError, match="frames='all' is not one of 'in_view', 'present'"):
+        simulate_subject("shop", 0, frames="all")  # type: ignore[arg-type]
+    with pytest.raises(ConfigError, match="max_s=0.0 must be > 0"):
+        simulate_subject("shop", 0, max_s=0.0)
 
 
 def test_synthetic_subjects_are_detected_well(rng: np.random.Generator) -> None:
@@ -111,6 +115,51 @@ def test_synthetic_subjects_are_detected_well(rng: np.random.Generator) -> None:
     assert all(s.detected for s in report.subjects)
     missing = synthetic_subject(rng, duration_s=20.0, miss_rate=1.0)
     assert score_subject(missing).f1 == 0.0
+
+
+def test_engaged_time_and_spread_by_hand() -> None:
+    """Interaction time = frames x period (gaps out of view do not count); engaged time =
+    engaged frames x period; the F1 spread of two subjects with F1 1 and 2/3."""
+    gap = SubjectFrames("G", np.array([0, 1, 2, 10, 11]) / 15, np.array([0, 1, 1, 1, 0], bool),
+                        np.zeros(5, np.int8))
+    assert gap.duration_s == pytest.approx(5 / 15)
+    assert gap.engaged_s == pytest.approx(3 / 15)
+    report = evaluate(
+        [frames([1] * 30, [1] * 30, "S1"), frames([1] * 30, [1] * 15 + [0] * 15, "S2")]
+    )
+    assert report.f1_range == pytest.approx((2 / 3, 1.0))
+    assert report.f1_std == pytest.approx((1 - 2 / 3) / 2)
+    assert report.mean_engaged_s == pytest.approx(2.0)
+    assert report.table().splitlines()[0].split()[:4] == [
+        "Interactions", "Interaction", "Time", "Engaged"]
+    data = report.to_dict()
+    assert data["f1_min"] == pytest.approx(2 / 3)
+    assert data["subjects"][0]["engaged_s"] == pytest.approx(2.0)
+
+
+def test_a_simulated_run_lasts_until_the_subject_has_left() -> None:
+    """Scored in view by default (the annotator's footage); 'present' adds the frames out of
+    view, all of them undetected."""
+    in_view = simulate_subject("shop", 1)
+    present = simulate_subject("shop", 1, frames="present")
+    assert present.t.size > in_view.t.size > 0
+    assert set(np.round(in_view.t, 6)) <= set(np.round(present.t, 6))
+    out = ~np.isin(np.round(present.t, 6), np.round(in_view.t, 6))
+    assert (present.predicted[out] == -1).all()
+    # The subject came and went before the 300-s cap: the scene ran on only until they left.
+    assert present.t[-1] < 120.0
+    capped = simulate_subject("shop", 1, duration_s=12.0, frames="present")
+    assert capped.t[-1] <= 12.0
+
+
+def test_subjects_differ_between_seeds() -> None:
+    """Each seed casts a different customer: their times in view and F1 differ (002 Table 5:
+    8-36 of interaction, F1 from 0 to 98.5 %)."""
+    report = evaluate_scenario("shop", 4)
+    assert len({round(s.interaction_s, 3) for s in report.subjects}) == 4
+    assert len({round(s.engaged_s, 3) for s in report.subjects}) == 4
+    low, high = report.f1_range
+    assert high - low > 0.05
 
 
 def test_simulated_shop_subject() -> None:

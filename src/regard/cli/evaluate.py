@@ -1,9 +1,11 @@
 """``regard evaluate``: evaluations such as 002's engagement-detection F1.
 
 ``regard evaluate detection --scenario shop --subjects 10`` runs 002 §4.2's evaluation on
-simulated people: each subject is one seeded run of the scene, scored frame by frame on its
-designated person (the shop's customer who wants help), and prints a Table 5 style report:
-interaction time, precision, recall and F1 per subject and their mean.
+simulated people: each subject is one seeded run of the scene (each seed casts a different
+person, :mod:`regard.sim.casting`), scored frame by frame on its designated person (the shop's
+customer who wants help) while they are in the camera's view, from their arrival until they
+leave, and prints a Table 5 style report: interaction and engaged time, precision, recall and
+F1 per subject, their mean and the per-subject spread.
 """
 
 from __future__ import annotations
@@ -38,8 +40,18 @@ def register(app: typer.Typer) -> None:
         ),
         subjects: int = typer.Option(10, "--subjects", min=1, help="Number of subjects (runs)."),
         seed: int = typer.Option(0, "--seed", min=0, help="Seed of the first subject's run."),
-        seconds: float = typer.Option(
-            60.0, "--seconds", min=1.0, help="Simulated seconds per subject."
+        seconds: Annotated[
+            float | None,
+            typer.Option(
+                "--seconds", min=1.0,
+                help="Simulated seconds per subject (default: until the subject has left).",
+            ),
+        ] = None,
+        frames: str = typer.Option(
+            "in_view",
+            "--frames",
+            help="Frames scored: in_view (the subject in the camera's view, the footage an "
+            "annotator labels) or present (every frame in the scene).",
         ),
         fps: float = typer.Option(15.0, "--fps", min=1.0, max=240.0, help="Frame rate (002: 15)."),
         undetected: str = typer.Option(
@@ -69,14 +81,22 @@ def register(app: typer.Typer) -> None:
         """002 §4.2, Table 5: per-subject F1 of the engagement model on simulated people."""
         from regard.config import load_toml_section
         from regard.engagement.detection import DetectorConfig
-        from regard.study.detection import evaluate_scenario
+        from regard.study.detection import TABLE_HEADER, evaluate_scenario
 
         console = Console()
+        if not console.is_terminal:
+            console = Console(width=120)  # a file or pipe: room for the whole table
         errors = Console(stderr=True)
         if undetected not in ("false_negative", "engaged_only"):
             errors.print(
                 f"[red]error:[/red] --undetected {undetected!r} is not one of false_negative, "
                 "engaged_only",
+                highlight=False,
+            )
+            raise typer.Exit(code=2)
+        if frames not in ("in_view", "present"):
+            errors.print(
+                f"[red]error:[/red] --frames {frames!r} is not one of in_view, present",
                 highlight=False,
             )
             raise typer.Exit(code=2)
@@ -98,6 +118,7 @@ def register(app: typer.Typer) -> None:
                     fps=fps,
                     config=config,
                     undetected=undetected,  # type: ignore[arg-type]
+                    frames=frames,  # type: ignore[arg-type]
                 )
         except RegardError as exc:
             errors.print(f"[red]error:[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
@@ -106,8 +127,7 @@ def register(app: typer.Typer) -> None:
             title=f"engagement detection, {scenario!r}, {subjects} subject(s), seeds "
             f"{seed}-{seed + subjects - 1}, {fps:g} fps (002 Table 5)"
         )
-        for column in ("Interactions", "Interaction Time", "Precision (%)", "Recall (%)",
-                       "F1 Score (%)"):
+        for column in TABLE_HEADER:
             table.add_column(column, justify="left" if column == "Interactions" else "right")
         rows = report.rows()
         for row in rows[:-1]:
@@ -115,7 +135,12 @@ def register(app: typer.Typer) -> None:
         table.add_section()
         table.add_row(*rows[-1])
         console.print(table)
-        console.print(f"mean F1 {100 * report.mean_f1:.1f} % (002 reports 75.7 % on real people)")
+        low, high = report.f1_range
+        console.print(
+            f"mean F1 {100 * report.mean_f1:.1f} % (002 reports 75.7 % on real people); "
+            f"per subject {100 * low:.1f}-{100 * high:.1f} %, sd {100 * report.f1_std:.1f} "
+            "(002: 0-98.5 %)"
+        )
         if json_out is not None:
             json_out.write_text(json.dumps(report.to_dict(), indent=2) + "\n")
             console.print(f"report written to {json_out}")

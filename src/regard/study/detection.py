@@ -14,7 +14,17 @@ a disengaged person is then a true negative).
 Subjects come from labelled recordings (:func:`frames_from_intervals`), from regard's own
 synthetic generator (:func:`synthetic_subject`) or from the simulator (:func:`simulate_subject`:
 one seeded run of a scene, scored on its designated subject, such as the shop's customer who
-wants help).
+wants help). Each seed casts a different subject (:mod:`regard.sim.casting`): when they come,
+where they stand, how long they stay and how they look at the robot all vary, as 002's ten
+subjects did. The simulator labels them as 002's annotators would (:mod:`regard.sim.people`).
+
+Which simulated frames are scored: 002 scored labelled video footage, so by default a frame
+counts when the subject is *in the camera's view* (at least the sensor's
+``min_visible_joints`` joints inside its field of view and range, whether or not the detector
+then finds them: a miss there is 002's unidentified bounding box, a false negative);
+``frames="present"`` scores every frame the subject is in the scene, out of view included. A
+run lasts until the subject has left the scene (or ``max_s``), so the interaction time is the
+subject's own.
 """
 
 from __future__ import annotations
@@ -34,6 +44,7 @@ from regard.types import GazeAngles, GroundTruth, HeadPose, PersonObservation
 
 __all__ = [
     "SCENARIO_SUBJECTS",
+    "TABLE_HEADER",
     "DetectionReport",
     "SubjectFrames",
     "SubjectScore",
@@ -46,6 +57,7 @@ __all__ = [
 ]
 
 Undetected = Literal["false_negative", "engaged_only"]
+Scored = Literal["in_view", "present"]
 
 SCENARIO_SUBJECTS: dict[str, str] = {
     "shop": "help-0",
@@ -53,6 +65,13 @@ SCENARIO_SUBJECTS: dict[str, str] = {
 }
 """Scene name -> the scripted person each seeded run is scored on (002's helper-seeking
 customer in the shop; the familiar person who waves in 001's reading scene)."""
+
+TABLE_HEADER: tuple[str, ...] = (
+    "Interactions", "Interaction Time", "Engaged Time", "Precision (%)", "Recall (%)",
+    "F1 Score (%)",
+)
+"""Columns of the report: 002 Table 5's, with the labelled engaged time, precision and recall
+added."""
 
 UNDETECTED = -1
 """``predicted`` value of a frame in which the subject was not detected."""
@@ -102,13 +121,23 @@ class SubjectFrames:
 
     @property
     def duration_s(self) -> float:
-        """Time spanned by the frames, s (one frame period included)."""
-        if self.t.size == 0:
+        """Time covered by the frames, s: their number times the (median) frame period, so
+        that gaps (the subject out of view) do not count; 0 for fewer than two frames."""
+        if self.t.size < 2:
             return 0.0
-        if self.t.size == 1:
+        return self.t.size * self.period_s
+
+    @property
+    def period_s(self) -> float:
+        """The median frame period, s (0 for fewer than two frames)."""
+        if self.t.size < 2:
             return 0.0
-        period = float(np.median(np.diff(self.t)))
-        return float(self.t[-1] - self.t[0]) + period
+        return float(np.median(np.diff(self.t)))
+
+    @property
+    def engaged_s(self) -> float:
+        """Time labelled engaged, s (engaged frames times the frame period)."""
+        return int(np.count_nonzero(self.truth)) * self.period_s
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,6 +171,8 @@ class SubjectScore:
     f1: float
     interaction_s: float
     detected: bool
+    engaged_s: float = 0.0
+    """Time the subject was labelled engaged, s."""
 
 
 def score_subject(frames: SubjectFrames, undetected: Undetected = "false_negative") -> SubjectScore:
@@ -197,6 +228,7 @@ def score_subject(frames: SubjectFrames, undetected: Undetected = "false_negativ
         f1,
         frames.duration_s,
         detected,
+        frames.engaged_s,
     )
 
 
@@ -229,26 +261,49 @@ class DetectionReport:
             return 0.0
         return float(np.mean([s.interaction_s for s in self.subjects]))
 
-    def rows(self) -> list[tuple[str, str, str, str, str]]:
-        """(subject, interaction time, precision %, recall %, F1 %) per subject, then the mean."""
+    @property
+    def mean_engaged_s(self) -> float:
+        """Mean time labelled engaged per subject, s."""
+        if not self.subjects:
+            return 0.0
+        return float(np.mean([s.engaged_s for s in self.subjects]))
+
+    @property
+    def f1_range(self) -> tuple[float, float]:
+        """Lowest and highest F1 over subjects (the per-subject spread of 002 Table 5)."""
+        if not self.subjects:
+            return (0.0, 0.0)
+        f1 = [s.f1 for s in self.subjects]
+        return (min(f1), max(f1))
+
+    @property
+    def f1_std(self) -> float:
+        """Standard deviation of F1 over subjects (population, ddof 0)."""
+        return float(np.std([s.f1 for s in self.subjects])) if self.subjects else 0.0
+
+    def rows(self) -> list[tuple[str, str, str, str, str, str]]:
+        """(subject, interaction time, engaged time, precision %, recall %, F1 %) per subject,
+        then the mean: the columns of :data:`TABLE_HEADER`."""
         out = []
         for s in self.subjects:
             if not s.detected:
-                out.append((s.subject, _duration(s.interaction_s), "unrecognized", "", "0"))
+                out.append((s.subject, _duration(s.interaction_s), _duration(s.engaged_s),
+                            "unrecognized", "", "0"))
             else:
                 out.append(
-                    (s.subject, _duration(s.interaction_s), f"{100 * s.precision:.1f}",
-                     f"{100 * s.recall:.1f}", f"{100 * s.f1:.1f}")
+                    (s.subject, _duration(s.interaction_s), _duration(s.engaged_s),
+                     f"{100 * s.precision:.1f}", f"{100 * s.recall:.1f}", f"{100 * s.f1:.1f}")
                 )
         out.append(
-            ("Average", _duration(self.mean_interaction_s), f"{100 * self.mean_precision:.1f}",
-             f"{100 * self.mean_recall:.1f}", f"{100 * self.mean_f1:.1f}")
+            ("Average", _duration(self.mean_interaction_s), _duration(self.mean_engaged_s),
+             f"{100 * self.mean_precision:.1f}", f"{100 * self.mean_recall:.1f}",
+             f"{100 * self.mean_f1:.1f}")
         )
         return out
 
     def table(self) -> str:
         """The report as a plain-text table in the layout of 002 Table 5."""
-        header = ("Interactions", "Interaction Time", "Precision (%)", "Recall (%)", "F1 Score (%)")
+        header = TABLE_HEADER
         rows = [header, *self.rows()]
         widths = [max(len(r[i]) for r in rows) for i in range(len(header))]
         lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
@@ -264,11 +319,16 @@ class DetectionReport:
             "mean_precision": self.mean_precision,
             "mean_recall": self.mean_recall,
             "mean_interaction_s": self.mean_interaction_s,
+            "mean_engaged_s": self.mean_engaged_s,
+            "f1_min": self.f1_range[0],
+            "f1_max": self.f1_range[1],
+            "f1_std": self.f1_std,
             "subjects": [
                 {
                     "subject": s.subject, "frames": s.frames, "tp": s.tp, "fp": s.fp, "fn": s.fn,
                     "tn": s.tn, "precision": s.precision, "recall": s.recall, "f1": s.f1,
-                    "interaction_s": s.interaction_s, "detected": s.detected,
+                    "interaction_s": s.interaction_s, "engaged_s": s.engaged_s,
+                    "detected": s.detected,
                 }
                 for s in self.subjects
             ],
@@ -378,32 +438,39 @@ def simulate_subject(
     scenario: str,
     seed: int,
     *,
-    duration_s: float = 60.0,
+    duration_s: float | None = None,
     fps: float = 15.0,
     config: DetectorConfig | None = None,
     subject: str | None = None,
+    frames: Scored = "in_view",
+    max_s: float = 300.0,
 ) -> SubjectFrames:
     """One seeded run of a simulated scene, scored on its designated subject.
 
-    Every frame in which the subject is present in the scene (in view or not) is scored; the
-    detector sees all people in view, as it would on the robot, and the subject's prediction is
-    read from whichever track currently follows them (ground truth of the simulator's tracker).
+    The detector sees all people in view, as it would on the robot, and the subject's
+    prediction is read from whichever track currently follows them (ground truth of the
+    simulator's tracker).
 
     Parameters
     ----------
     scenario
         A scene of :mod:`regard.sim.scenes` with a designated subject (:data:`SCENARIO_SUBJECTS`).
     seed
-        The run's seed.
+        The run's seed (it also casts the subject, :mod:`regard.sim.casting`).
     duration_s
-        Simulated time, s (the shop's helper-seeking customer enters at 6 s and leaves after
-        about 20 s; a 60 s run is one cycle of the scene).
+        Simulated time, s; None (default): until the subject has come and left the scene, at
+        most ``max_s``.
     fps
         Frame rate, 15 in 002.
     config
         Detector configuration.
     subject
         The person key to score, when not the scenario's designated one.
+    frames
+        ``"in_view"`` (default): score the frames in which the subject is in the camera's view
+        (the footage an annotator labels); ``"present"``: every frame they are in the scene.
+    max_s
+        Longest run when ``duration_s`` is None, s.
     """
     from regard.sim.scenes import build_scene
 
@@ -413,19 +480,32 @@ def simulate_subject(
             f"scenario {scenario!r} has no designated subject; known: "
             f"{', '.join(sorted(SCENARIO_SUBJECTS))} (or pass subject=)"
         )
-    if not duration_s > 0:
+    if duration_s is not None and not duration_s > 0:
         raise ConfigError(f"duration_s={duration_s!r} must be > 0")
+    if not max_s > 0:
+        raise ConfigError(f"max_s={max_s!r} must be > 0")
+    if frames not in ("in_view", "present"):
+        raise ConfigError(f"frames={frames!r} is not one of 'in_view', 'present'")
     scene = build_scene(scenario, seed, fps=fps)
+    min_joints = scene.sensor.config.min_visible_joints
     detector = EngagementDetector(config)
     times: list[float] = []
     truth: list[bool] = []
     predicted: list[int] = []
-    for _ in range(round(duration_s * fps)):
+    seen_subject = False
+    for _ in range(round((duration_s if duration_s is not None else max_s) * fps)):
         observations = scene.step()
         t = scene.t
         result = detector.update(observations, t)
         present = next((p for p in scene.truths if p.key == key), None)
         if present is None:
+            if seen_subject and duration_s is None:
+                break  # the subject has left
+            continue
+        seen_subject = True
+        if frames == "in_view" and (
+            int(np.count_nonzero(scene.sensor.visible(present.skeleton))) < min_joints
+        ):
             continue
         track = next(
             (o.person_id for o in observations if scene.sensor.id_of.get(o.person_id) == key),
@@ -450,17 +530,19 @@ def evaluate_scenario(
     subjects: int = 10,
     *,
     seed: int = 0,
-    duration_s: float = 60.0,
+    duration_s: float | None = None,
     fps: float = 15.0,
     config: DetectorConfig | None = None,
     undetected: Undetected = "false_negative",
+    frames: Scored = "in_view",
 ) -> DetectionReport:
-    """002 §4.2 on simulated people: ``subjects`` seeded runs (seeds ``seed .. seed+n-1``)."""
+    """002 §4.2 on simulated people: ``subjects`` seeded runs (seeds ``seed .. seed+n-1``), each
+    a different subject (:func:`simulate_subject`)."""
     if subjects < 1:
         raise ConfigError(f"subjects={subjects!r} must be >= 1")
     runs = []
     for i in range(subjects):
-        frames = simulate_subject(scenario, seed + i, duration_s=duration_s, fps=fps,
-                                  config=config)
-        runs.append(SubjectFrames(f"S{i + 1}", frames.t, frames.truth, frames.predicted))
+        run = simulate_subject(scenario, seed + i, duration_s=duration_s, fps=fps,
+                               config=config, frames=frames)
+        runs.append(SubjectFrames(f"S{i + 1}", run.t, run.truth, run.predicted))
     return evaluate(runs, undetected)
