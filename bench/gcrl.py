@@ -247,7 +247,7 @@ def bench_personalisation(args: argparse.Namespace, config: TrainConfig) -> None
             eval_every=max(100, args.personalize_steps // 6),
             seed=i,
         )
-        start, end = result.curve[0][1], result.curve[-1][1]
+        curve = " ".join(f"{step}:{value:.2f}" for step, value in result.curve)
         if result.steps_to_target is None or result.minutes_to_target is None:
             reached = f"not reached in {args.personalize_steps} steps"
         else:
@@ -256,7 +256,7 @@ def bench_personalisation(args: argparse.Namespace, config: TrainConfig) -> None
                 f"({result.minutes_to_target / PAPER_ONLINE_MINUTES:.3f} of 000's 450 min)"
             )
             minutes.append(result.minutes_to_target)
-        print(f"   person p{100 + i}: {start:.2f} -> {end:.2f}; {reached}")
+        print(f"   person p{100 + i}: {reached}; step:time-in-band {curve}")
     if minutes:
         print(
             f"   reached by {len(minutes)}/{args.personalize}; median {np.median(minutes):.1f} "
@@ -272,9 +272,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--variant-steps", type=int, default=8000)
     parser.add_argument("--qlearning-steps", type=int, default=20000)
     parser.add_argument("--sessions", type=int, default=10, help="evaluation episodes per goal")
-    parser.add_argument("--tune-sessions", type=int, default=4)
+    parser.add_argument("--tune-sessions", type=int, default=8)
     parser.add_argument("--exp02", type=int, default=30, help="Experiment 02 sessions")
-    parser.add_argument("--personalize", type=int, default=2, help="people to personalise on")
+    parser.add_argument("--personalize", type=int, default=3, help="people to personalise on")
     parser.add_argument("--personalize-steps", type=int, default=1200)
     args = parser.parse_args(argv)
     if args.quick:
