@@ -79,8 +79,8 @@ def test_a_shop_conversation(seed: int) -> None:
     p.run(5.0, looking=True, say="Where can I find the bread?")  # asks at 5 s
     p.run(12.0, looking=True, say="Thanks, that's great!", emotion=Emotion.HAPPY)  # at 10 s
     p.run(3.0, looking=False)  # turns away at 22 s
-    p.run(2.0, looking=True)  # and back at 25 s, within the re-engagement window
-    p.run(7.0, looking=False)  # leaves at 27 s
+    p.run(3.0, looking=True)  # and back at 25 s, within the re-engagement window
+    p.run(8.0, looking=False)  # leaves at 28 s
     assert [u.intent for u in p.said] == [
         "greeting",
         "product_location",
@@ -101,9 +101,9 @@ def test_a_shop_conversation(seed: int) -> None:
     # The thanks comes while closing: answered before the wrap-up, with no "anything else?".
     assert thanks.text in p.manager.domain.intents["thanks"].responses
     assert thanks.t < wrap_up.t
-    assert goodbye.t == pytest.approx(22.0)
-    assert welcome.t == pytest.approx(25.0)
-    assert goodbye2.t >= 27.0
+    assert goodbye.t == pytest.approx(353 / FPS)  # the first frame 1.5 s (goodbye_after_s) on
+    assert 25.0 <= welcome.t < 28.0
+    assert goodbye2.t >= 28.0 + 1.5
     assert all(u.person_id == "shopper" and u.volume == pytest.approx(0.7) for u in p.said)
     states = [tr.target for tr in p.manager.transitions]
     S = DialogueState

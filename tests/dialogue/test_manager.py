@@ -79,7 +79,8 @@ def test_goodbye_on_disengagement_then_idle() -> None:
     w = world()
     w.run(5.0, {"a": True})
     w.run(7.0, {"a": False})
-    assert intents(w) == [(POINT_S, "a", "greeting"), (5.0, "a", "goodbye")]
+    # the goodbye waits goodbye_after_s = 1.5 s: the first frame from 6.5 s is 98/15
+    assert intents(w) == [(POINT_S, "a", "greeting"), (round(98 / 15, 3), "a", "goodbye")]
     states = [(tr.source, tr.target) for tr in w.manager.transitions]
     assert states[-2:] == [
         (DialogueState.CONVERSING, DialogueState.PARTED),
@@ -100,8 +101,8 @@ def test_no_goodbye_to_someone_never_greeted() -> None:
 def test_vanishing_interlocutor_gets_a_goodbye() -> None:
     w = world()
     w.run(5.0, {"a": True})
-    w.run(1.0, {})
-    assert intents(w)[-1] == (5.0, "a", "goodbye")
+    w.run(2.0, {})
+    assert intents(w)[-1] == (round(98 / 15, 3), "a", "goodbye")
     assert w.manager.state is DialogueState.PARTED
 
 
@@ -113,7 +114,7 @@ def test_welcome_back_on_reengagement() -> None:
     w.run(1.0, {"a": True})
     assert intents(w) == [
         (POINT_S, "a", "greeting"),
-        (5.0, "a", "goodbye"),
+        (round(98 / 15, 3), "a", "goodbye"),
         (7.0, "a", "welcome_back"),
     ]
     assert w.manager.state is DialogueState.CONVERSING
@@ -180,7 +181,7 @@ def test_the_next_person_is_addressed_after_the_conversation() -> None:
     w.run(8.0, {"a": False, "b": True})
     assert intents(w) == [
         (POINT_S, "a", "greeting"),
-        (4.0, "a", "goodbye"),
+        (round(83 / 15, 3), "a", "goodbye"),
         (9.0, "b", "greeting"),  # after rejoin_hold_s; b's point was at 7.0
         (round(9.0 + 1 / 15, 3), "b", "product_location"),  # the held request
         (round(4.0 + ANXIETY_S, 3), "b", "wrap_up"),
@@ -404,3 +405,32 @@ def test_a_matcher_naming_an_unknown_entry_gets_the_missing_slot_answer() -> Non
     w.run(3.5, {"a": True})
     w.run(0.5, {"a": True}, say={"a": "where is the unicorn"})
     assert w.said[1].text in manager.domain.intents["product_location"].missing_slot
+
+
+def test_flickering_engagement_after_a_goodbye_does_not_repeat_it() -> None:
+    """A re-engagement that ends before the welcome back is said leaves the goodbye said: no
+    second goodbye (found in the simulated shop scene)."""
+    w = world(DialogueConfig(words_per_s=2.0, min_gap_s=1.0))
+    w.run(3.5, {"a": True})  # greeting at 3.0 (busy for a few seconds)
+    w.run(6.0, {"a": False})  # goodbye, once the greeting is over
+    for _ in range(3):  # flicker: back for 0.2 s, away for 0.4 s
+        w.run(0.2, {"a": True})
+        w.run(0.4, {"a": False})
+    assert [u.intent for u in w.said] == ["greeting", "goodbye"]
+
+
+def test_a_short_dip_of_engagement_gets_no_goodbye() -> None:
+    """Back within goodbye_after_s: the conversation goes on without a word."""
+    w = world()
+    w.run(4.0, {"a": True})
+    w.run(1.0, {"a": False})
+    w.run(1.0, {"a": True})
+    assert intents(w) == [(POINT_S, "a", "greeting")]
+    assert w.manager.state is DialogueState.CONVERSING
+
+
+def test_goodbye_at_once_without_the_debounce() -> None:
+    w = world(DialogueConfig(words_per_s=1e6, min_gap_s=0.0, goodbye_after_s=0.0))
+    w.run(5.0, {"a": True})
+    w.run(1.0, {"a": False})
+    assert intents(w)[-1] == (5.0, "a", "goodbye")

@@ -33,6 +33,12 @@ class DialogueConfig:
     002 §3.3.1's anxiety level (-0.83, "the topic must be closed"); a higher value (say -0.7)
     wraps up a little before anxiety so the closing words end before it. The comfort stage's
     EYE_CONTACT_ANXIETY event wraps up too, whichever comes first."""
+    goodbye_after_s: float = 1.5
+    """The goodbye waits this long after the disengagement and is dropped if the person
+    re-engages meanwhile (the conversation then goes on without a word), s; >= 0 (0: at the
+    disengagement, as 002 §3.3.1 has it). The engagement HMM's disengagements dip for one to a few
+    frames when a customer glances down (0.07-0.4 s in the simulated shop of 002 §4.1), and a
+    goodbye and a welcome back for each would be absurd."""
     rejoin_hold_s: float = 5.0
     """After a goodbye the conversation stays open this long for a re-engagement (welcome back)
     before the robot may address someone else, s; >= 0. The comfort stage's default
@@ -84,6 +90,7 @@ class DialogueConfig:
         check("min_gap_s", self.min_gap_s >= 0.0, "[0, inf) s")
         check("words_per_s", self.words_per_s > 0.0, "(0, inf) words/s")
         check("wrap_up_index", -1.0 < self.wrap_up_index < 0.0, "(-1, 0)")
+        check("goodbye_after_s", self.goodbye_after_s >= 0.0, "[0, inf) s")
         check("rejoin_hold_s", self.rejoin_hold_s >= 0.0, "[0, inf) s")
         check("request_hold_s", self.request_hold_s >= 0.0, "[0, inf) s")
         check("forget_after_s", self.forget_after_s >= 0.0, "[0, inf) s")

@@ -36,6 +36,7 @@ Rules that hold in every state:
   with, unless they asked something that is still held: then they get the greeting, the answer
   and the wrap-up.
 - **When**: nothing is said before the point of engagement; at most one utterance per update;
+  the goodbye waits ``goodbye_after_s`` and is dropped if the person comes back meanwhile;
   never while the interlocutor is speaking; and after each utterance the robot stays silent for
   its estimated duration (``words_per_s``) plus ``min_gap_s``. What cannot be said yet waits on
   an agenda, and what would come too late (an answer, a goodbye) expires.
@@ -163,6 +164,7 @@ class _Say:
     kind: str  # a prompt name, or "answer"
     person_id: str
     expires_t: float = math.inf
+    not_before_t: float = -math.inf
     match: IntentMatch | None = None
     apology: bool = False
     go_on: bool = False
@@ -435,8 +437,14 @@ class DialogueManager:
             conv.agenda = []
             person_id = str(conv.person_id)
             if self._people[person_id].greeted and not conv.goodbye_said:
+                not_before = t + self.config.goodbye_after_s
                 conv.agenda.append(
-                    _Say("goodbye", person_id, expires_t=t + self.config.rejoin_hold_s)
+                    _Say(
+                        "goodbye",
+                        person_id,
+                        expires_t=not_before + self.config.rejoin_hold_s,
+                        not_before_t=not_before,
+                    )
                 )
             conv.parted_t = t
             self._enter(t, DialogueState.PARTED, reason)
@@ -447,8 +455,7 @@ class DialogueManager:
             return
         conv.agenda = []
         person_id = str(conv.person_id)
-        if conv.goodbye_said:
-            conv.goodbye_said = False
+        if conv.goodbye_said:  # reset when the welcome back is said, not before
             conv.agenda.append(_Say("welcome_back", person_id))
         self._enter(t, DialogueState.CONVERSING, "re-engagement")
         person = self._people[person_id]
@@ -466,6 +473,8 @@ class DialogueManager:
         if not conv.agenda or t < self._next_allowed_t:
             return []
         item = conv.agenda[0]
+        if t < item.not_before_t:
+            return []
         person = self._people.get(item.person_id)
         if person is None:  # forgotten meanwhile: nobody to say it to
             conv.agenda.pop(0)
@@ -480,6 +489,7 @@ class DialogueManager:
         self.utterances.append(utterance)
         if item.kind in _GREETINGS or item.kind == "welcome_back":
             person.greeted = True
+            conv.goodbye_said = False
             if conv.state is DialogueState.OPENING:
                 self._enter(t, DialogueState.CONVERSING, f"said {item.kind}")
         elif item.kind == "goodbye" or intent == "goodbye":
