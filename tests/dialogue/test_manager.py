@@ -201,6 +201,8 @@ def test_a_waiting_person_past_anxiety_who_asked_is_still_served() -> None:
         ("b", "product_location"),
         ("b", "wrap_up"),
     ]
+    w.run(3.0, {"a": False, "b": False})
+    assert (w.said[-1].person_id, w.said[-1].intent) == ("b", "goodbye")
 
 
 def test_a_waiting_person_past_anxiety_who_asked_nothing_is_left_alone() -> None:

@@ -494,9 +494,8 @@ class DialogueManager:
                 self._enter(t, DialogueState.CONVERSING, f"said {item.kind}")
         elif item.kind == "goodbye" or intent == "goodbye":
             conv.goodbye_said = True
-        if item.kind == "answer" and conv.state is DialogueState.OPENING:
-            person.greeted = True  # answered a request straight away: that opened the talk
-            self._enter(t, DialogueState.CONVERSING, "answered a request")
+        elif item.kind == "answer":
+            person.greeted = True  # talked with, even if the greeting was dropped: say goodbye
         return [utterance]
 
     def _variant(self, key: str, variants: tuple[str, ...]) -> str:
