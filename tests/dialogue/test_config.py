@@ -10,7 +10,7 @@ from typing import Any
 import pytest
 
 from regard.config import load_toml_section
-from regard.dialogue import DialogueConfig
+from regard.dialogue import DialogueConfig, DialogueManager
 from regard.errors import ConfigError
 
 
@@ -71,3 +71,26 @@ def test_bad_toml_names_file_and_field(tmp_path: Path, body: str, message: str) 
     path.write_text(f"[dialogue]\n{body}\n", encoding="utf-8")
     with pytest.raises(ConfigError, match=re.escape(str(path)) + r".*" + message):
         load_toml_section(DialogueConfig, path, "dialogue")
+
+
+def test_the_domain_is_chosen_in_the_config(tmp_path: Path) -> None:
+    shop = Path(__file__).parents[2] / "src" / "regard" / "data" / "dialogue" / "shop.toml"
+    museum = tmp_path / "museum.toml"
+    museum.write_text(
+        shop.read_text(encoding="utf-8").replace(
+            'place = "the regard demo shop"', 'place = "the city museum"'
+        ),
+        encoding="utf-8",
+    )
+    path = tmp_path / "session.toml"
+    path.write_text(f"[dialogue]\ndomain = {str(museum)!r}\n", encoding="utf-8")
+    manager = DialogueManager(load_toml_section(DialogueConfig, path, "dialogue"))
+    assert manager.domain.place == "the city museum"
+    assert manager.domain.source == str(museum)
+
+
+def test_an_unknown_domain_fails_at_construction() -> None:
+    with pytest.raises(ConfigError, match=r"no bundled dialogue domain 'mall'"):
+        DialogueManager(DialogueConfig(domain="mall"))
+    with pytest.raises(ConfigError, match=r"DialogueConfig\.domain='' must name"):
+        DialogueConfig(domain="")

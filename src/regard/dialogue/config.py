@@ -21,6 +21,9 @@ class DialogueConfig:
     ``regard.config.load_toml_section(DialogueConfig, path, "dialogue")``.
     """
 
+    domain: str = "shop"
+    """The dialogue domain: a bundled name (``"shop"``, 002 §4.4's store) or the path of a domain
+    TOML file (:func:`regard.dialogue.domain.load_domain`); used when the manager is given none."""
     min_gap_s: float = 1.0
     """Least silence between two robot utterances, s, counted from the estimated end of the
     first (see ``words_per_s``); >= 0. 002 gives none; 1 s is the long end of the gaps between
@@ -87,6 +90,10 @@ class DialogueConfig:
             if not ok or (isinstance(value, float) and math.isnan(value)):
                 raise ConfigError(f"DialogueConfig.{name}={value!r} is outside {allowed}")
 
+        if not isinstance(self.domain, str) or not self.domain.strip():
+            raise ConfigError(
+                f"DialogueConfig.domain={self.domain!r} must name a bundled domain or a file"
+            )
         check("min_gap_s", self.min_gap_s >= 0.0, "[0, inf) s")
         check("words_per_s", self.words_per_s > 0.0, "(0, inf) words/s")
         check("wrap_up_index", -1.0 < self.wrap_up_index < 0.0, "(-1, 0)")

@@ -199,7 +199,7 @@ class DialogueManager:
     rng
         Draws the response variants; the same seed gives the same conversation.
     domain
-        Intents, prompts and catalogues; the bundled ``"shop"`` domain when not given.
+        Intents, prompts and catalogues; loaded from ``config.domain`` when not given.
     matcher
         Turns requests into intents; a :class:`~regard.dialogue.intents.PatternMatcher` over
         ``domain`` when not given (plug in Dialogflow, Rasa or an LLM here).
@@ -227,7 +227,7 @@ class DialogueManager:
     ) -> None:
         self.config = config if config is not None else DialogueConfig()
         self.rng = rng if rng is not None else np.random.default_rng()
-        self.domain = domain if domain is not None else load_domain("shop")
+        self.domain = domain if domain is not None else load_domain(self.config.domain)
         self.matcher = matcher if matcher is not None else PatternMatcher(self.domain)
         self.reset()
 
