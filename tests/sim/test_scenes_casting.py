@@ -62,8 +62,10 @@ def test_helpers_gesture_return_and_are_poorly_seen_at_the_documented_rates() ->
     assert near(waves, c.wave_prob)
     assert near(returns, c.return_prob)
     assert near(poor, c.poorly_seen_prob)
-    # Everyone asks for help, in one of the documented ways.
-    assert all(engaged_legs(s)[0].utterance in HELP_REQUESTS for s in scripts)
+    # Most ask for help, in one of the documented ways; the others wait silently.
+    asks = [engaged_legs(s)[0].utterance for s in scripts]
+    assert near(sum(u is not None for u in asks), c.speak_prob)
+    assert all(u in HELP_REQUESTS for u in asks if u is not None)
 
 
 def test_a_poorly_seen_subject_stands_far_close_or_at_the_edge() -> None:

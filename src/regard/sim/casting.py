@@ -134,6 +134,9 @@ class ShopCasting:
     """Probability that they raise a hand as they arrive (when they do not wave)."""
     gesture_s: Range = (1.0, 3.0)
     """How long the wave or raised hand lasts, s."""
+    speak_prob: float = 0.85
+    """Probability that they ask for help out loud once the robot looks at them (the others
+    only stand and look, waiting to be addressed)."""
     return_prob: float = 0.2
     """Probability that they leave for a shelf in the middle and come back (re-engagement)."""
     away_s: Range = (4.0, 10.0)
@@ -186,8 +189,8 @@ def helper_script(
 
     They enter at the side, walk along an aisle with their side to the robot (not engaged),
     maybe browse, turn and walk up to it looking at it (engaged from the turn), wait to be
-    noticed (``wait_for_gaze_s``), ask for help, stay, maybe leave for a shelf and come back,
-    and leave with their back to it.
+    noticed (``wait_for_gaze_s``), ask for help (or wait silently), stay, maybe leave for a
+    shelf and come back, and leave with their back to it.
     """
     c = casting if casting is not None else ShopCasting()
     side = 1.0 if rng.random() < 0.5 else -1.0
@@ -224,12 +227,13 @@ def helper_script(
     returns = rng.random() < c.return_prob
     first_s = engaged_s * (_uniform(rng, (0.3, 0.5)) if returns else 1.0)
     request = HELP_REQUESTS[int(rng.integers(len(HELP_REQUESTS)))]
+    speaks = rng.random() < c.speak_prob
     legs.append(
         Waypoint(
             stop[0], stop[1], speed_mps=approach, dwell_s=first_s, look="robot",
             approach_look="robot", action=action, action_s=_uniform(rng, c.gesture_s),
             engaged=True, intention="attention", wait_for_gaze_s=first_s, gaze_needed_s=1.0,
-            utterance=request,
+            utterance=request if speaks else None,
         )
     )
     if returns:
@@ -241,7 +245,8 @@ def helper_script(
                 stop[0], stop[1], speed_mps=approach, dwell_s=engaged_s - first_s, look="robot",
                 approach_look="robot", engaged=True, intention="attention",
                 wait_for_gaze_s=engaged_s - first_s, gaze_needed_s=1.0,
-                utterance="Sorry, one more question: can you help me with the price?",
+                utterance="Sorry, one more question: can you help me with the price?"
+                if speaks else None,
             )
         )
     legs.append(Waypoint(_uniform(rng, (5.0, 8.0)), -side * 9.0, speed_mps=speed))

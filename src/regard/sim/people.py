@@ -178,7 +178,9 @@ class Waypoint:
     emotion: Emotion = Emotion.NEUTRAL
     """Facial expression on the way to and at this waypoint."""
     engaged: bool = False
-    """Ground truth (002): does the person want to interact during this leg?"""
+    """Ground truth (002): is this leg an interaction with the robot? The frames are labelled
+    engaged from the person's turn to the robot until the leg ends (the module's labelling
+    rule), not from the leg's first frame."""
     intention: str | None = "unawareness"
     """Ground-truth intention state of 002 Table 3 during this leg."""
     utterance: str | None = None
