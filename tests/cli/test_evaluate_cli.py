@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 from regard.cli.main import build_app
@@ -71,3 +72,25 @@ def test_console_script() -> None:
     )
     assert result.returncode == 0, result.stderr
     assert "Average" in result.stdout
+
+
+def test_casting_file(tmp_path: Path) -> None:
+    """--casting sets the shop's distributions: a customer who stays 3 s versus one who stays
+    30 s (the engaged time also holds their walk up to the robot, a few seconds)."""
+    casting = tmp_path / "casting.toml"
+    out = tmp_path / "r.json"
+
+    def engaged_s(stay: float) -> float:
+        casting.write_text(f"[casting]\nengaged_s = [{stay}, {stay}]\nreturn_prob = 0.0\n")
+        code, stdout, _ = run("detection", "--subjects", "1", "--casting", str(casting),
+                              "--json", str(out))
+        assert code == 0, stdout
+        return float(json.loads(out.read_text())["subjects"][0]["engaged_s"])
+
+    short, long = engaged_s(3.0), engaged_s(30.0)
+    assert 3.0 < short < 15.0 and long == pytest.approx(short + 27.0, abs=1.0)
+    casting.write_text("[casting]\nwave_prob = 3.0\n")
+    code, _, stderr = run("detection", "--subjects", "1", "--casting", str(casting))
+    assert code == 2 and "ShopCasting.wave_prob=3.0 is outside [0, 1]" in stderr
+    code, _, stderr = run("detection", "--scenario", "crowd", "--casting", str(casting))
+    assert code == 2 and "scene 'crowd' has no scripted cast to configure" in stderr

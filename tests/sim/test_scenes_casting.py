@@ -147,3 +147,29 @@ def test_the_helper_is_not_engaged_walking_in_and_engaged_once_turned(seed: int)
 def test_bad_castings(factory: object, message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         factory()  # type: ignore[operator]
+
+
+def test_a_scene_takes_its_own_casting() -> None:
+    """build_scene(casting=...) replaces the default distributions: all helpers at 0.5 s."""
+    scene = build_scene("shop", 0, fps=10.0, casting=ShopCasting(arrival_s=(0.5, 0.5)))
+    first = None
+    while first is None:
+        scene.step()
+        if any(p.key == "help-0" for p in scene.truths):
+            first = scene.t
+    assert first == pytest.approx(0.5)
+    build_scene("reading", 0, casting=ReadingCasting())
+
+
+@pytest.mark.parametrize(
+    ("name", "casting", "message"),
+    [
+        pytest.param("shop", ReadingCasting(), "scene 'shop' takes ShopCasting, got a "
+                     "ReadingCasting", id="wrong-kind"),
+        pytest.param("crowd", ShopCasting(), "scene 'crowd' takes no casting, got a ShopCasting",
+                     id="no-cast"),
+    ],
+)
+def test_a_casting_of_the_wrong_kind(name: str, casting: object, message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        build_scene(name, 0, casting=casting)  # type: ignore[arg-type]

@@ -20,7 +20,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from regard.errors import RegardError
+from regard.errors import ConfigError, RegardError
 
 __all__ = ["register"]
 
@@ -77,10 +77,19 @@ def register(app: typer.Typer) -> None:
                 "thresholds in radians, forgetting, adaptation); --decision/--adapt override it.",
             ),
         ] = None,
+        casting_file: Annotated[
+            Path | None,
+            typer.Option(
+                "--casting",
+                help="TOML file whose [casting] table sets the distributions the scene's people "
+                "are drawn from (ShopCasting or ReadingCasting fields of regard.sim.casting).",
+            ),
+        ] = None,
     ) -> None:
         """002 §4.2, Table 5: per-subject F1 of the engagement model on simulated people."""
         from regard.config import load_toml_section
         from regard.engagement.detection import DetectorConfig
+        from regard.sim.scenes import SCENE_RECIPES
         from regard.study.detection import TABLE_HEADER, evaluate_scenario
 
         console = Console()
@@ -109,6 +118,12 @@ def register(app: typer.Typer) -> None:
             config = dataclasses.replace(
                 base, decision=decision, adapt=adapt  # type: ignore[arg-type]
             )
+            casting = None
+            if casting_file is not None:
+                recipe = SCENE_RECIPES.get(scenario)
+                if recipe is None or recipe.casting is None:
+                    raise ConfigError(f"scene {scenario!r} has no scripted cast to configure")
+                casting = load_toml_section(recipe.casting, casting_file, "casting")
             with console.status(f"simulating {subjects} subject(s) in {scenario!r}"):
                 report = evaluate_scenario(
                     scenario,
@@ -119,6 +134,7 @@ def register(app: typer.Typer) -> None:
                     config=config,
                     undetected=undetected,  # type: ignore[arg-type]
                     frames=frames,  # type: ignore[arg-type]
+                    casting=casting,
                 )
         except RegardError as exc:
             errors.print(f"[red]error:[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)

@@ -36,20 +36,25 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 
 from regard.errors import ConfigError
-from regard.sim.casting import reading_cast, shop_cast
+from regard.sim.casting import ReadingCasting, ShopCasting, reading_cast, shop_cast
 from regard.sim.people import PersonScript, PersonTruth, SyntheticPerson, Waypoint
 from regard.sim.robot import RobotView
 from regard.sim.sensor import Sensor, SensorConfig
 from regard.types import PersonObservation
 
-__all__ = ["SCENES", "Scene", "SceneRecipe", "build_scene"]
+__all__ = ["SCENES", "Casting", "Scene", "SceneRecipe", "build_scene"]
 
-Cast = Callable[[int, float, np.random.Generator], list[PersonScript]]
-"""(cycle index, cycle start time, rng) -> the scripted characters of that cycle."""
+Casting = ShopCasting | ReadingCasting
+"""The distributions a scene's cast is drawn from (:mod:`regard.sim.casting`)."""
+
+Cast = Callable[[int, float, np.random.Generator, Any], list[PersonScript]]
+"""(cycle index, cycle start time, rng, casting or None) -> the scripted characters of that
+cycle."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,6 +71,8 @@ class SceneRecipe:
     """Random passers-by per minute (Poisson)."""
     min_people: int = 0
     """Spawn passers-by at once whenever fewer than this many people are present."""
+    casting: type[ShopCasting] | type[ReadingCasting] | None = None
+    """The type of the distributions its cast takes (None: no scripted cast)."""
 
 
 def _passer(key: str, t: float, rng: np.random.Generator) -> PersonScript:
@@ -127,7 +134,7 @@ def _wanderer(key: str, t: float, rng: np.random.Generator) -> PersonScript:
     )
 
 
-def _no_cast(k: int, t0: float, rng: np.random.Generator) -> list[PersonScript]:
+def _no_cast(k: int, t0: float, rng: np.random.Generator, casting: Any) -> list[PersonScript]:
     return []
 
 
@@ -139,6 +146,7 @@ SCENE_RECIPES: Mapping[str, SceneRecipe] = MappingProxyType(
             cycle_s=60.0,
             cast=reading_cast,
             passer_rate_per_min=5.0,
+            casting=ReadingCasting,
         ),
         "shop": SceneRecipe(
             "shop",
@@ -146,6 +154,7 @@ SCENE_RECIPES: Mapping[str, SceneRecipe] = MappingProxyType(
             cycle_s=60.0,
             cast=shop_cast,
             passer_rate_per_min=2.0,
+            casting=ShopCasting,
         ),
         "crowd": SceneRecipe(
             "crowd",
@@ -177,6 +186,8 @@ class Scene:
         Frames per second.
     sensor
         The camera model; defaults to :class:`SensorConfig`.
+    casting
+        The distributions of its cast (of the recipe's ``casting`` type); None: the defaults.
     """
 
     def __init__(
@@ -186,9 +197,16 @@ class Scene:
         *,
         fps: float = 15.0,
         sensor: SensorConfig | None = None,
+        casting: Casting | None = None,
     ) -> None:
         if not (math.isfinite(fps) and 1.0 <= fps <= 240.0):
             raise ConfigError(f"scene fps={fps!r} is outside [1, 240]")
+        if casting is not None and (recipe.casting is None or type(casting) is not recipe.casting):
+            wanted = "no casting" if recipe.casting is None else recipe.casting.__name__
+            raise ConfigError(
+                f"scene {recipe.name!r} takes {wanted}, got a {type(casting).__name__}"
+            )
+        self.casting = casting
         self.recipe = recipe
         self.name = recipe.name
         self.fps = float(fps)
@@ -237,7 +255,9 @@ class Scene:
         cycle = int(t // recipe.cycle_s)
         if cycle > self._cycle:
             self._cycle = cycle
-            self._pending.extend(recipe.cast(cycle, cycle * recipe.cycle_s, self._cast_rng))
+            self._pending.extend(
+                recipe.cast(cycle, cycle * recipe.cycle_s, self._cast_rng, self.casting)
+            )
         ready = [s for s in self._pending if s.enter_t <= t]
         self._pending = [s for s in self._pending if s.enter_t > t]
         for script in ready:
@@ -256,14 +276,24 @@ class Scene:
 
 
 def build_scene(
-    name: str, seed: int, *, fps: float = 15.0, sensor: SensorConfig | None = None
+    name: str,
+    seed: int,
+    *,
+    fps: float = 15.0,
+    sensor: SensorConfig | None = None,
+    casting: Casting | None = None,
 ) -> Scene:
     """The scene called ``name`` (one of :data:`SCENES`), seeded by ``seed``.
+
+    ``casting`` replaces the default distributions of its scripted people: a
+    :class:`~regard.sim.casting.ShopCasting` for ``shop``, a
+    :class:`~regard.sim.casting.ReadingCasting` for ``reading``.
 
     Raises
     ------
     ConfigError
-        For an unknown name (naming the known ones) or a negative seed.
+        For an unknown name (naming the known ones), a negative seed or a casting of the wrong
+        kind for the scene.
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ConfigError(f"scene seed must be an integer >= 0, got {seed!r}")
@@ -273,4 +303,4 @@ def build_scene(
         raise ConfigError(
             f"unknown scene {name!r}; known scenes: {', '.join(sorted(SCENE_RECIPES))}"
         ) from None
-    return Scene(recipe, seed, fps=fps, sensor=sensor)
+    return Scene(recipe, seed, fps=fps, sensor=sensor, casting=casting)

@@ -32,7 +32,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -41,6 +41,9 @@ from regard.engagement.detection import DetectorConfig, EngagementDetector, enga
 from regard.engagement.observation import decode_symbol
 from regard.errors import ConfigError, DataFormatError
 from regard.types import GazeAngles, GroundTruth, HeadPose, PersonObservation
+
+if TYPE_CHECKING:
+    from regard.sim.scenes import Casting
 
 __all__ = [
     "SCENARIO_SUBJECTS",
@@ -444,6 +447,7 @@ def simulate_subject(
     subject: str | None = None,
     frames: Scored = "in_view",
     max_s: float = 300.0,
+    casting: Casting | None = None,
 ) -> SubjectFrames:
     """One seeded run of a simulated scene, scored on its designated subject.
 
@@ -471,6 +475,9 @@ def simulate_subject(
         (the footage an annotator labels); ``"present"``: every frame they are in the scene.
     max_s
         Longest run when ``duration_s`` is None, s.
+    casting
+        The distributions the scene's people are drawn from (:mod:`regard.sim.casting`);
+        None: the defaults.
     """
     from regard.sim.scenes import build_scene
 
@@ -486,7 +493,7 @@ def simulate_subject(
         raise ConfigError(f"max_s={max_s!r} must be > 0")
     if frames not in ("in_view", "present"):
         raise ConfigError(f"frames={frames!r} is not one of 'in_view', 'present'")
-    scene = build_scene(scenario, seed, fps=fps)
+    scene = build_scene(scenario, seed, fps=fps, casting=casting)
     min_joints = scene.sensor.config.min_visible_joints
     detector = EngagementDetector(config)
     times: list[float] = []
@@ -535,6 +542,7 @@ def evaluate_scenario(
     config: DetectorConfig | None = None,
     undetected: Undetected = "false_negative",
     frames: Scored = "in_view",
+    casting: Casting | None = None,
 ) -> DetectionReport:
     """002 §4.2 on simulated people: ``subjects`` seeded runs (seeds ``seed .. seed+n-1``), each
     a different subject (:func:`simulate_subject`)."""
@@ -543,6 +551,6 @@ def evaluate_scenario(
     runs = []
     for i in range(subjects):
         run = simulate_subject(scenario, seed + i, duration_s=duration_s, fps=fps,
-                               config=config, frames=frames)
+                               config=config, frames=frames, casting=casting)
         runs.append(SubjectFrames(f"S{i + 1}", run.t, run.truth, run.predicted))
     return evaluate(runs, undetected)
