@@ -3,10 +3,13 @@ helper-seeking customer of 002's shop is labelled as an annotator would."""
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from regard.errors import ConfigError
 from regard.sim.casting import (
@@ -17,7 +20,8 @@ from regard.sim.casting import (
     reading_cast,
     shop_cast,
 )
-from regard.sim.people import PersonScript, Waypoint
+from regard.sim.people import PersonScript, SyntheticPerson, Waypoint
+from regard.sim.robot import RobotView
 from regard.sim.scenes import build_scene
 
 
@@ -173,3 +177,23 @@ def test_a_scene_takes_its_own_casting() -> None:
 def test_a_casting_of_the_wrong_kind(name: str, casting: object, message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         build_scene(name, 0, casting=casting)  # type: ignore[arg-type]
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(min_value=0, max_value=2**32 - 1))
+def test_every_drawn_helper_plays_out_and_is_labelled_in_whole_episodes(draw: int) -> None:
+    """Any draw gives a valid script; alone with a still robot the customer enters unengaged,
+    is engaged in at most one unbroken episode per engaged leg, and leaves."""
+    script = helper_script("h", 0.0, np.random.default_rng(draw))
+    person = SyntheticPerson(script, np.random.default_rng(draw))
+    labels = []
+    t = 0.0
+    while not person.gone and t < 200.0:
+        truth = person.step(t, 0.1, RobotView())
+        if truth is not None:
+            labels.append(truth.truth.engaged)
+        t += 0.1
+    assert person.gone
+    assert labels and not labels[0] and not labels[-1]
+    onsets = sum(b and not a for a, b in itertools.pairwise(labels))
+    assert 1 <= onsets <= len(engaged_legs(script))
