@@ -52,10 +52,7 @@ segment = st.tuples(
 )
 
 
-@settings(max_examples=60, deadline=None)
-@given(st.lists(segment, min_size=1, max_size=12), st.integers(0, 2**16))
-def test_invariants_under_random_scripts(script: list, seed: int) -> None:
-    config = DialogueConfig(words_per_s=3.0, min_gap_s=0.5)
+def _play(script: list, seed: int, config: DialogueConfig, check: bool) -> World:
     w = World(DialogueManager(config, np.random.default_rng(seed)))
     ids = ("a", "b", "c")
     last = None
@@ -67,7 +64,7 @@ def test_invariants_under_random_scripts(script: list, seed: int) -> None:
             nat = {p: f for p, f in zip(ids, feedback, strict=True) if f is not None}
             out = w.step(present, say=words, speaking=talking, naturalness=nat if k == 0 else None)
             assert len(out) <= 1
-            for u in out:
+            for u in out if check else ():
                 stage = w.readings[u.person_id][-1].stage if u.person_id in present else None
                 # never before the point of engagement, never over the person
                 assert stage is not ComfortStage.ONSET
@@ -81,5 +78,21 @@ def test_invariants_under_random_scripts(script: list, seed: int) -> None:
                     earliest = last.t + len(last.text.split()) / config.words_per_s
                     assert u.t >= earliest + config.min_gap_s - 1e-9
                 last = u
+    return w
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(segment, min_size=1, max_size=12), st.integers(0, 2**16))
+def test_invariants_under_random_scripts(script: list, seed: int) -> None:
+    w = _play(script, seed, DialogueConfig(words_per_s=3.0, min_gap_s=0.5), check=True)
     for tr in w.manager.transitions:
         assert (tr.source, tr.target) in ALLOWED
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.lists(segment, min_size=1, max_size=8), st.integers(0, 2**16))
+def test_same_seed_same_conversation_for_any_script(script: list, seed: int) -> None:
+    first = _play(script, seed, DialogueConfig(), check=False)
+    second = _play(script, seed, DialogueConfig(), check=False)
+    assert first.said == second.said
+    assert list(first.manager.transitions) == list(second.manager.transitions)
