@@ -436,3 +436,21 @@ def test_goodbye_at_once_without_the_debounce() -> None:
     w.run(5.0, {"a": True})
     w.run(1.0, {"a": False})
     assert intents(w)[-1] == (5.0, "a", "goodbye")
+
+
+def test_no_goodbye_once_the_person_engages_again() -> None:
+    """A goodbye held back (the person was talking) is dropped when they start a new
+    engagement episode: found by the random-script invariants."""
+    w = world()
+    w.run(4.0, {"a": True})  # greeted at 3.0
+    w.run(7.0, {"a": False}, speaking=frozenset({"a"}))  # leaves talking (on the phone)
+    w.run(2.0, {"a": True})  # back after the re-engagement window: a new onset
+    assert intents(w) == [(POINT_S, "a", "greeting")]
+
+
+def test_an_absent_person_does_not_hold_the_turn() -> None:
+    w = world()
+    w.run(4.0, {"a": True})
+    w.run(0.5, {"a": False}, speaking=frozenset({"a"}))
+    w.run(2.0, {})  # gone while talking: the goodbye is still said
+    assert intents(w)[-1][2] == "goodbye"

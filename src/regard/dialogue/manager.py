@@ -316,6 +316,12 @@ class DialogueManager:
                     self._on_reengagement(t)
                 elif event is ComfortEvent.EYE_CONTACT_ANXIETY:
                     self._wrap_up(t, "eye-contact anxiety")
+        conv = self._conversation
+        if is_interlocutor and conv.state is DialogueState.PARTED and (
+            reading.stage is not ComfortStage.DISENGAGED
+        ):
+            # Engaged again (a new episode, past the re-engagement window): no goodbye now.
+            conv.agenda = [s for s in conv.agenda if s.kind != "goodbye"]
         past_point = reading.stage in (ComfortStage.PERIOD, ComfortStage.ANXIETY)
         if person.point_t is None and past_point:
             person.point_t = t  # first seen already past the point of engagement
@@ -324,7 +330,6 @@ class DialogueManager:
         text = inputs.utterance
         if text is None or not text.strip():
             return
-        conv = self._conversation
         if is_interlocutor and conv.state in (
             DialogueState.OPENING,
             DialogueState.CONVERSING,
@@ -479,7 +484,7 @@ class DialogueManager:
         if person is None:  # forgotten meanwhile: nobody to say it to
             conv.agenda.pop(0)
             return []
-        if person.inputs.speaking:
+        if person.inputs.speaking and person.last_seen == t:  # (absent: not heard speaking)
             return []
         conv.agenda.pop(0)
         text, intent = self._render(item, t)
