@@ -71,8 +71,8 @@ def _play(script: list, seed: int, config: DialogueConfig, check: bool) -> World
                 assert u.person_id not in talking
                 # one interlocutor at a time
                 assert u.person_id == w.manager.interlocutor
-                if u.intent.startswith("greeting"):
-                    assert stage in (ComfortStage.PERIOD, ComfortStage.ANXIETY)
+                if u.intent.startswith("greeting") or u.intent in ("welcome_back", "wrap_up"):
+                    assert stage in (ComfortStage.PERIOD, ComfortStage.ANXIETY), u.intent
                 assert config.min_volume <= u.volume <= config.max_volume
                 if last is not None:
                     earliest = last.t + len(last.text.split()) / config.words_per_s
