@@ -22,7 +22,7 @@ OPENING    interlocutor chosen, greeting not yet said             greeting said 
 CONVERSING greeted; answering requests                            anxiety -> CLOSING;
                                                                   disengagement -> PARTED
 CLOSING    topic wrapped up; still answers a direct request       disengagement -> PARTED
-PARTED     goodbye said; open for a re-engagement                 re-engagement -> CONVERSING;
+PARTED     disengaged; goodbye due; open for a re-engagement      re-engagement -> CONVERSING;
                                                                   ``rejoin_hold_s`` -> IDLE
 ========== ====================================================== ===========================
 
@@ -44,6 +44,14 @@ Rules that hold in every state:
   drawn from the seeded generator (never the same variant twice in a row).
 - **How loud**: ``volume``, softer for Appealing/Empathy and after negative feedback, louder with
   distance, within [``min_volume``, ``max_volume``].
+- **Feedback** (002 §3.3.2): a turn whose naturalness index is at or below
+  ``negative_feedback`` is answered with an apology first, and the robot backs off for the rest
+  of the conversation (softer, no follow-ups); one at or above ``positive_feedback`` gets a
+  ``go_on`` follow-up after an answer whose intent allows it (not while closing the topic).
+
+The robot's speaking time is an estimate from the word count: the manager cannot hear the
+text-to-speech engine. :attr:`Utterance.intent` names the prompt or the answered intent; the two
+share a name where they mean the same (``greeting``, ``goodbye``).
 
 Inputs come per person as :class:`~regard.dialogue.inputs.DialogueInputs`; the manager never
 reads a clock (``t`` is given) and never raises inside :meth:`DialogueManager.update`: a
