@@ -171,3 +171,29 @@ class EchoMatcher:
 
 def test_a_plugged_in_matcher_is_a_matcher() -> None:
     assert isinstance(EchoMatcher(), IntentMatcher)
+
+
+_WORDS = sorted({t for i in DOMAIN.intents.values() for p in i.patterns for t in normalize(p)})
+
+
+def _typo(word: str, k: int) -> str:
+    return word if k == 0 or len(word) < 4 else word[: k % len(word)] + word[k % len(word) + 1 :]
+
+
+@given(
+    st.lists(
+        st.tuples(st.sampled_from([*_WORDS, "milk", "bred", "radio", "zzz"]), st.integers(0, 5)),
+        max_size=10,
+    )
+)
+def test_the_indexed_fast_path_equals_the_reference_phrase_score(
+    words: list[tuple[str, int]],
+) -> None:
+    tokens = normalize(" ".join(_typo(w, k) for w, k in words))
+    index = MATCHER._index(tokens)
+    phrases = {p for c in MATCHER._compiled for p in c.patterns}
+    phrases |= {p for c in MATCHER._compiled for _, names in c.entries for p in names}
+    for phrase in phrases:
+        assert MATCHER._indexed_score(phrase, index) == pytest.approx(
+            MATCHER.phrase_score(phrase, tokens)
+        ), phrase
