@@ -164,14 +164,22 @@ def test_never_talks_over_the_person() -> None:
 # --- whom to address ----------------------------------------------------------------------------
 
 
-def test_one_interlocutor_at_a_time_first_point_of_engagement_first() -> None:
+def test_one_interlocutor_at_a_time_until_the_topic_is_closed() -> None:
+    """No barging in: b, engaged later, waits (their requests held) until a's topic is wrapped
+    up; then b is greeted and their latest request answered."""
     w = world()
     w.run(1.0, {"a": True, "b": False})
     w.run(5.0, {"a": True, "b": True}, say={"b": "where is the milk?"})  # b's point at 4.0
     assert intents(w) == [(POINT_S, "a", "greeting")]
     assert w.manager.interlocutor == "a"
     w.run(2.0, {"a": True, "b": True}, say={"b": "hello? where is the bread?"})
-    assert [u.person_id for u in w.said] == ["a", "a"]  # a's wrap-up; b is not served
+    assert intents(w) == [
+        (POINT_S, "a", "greeting"),
+        (round(ANXIETY_S, 3), "a", "wrap_up"),  # a's topic closed, a released
+        (round(ANXIETY_S + 1 / 15, 3), "b", "greeting"),
+        (round(ANXIETY_S + 2 / 15, 3), "b", "product_location"),
+    ]
+    assert "bakery counter" in w.said[-1].text
 
 
 def test_the_next_person_is_addressed_after_the_conversation() -> None:
@@ -189,20 +197,29 @@ def test_the_next_person_is_addressed_after_the_conversation() -> None:
 
 
 def test_a_waiting_person_past_anxiety_who_asked_is_still_served() -> None:
+    """b has looked at the robot since t = 0 and asked; when a's topic is wrapped up (7.67 s) b
+    is past anxiety too (7.64 s), but the held request earns b a greeting, the answer and at
+    once the wrap-up; and a goodbye when b leaves."""
     w = world(DialogueConfig(words_per_s=1e6, min_gap_s=0.0, request_hold_s=20.0))
     w.run(1.0, {"a": True, "b": True}, say={"b": "where is the milk?"})
-    w.run(1.0, {"a": True, "b": True})
-    # b has waited since t=0: past anxiety (7.6 s) when a leaves at 9 s and the hold ends at 14 s
-    w.run(7.0, {"a": True, "b": True})
-    w.run(6.0, {"a": False, "b": True})
-    assert [(u.person_id, u.intent) for u in w.said][-4:] == [
-        ("a", "goodbye"),
+    w.run(8.0, {"a": True, "b": True})
+    assert [(u.person_id, u.intent) for u in w.said] == [
+        ("a", "greeting"),  # a before b: same point of engagement, ties by id
+        ("a", "wrap_up"),
         ("b", "greeting"),
         ("b", "product_location"),
         ("b", "wrap_up"),
     ]
-    w.run(3.0, {"a": False, "b": False})
+    w.run(3.0, {"a": True, "b": False})
     assert (w.said[-1].person_id, w.said[-1].intent) == ("b", "goodbye")
+
+
+def test_after_the_wrap_up_the_robot_stays_with_a_person_nobody_waits_for() -> None:
+    w = world()
+    w.run(9.0, {"a": True})
+    w.run(0.5, {"a": True}, say={"a": "where is the coffee?"})  # still answered while closing
+    w.run(3.0, {"a": False})
+    assert [u.intent for u in w.said] == ["greeting", "wrap_up", "product_location", "goodbye"]
 
 
 def test_a_waiting_person_past_anxiety_who_asked_nothing_is_left_alone() -> None:
@@ -454,3 +471,23 @@ def test_an_absent_person_does_not_hold_the_turn() -> None:
     w.run(0.5, {"a": False}, speaking=frozenset({"a"}))
     w.run(2.0, {})  # gone while talking: the goodbye is still said
     assert intents(w)[-1][2] == "goodbye"
+
+
+def test_no_goodbye_when_nothing_was_said_in_this_conversation() -> None:
+    """Greeted in an earlier conversation, chosen again, anxiety before the welcome back could be
+    said, then gone: nothing to say goodbye to (found in the simulated shop, seed 14)."""
+    w = world(DialogueConfig(words_per_s=1e6, min_gap_s=0.0, rejoin_hold_s=1.0))
+    w.run(4.0, {"a": True})  # greeted at 3.0
+    w.run(3.0, {"a": False})  # goodbye at 5.5
+    manager = w.manager
+    before = len(w.said)
+    w.run(9.0, {"a": True}, speaking=frozenset({"a"}))  # back, talking on the phone throughout
+    w.run(3.0, {"a": False})
+    assert len(w.said) == before
+    closing = [(tr.source, tr.target) for tr in manager.transitions][-4:]
+    assert closing == [
+        (DialogueState.IDLE, DialogueState.OPENING),
+        (DialogueState.OPENING, DialogueState.CLOSING),  # anxiety: the welcome back dropped
+        (DialogueState.CLOSING, DialogueState.PARTED),
+        (DialogueState.PARTED, DialogueState.IDLE),
+    ]

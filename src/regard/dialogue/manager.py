@@ -21,7 +21,10 @@ OPENING    interlocutor chosen, greeting not yet said             greeting said 
                                                                   disengagement -> IDLE
 CONVERSING greeted; answering requests                            anxiety -> CLOSING;
                                                                   disengagement -> PARTED
-CLOSING    topic wrapped up; still answers a direct request       disengagement -> PARTED
+CLOSING    topic wrapped up; still answers a direct request       disengagement -> PARTED;
+                                                                  wrap-up said and someone
+                                                                  else waiting -> IDLE (and on
+                                                                  to OPENING with them)
 PARTED     disengaged; goodbye due; open for a re-engagement      re-engagement -> CONVERSING;
                                                                   ``rejoin_hold_s`` -> IDLE
 ========== ====================================================== ===========================
@@ -32,7 +35,8 @@ Rules that hold in every state:
   now in the period of engagement (ties by id); the robot never addresses anyone else until
   that conversation is over (no barging in). A request from someone else, or from anyone before
   their point of engagement, is held (``request_hold_s``) and answered right after the greeting
-  if they become the interlocutor. A person already past anxiety is not opened a conversation
+  if they become the interlocutor. Once the wrap-up is said, the topic is closed and the
+  person released: someone else waiting gets the robot then. A person already past anxiety is not opened a conversation
   with, unless they asked something that is still held: then they get the greeting, the answer
   and the wrap-up.
 - **When**: nothing is said before the point of engagement; at most one utterance per update;
@@ -105,7 +109,7 @@ TRANSITIONS: Mapping[DialogueState, frozenset[DialogueState]] = MappingProxyType
         _S.IDLE: frozenset({_S.OPENING}),
         _S.OPENING: frozenset({_S.CONVERSING, _S.CLOSING, _S.IDLE}),
         _S.CONVERSING: frozenset({_S.CLOSING, _S.PARTED}),
-        _S.CLOSING: frozenset({_S.PARTED}),
+        _S.CLOSING: frozenset({_S.PARTED, _S.IDLE}),
         _S.PARTED: frozenset({_S.CONVERSING, _S.IDLE}),
     }
 )
@@ -194,6 +198,8 @@ class _Conversation:
     person_id: str | None = None
     parted_t: float = 0.0
     goodbye_said: bool = False
+    wrapped_up: bool = False
+    spoke: bool = False  # the robot said something in this conversation
     agenda: list[_Say] = field(default_factory=list)
 
 
@@ -299,6 +305,15 @@ class DialogueManager:
         ):
             self._enter(t, DialogueState.IDLE, "no re-engagement")
             conv.person_id = None
+        if (
+            conv.state is DialogueState.CLOSING
+            and conv.wrapped_up
+            and not conv.agenda
+            and self._waiting(t, people, exclude=conv.person_id)
+        ):
+            # The topic is closed and the person released (002 §3.3.1): the next one's turn.
+            self._enter(t, DialogueState.IDLE, "released after the wrap-up")
+            conv.person_id = None
         if conv.state is DialogueState.IDLE:
             self._choose_interlocutor(t, people)
         return self._speak(t)
@@ -390,18 +405,29 @@ class DialogueManager:
         logger.debug("dialogue %s -> %s (%s)", conv.state.value, target.value, reason)
         conv.state = target
 
-    def _choose_interlocutor(self, t: float, people: Mapping[str, DialogueInputs]) -> None:
-        waiting = [
+    def _waiting(
+        self, t: float, people: Mapping[str, DialogueInputs], exclude: str | None = None
+    ) -> list[tuple[float, str]]:
+        """(point of engagement time, id) of everyone in view the robot may open a talk with."""
+        return [
             (p.point_t, person_id)
             for person_id, p in self._people.items()
-            if person_id in people and p.point_t is not None and self._may_open(p, t)
+            if person_id in people
+            and person_id != exclude
+            and p.point_t is not None
+            and self._may_open(p, t)
         ]
+
+    def _choose_interlocutor(self, t: float, people: Mapping[str, DialogueInputs]) -> None:
+        waiting = self._waiting(t, people)
         if not waiting:
             return
         _, person_id = min(waiting)
         person = self._people[person_id]
         conv = self._conversation
-        conv.person_id, conv.goodbye_said, conv.agenda = person_id, False, []
+        conv.person_id, conv.goodbye_said, conv.wrapped_up = person_id, False, False
+        conv.spoke = False
+        conv.agenda = []
         self._enter(t, DialogueState.OPENING, "point of engagement")
         if person.greeted:
             opening = "welcome_back"
@@ -449,7 +475,7 @@ class DialogueManager:
         elif conv.state in (DialogueState.CONVERSING, DialogueState.CLOSING):
             conv.agenda = []
             person_id = str(conv.person_id)
-            if self._people[person_id].greeted and not conv.goodbye_said:
+            if conv.spoke and not conv.goodbye_said:
                 not_before = t + self.config.goodbye_after_s
                 conv.agenda.append(
                     _Say(
@@ -500,6 +526,7 @@ class DialogueManager:
         duration = len(text.split()) / self.config.words_per_s
         self._next_allowed_t = t + duration + self.config.min_gap_s
         self.utterances.append(utterance)
+        conv.spoke = True
         if item.kind in _GREETINGS or item.kind == "welcome_back":
             person.greeted = True
             conv.goodbye_said = False
@@ -507,8 +534,10 @@ class DialogueManager:
                 self._enter(t, DialogueState.CONVERSING, f"said {item.kind}")
         elif item.kind == "goodbye" or intent == "goodbye":
             conv.goodbye_said = True
+        elif item.kind == "wrap_up":
+            conv.wrapped_up = True
         elif item.kind == "answer":
-            person.greeted = True  # talked with, even if the greeting was dropped: say goodbye
+            person.greeted = True  # talked with, even if the greeting was dropped
         return [utterance]
 
     def _variant(self, key: str, variants: tuple[str, ...]) -> str:
