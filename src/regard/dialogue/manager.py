@@ -36,9 +36,9 @@ Rules that hold in every state:
   that conversation is over (no barging in). A request from someone else, or from anyone before
   their point of engagement, is held (``request_hold_s``) and answered right after the greeting
   if they become the interlocutor. Once the wrap-up is said, the topic is closed and the
-  person released: someone else waiting gets the robot then. A person already past anxiety is not opened a conversation
-  with, unless they asked something that is still held: then they get the greeting, the answer
-  and the wrap-up.
+  person released: someone else waiting gets the robot then. A person already past anxiety is
+  not opened a conversation with, unless they asked something that is still held: then they get
+  the greeting, the answer and the wrap-up.
 - **When**: nothing is said before the point of engagement; at most one utterance per update;
   the goodbye waits ``goodbye_after_s`` and is dropped if the person comes back meanwhile;
   never while the interlocutor is speaking; and after each utterance the robot stays silent for
