@@ -29,8 +29,10 @@ typecheck: $(STAMP)
 unit: $(STAMP)
 	$(BIN)/pytest
 
+BENCHMARKS := dgei sim gcrl hmm attention animation runtime
+
 bench: $(STAMP)
-	for b in bench/*.py; do $(BIN)/python -m bench.$$(basename $$b .py) || exit 1; done
+	for b in $(BENCHMARKS); do $(BIN)/python -m bench.$$b || exit 1; done
 
 clean:
 	rm -rf $(VENV) .mypy_cache .pytest_cache .ruff_cache
