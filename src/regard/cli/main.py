@@ -19,6 +19,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "regard.cli.train",
     "regard.cli.experiment",
     "regard.cli.evaluate",
+    "regard.cli.questionnaire",
     "regard.cli.attention",
     "regard.cli.animate",
 )

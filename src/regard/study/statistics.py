@@ -1,0 +1,243 @@
+"""000 §IV-B-2's questionnaire statistics: descriptives, normality, ANOVA, post hoc, reliability.
+
+000 analyses its Experiment 02 questionnaire (the Perceived Attentional Engagement items of the
+Networked Minds Social Presence Inventory, 7-point Likert, n = 10 per condition) in five steps,
+each reproduced here by :func:`analyse_between_subjects`:
+
+1. descriptive statistics of each subscale score per condition ("Attention/Awareness scores were
+   M = 3.22 (LGM), M = 3.98 (MGM), and M = 4.38 (HGM)");
+2. Shapiro-Wilk tests of normality per condition ("minor deviations for High Attention
+   (W = 0.788, p = 0.010)");
+3. one-way ANOVAs with eta squared ("F(2, 27) = 20.203, p < .001, eta^2 = 0.599");
+4. Mann-Whitney U tests for the pairwise post hoc comparisons, "due to normality violations"
+   ("Low vs. Medium (U = 83.0, p = 0.014)");
+5. Cronbach's alpha of each subscale's items ("alpha = 0.934 (Attention/Awareness)").
+
+A subscale score is the mean of its items for each participant, the usual scoring of the
+NM-SPI. SciPy provides the tests (``shapiro``, ``f_oneway``, ``mannwhitneyu``); eta squared and
+Cronbach's alpha are two lines each and have no well-kept SciPy implementation, so they are
+written here, following their textbook definitions (cited in their docstrings).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+from scipy import stats
+
+from regard.errors import DataFormatError
+
+__all__ = [
+    "AnovaResult",
+    "ConditionSummary",
+    "PairwiseResult",
+    "SubscaleAnalysis",
+    "analyse_between_subjects",
+    "cronbach_alpha",
+    "eta_squared",
+    "one_way_anova",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True)
+class ConditionSummary:
+    """One condition's subscale scores: size, mean, standard deviation (ddof = 1), Shapiro-Wilk."""
+
+    condition: str
+    n: int
+    mean: float
+    sd: float
+    shapiro_w: float
+    shapiro_p: float
+
+
+@dataclass(frozen=True, slots=True)
+class AnovaResult:
+    """A one-way ANOVA: ``F(df_between, df_within) = f``, its p-value and eta squared."""
+
+    f: float
+    p: float
+    df_between: int
+    df_within: int
+    eta_squared: float
+
+
+@dataclass(frozen=True, slots=True)
+class PairwiseResult:
+    """A two-sided Mann-Whitney U test of condition ``a`` against ``b`` (U of ``a``)."""
+
+    a: str
+    b: str
+    u: float
+    p: float
+
+
+@dataclass(frozen=True, slots=True)
+class SubscaleAnalysis:
+    """Everything 000 §IV-B-2 reports for one subscale."""
+
+    subscale: str
+    conditions: tuple[ConditionSummary, ...]
+    anova: AnovaResult
+    pairwise: tuple[PairwiseResult, ...]
+    cronbach_alpha: float
+
+
+def eta_squared(groups: Sequence[npt.ArrayLike]) -> float:
+    """Eta squared of a one-way design, ``SS_between / SS_total`` (Cohen 1973).
+
+    Parameters
+    ----------
+    groups
+        One array of scores per condition.
+
+    Returns
+    -------
+    float
+        The share of the total variance explained by the condition, in [0, 1]; NaN when every
+        score is equal (no variance to explain).
+    """
+    arrays = [np.asarray(g, dtype=np.float64) for g in groups]
+    every = np.concatenate(arrays)
+    grand = every.mean()
+    ss_total = float(((every - grand) ** 2).sum())
+    ss_between = float(sum(len(g) * (g.mean() - grand) ** 2 for g in arrays))
+    return ss_between / ss_total if ss_total > 0 else float("nan")
+
+
+def one_way_anova(groups: Sequence[npt.ArrayLike]) -> AnovaResult:
+    """One-way ANOVA (``scipy.stats.f_oneway``) with its degrees of freedom and eta squared.
+
+    Raises
+    ------
+    DataFormatError
+        With fewer than two groups or a group of fewer than two scores.
+    """
+    arrays = [np.asarray(g, dtype=np.float64) for g in groups]
+    if len(arrays) < 2 or any(len(g) < 2 for g in arrays):
+        raise DataFormatError(
+            f"a one-way ANOVA needs at least two groups of at least two scores, got sizes "
+            f"{[len(g) for g in arrays]}"
+        )
+    result = stats.f_oneway(*arrays)
+    n = sum(len(g) for g in arrays)
+    return AnovaResult(
+        f=float(result.statistic),
+        p=float(result.pvalue),
+        df_between=len(arrays) - 1,
+        df_within=n - len(arrays),
+        eta_squared=eta_squared(arrays),
+    )
+
+
+def cronbach_alpha(items: npt.ArrayLike) -> float:
+    """Cronbach's alpha of a scale (Cronbach 1951).
+
+    ``alpha = k / (k - 1) * (1 - sum_i var(item_i) / var(sum of items))`` with sample
+    variances (ddof = 1).
+
+    Parameters
+    ----------
+    items
+        Shape ``(participants, k)``: each participant's answer to each of the scale's items.
+
+    Raises
+    ------
+    DataFormatError
+        With fewer than two items or two participants.
+    """
+    matrix = np.asarray(items, dtype=np.float64)
+    if matrix.ndim != 2 or matrix.shape[0] < 2 or matrix.shape[1] < 2:
+        raise DataFormatError(
+            f"Cronbach's alpha needs at least two participants and two items, got shape "
+            f"{matrix.shape}"
+        )
+    k = matrix.shape[1]
+    item_variance = matrix.var(axis=0, ddof=1).sum()
+    total_variance = matrix.sum(axis=1).var(ddof=1)
+    if total_variance == 0:
+        return float("nan")
+    return float(k / (k - 1) * (1.0 - item_variance / total_variance))
+
+
+def analyse_between_subjects(
+    responses: Mapping[str, npt.ArrayLike],
+    conditions: Sequence[str],
+    subscales: Mapping[str, Sequence[str]],
+    order: Sequence[str] | None = None,
+) -> list[SubscaleAnalysis]:
+    """The analysis of 000 §IV-B-2 for each subscale of a between-subjects questionnaire.
+
+    Parameters
+    ----------
+    responses
+        Item name -> one answer per participant (all the same length).
+    conditions
+        The condition of each participant (``"LGM"``, ``"MGM"``, ``"HGM"``).
+    subscales
+        Subscale name -> its item names; the subscale score is the mean of its items.
+    order
+        The conditions in reporting order (default: order of first appearance).
+
+    Raises
+    ------
+    DataFormatError
+        For an item named in a subscale but absent from ``responses``, or lengths that differ.
+    """
+    n = len(conditions)
+    for item, answers in responses.items():
+        if len(np.asarray(answers)) != n:
+            raise DataFormatError(
+                f"item {item!r} has {len(np.asarray(answers))} answers for {n} participants"
+            )
+    labels = np.asarray(conditions)
+    order = list(dict.fromkeys(conditions)) if order is None else list(order)
+    results = []
+    for name, items in subscales.items():
+        missing = [i for i in items if i not in responses]
+        if missing:
+            raise DataFormatError(f"subscale {name!r} names unknown item(s) {', '.join(missing)}")
+        matrix = np.column_stack([np.asarray(responses[i], dtype=np.float64) for i in items])
+        scores = matrix.mean(axis=1)
+        groups = {c: scores[labels == c] for c in order}
+        summaries = tuple(_summary(c, g) for c, g in groups.items())
+        pairwise = tuple(
+            _mann_whitney(a, groups[a], b, groups[b]) for a, b in itertools.combinations(order, 2)
+        )
+        results.append(
+            SubscaleAnalysis(
+                subscale=name,
+                conditions=summaries,
+                anova=one_way_anova(list(groups.values())),
+                pairwise=pairwise,
+                cronbach_alpha=cronbach_alpha(matrix) if len(items) > 1 else float("nan"),
+            )
+        )
+    return results
+
+
+def _summary(condition: str, scores: FloatArray) -> ConditionSummary:
+    if len(scores) >= 3 and np.ptp(scores) > 0:
+        shapiro = stats.shapiro(scores)
+        w, p = float(shapiro.statistic), float(shapiro.pvalue)
+    else:  # Shapiro-Wilk needs three scores that are not all equal
+        w, p = float("nan"), float("nan")
+    return ConditionSummary(
+        condition=condition,
+        n=len(scores),
+        mean=float(scores.mean()) if len(scores) else float("nan"),
+        sd=float(scores.std(ddof=1)) if len(scores) > 1 else float("nan"),
+        shapiro_w=w,
+        shapiro_p=p,
+    )
+
+
+def _mann_whitney(a: str, x: FloatArray, b: str, y: FloatArray) -> PairwiseResult:
+    result = stats.mannwhitneyu(x, y, alternative="two-sided")
+    return PairwiseResult(a=a, b=b, u=float(result.statistic), p=float(result.pvalue))
