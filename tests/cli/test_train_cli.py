@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -50,6 +54,29 @@ def test_train_tiny_run_and_resume(tmp_path: Path) -> None:
     assert again.exit_code == 0, again.output
     assert "resuming the checkpoint" in again.output
     assert "done: 400 steps" in again.output
+
+
+def test_train_twice_in_fresh_processes_writes_the_same_policy(tmp_path: Path) -> None:
+    """``regard train`` is reproducible across processes (other hash seeds): the same config,
+    seed and population give the same Q-weights."""
+    config = tmp_path / "tiny.toml"
+    config.write_text(TINY)
+    regard = Path(sys.executable).with_name("regard")
+    command = [str(regard), "train", "--config", str(config), "--population", "5", "--steps", "150"]
+    weights = []
+    for run, hash_seed in (("one", "1"), ("two", "2")):
+        out = tmp_path / run
+        subprocess.run(
+            [*command, "--out", str(out)],
+            check=True,
+            capture_output=True,
+            env={**os.environ, "PYTHONHASHSEED": hash_seed},
+            timeout=300,
+        )
+        policy = load_policy(out / "policy.npz")
+        weights.append([a for layer in policy.layers for a in layer])  # type: ignore[attr-defined]
+    for first, second in zip(*weights, strict=True):
+        np.testing.assert_array_equal(first, second)
 
 
 def test_train_bad_config_is_a_clean_error(tmp_path: Path) -> None:

@@ -105,6 +105,35 @@ def test_pause_checkpoints_and_resume_keeps_the_replay_buffer(tmp_path: Path) ->
     assert again.model.replay_buffer.size() == buffered + 300
 
 
+def _weights(path: Path) -> list[np.ndarray]:
+    policy = load_policy(path)
+    return [array for layer in policy.layers for array in layer]  # type: ignore[attr-defined]
+
+
+def test_training_is_a_function_of_config_and_seed(tmp_path: Path) -> None:
+    """Two 400-step runs of one config and seed give the same Q-weights, the same evaluations
+    and the same policy meta apart from the wall time; another seed gives other weights (so the
+    comparison can fail)."""
+    config = replace(TINY, steps=400, eval_every=200, checkpoint_every=10_000)
+    runs = {}
+    for name, seed in (("a", 0), ("b", 0), ("other", 1)):
+        result = Trainer(
+            replace(config, seed=seed), _person(), tmp_path / name, eval_participant=_person()
+        ).train()
+        rows = [{k: v for k, v in row.items() if k != "wall_s"} for row in result.metrics]
+        meta = dict(load_policy(result.policy_path).meta)  # type: ignore[attr-defined]
+        meta.pop("train_wall_s")
+        runs[name] = (_weights(result.policy_path), rows, result.best_score, meta)
+
+    def same_weights(x: str, y: str) -> bool:
+        return all(np.array_equal(a, b) for a, b in zip(runs[x][0], runs[y][0], strict=True))
+
+    assert same_weights("a", "b")
+    assert runs["a"][1:] == runs["b"][1:]
+    assert len(runs["a"][1]) == 2
+    assert not same_weights("a", "other")
+
+
 def test_numpy_policy_matches_the_torch_q_network() -> None:
     import torch
 

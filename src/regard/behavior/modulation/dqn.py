@@ -7,7 +7,9 @@ later in the episode and rewards them with the env's vectorised ``compute_reward
 
 PyTorch and Stable-Baselines3 are imported here only, lazily; a missing install raises
 :class:`regard.errors.DependencyNotInstalled` naming the ``rl`` extra. Training uses one torch
-thread (the machines regard trains on are shared; the network is small).
+thread (the machines regard trains on are shared; the network is small) and deterministic
+algorithms, and SB3 seeds torch, NumPy and the action space from the run's seed, so a run is
+reproducible on the same software stack.
 """
 
 from __future__ import annotations
@@ -106,13 +108,19 @@ class DQNConfig:
 
 
 def require_sb3(feature: str = "training the goal-conditioned DQN") -> Any:
-    """Import Stable-Baselines3 (and torch, limited to one thread) or raise a clear error."""
+    """Import Stable-Baselines3 or raise a clear error; set torch up for reproducible training.
+
+    Torch runs on one thread (the machines regard trains on are shared, the network is small)
+    with deterministic algorithms only, so that a run is a function of its config, seed and
+    population: ``regard train`` twice gives the same Q-weights.
+    """
     try:
         import stable_baselines3
         import torch
     except ImportError as exc:
         raise DependencyNotInstalled("stable-baselines3", "rl", feature) from exc
     torch.set_num_threads(1)
+    torch.use_deterministic_algorithms(True)
     return stable_baselines3
 
 
