@@ -249,7 +249,8 @@ def test_unknown_source() -> None:
 
 
 def test_scene_session_streams_and_replay(tmp_path: Path) -> None:
-    """A reading scene: camera frames, 002's HMM, 001's attention and selection, all replayed."""
+    """A reading scene: camera frames, 002's HMM, 001's attention and selection, 002's comfort,
+    intention and dialogue, all replayed."""
     path = tmp_path / "scene.mcap"
     summary = Session(_config(source="sim:reading", duration_s=25.0), recording=path).run()
     assert len(summary.people) > 1  # the participant and people of the scene
@@ -258,12 +259,13 @@ def test_scene_session_streams_and_replay(tmp_path: Path) -> None:
     every_stream = {
         "/gaze", "/observations", "/dgei", "/engagement", "/attention", "/selection",
         "/goal", "/action", "/levels", "/motor",
+        "/comfort", "/intention", "/dialogue", "/dialogue/state", "/speech",
     }  # fmt: skip
     assert set(rec.topics()) == every_stream
     assert {"session", "engagement", "versions"} <= set(rec.metadata)
     n_frames = len(rec.of("/observations"))
     assert n_frames == summary.ticks["scene"]
-    for topic in ("/engagement", "/attention", "/selection"):
+    for topic in ("/engagement", "/attention", "/selection", "/comfort", "/intention"):
         assert len(rec.of(topic)) == n_frames
     assert len(rec.of("/motor")) == summary.ticks["animation"] == 2501
     for message in rec.of("/engagement"):
@@ -272,7 +274,11 @@ def test_scene_session_streams_and_replay(tmp_path: Path) -> None:
     assert states <= {"read", "glance", "engage", "acknowledge"}
     result = replay_recording(path)
     assert result.equal, result.mismatches
-    assert set(result.compared) == {"/dgei", "/engagement", "/attention", "/selection"}
+    assert set(result.compared) == {
+        "/dgei", "/engagement", "/attention", "/selection",
+        "/comfort", "/intention", "/dialogue", "/dialogue/state",
+    }  # fmt: skip
+    assert result.compared["/dialogue"][0] == len(rec.of("/dialogue")) > 0
 
 
 class SlowPolicy(HeuristicPolicy):

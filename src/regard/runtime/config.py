@@ -11,17 +11,23 @@ Example ``session.toml``::
     duration_s = 120.0
     policy = "default"
     goals = [[0.0, "low"], [40.0, "medium"], [80.0, "high"]]
+    dialogue = true          # 002's conversation on scene sources (the default)
+
+    [dialogue]               # regard.dialogue.DialogueConfig; every field optional
+    domain = "shop"           # a bundled domain or a domain TOML file
+    min_gap_s = 1.0
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
 from regard.config import from_mapping, load_toml
+from regard.dialogue.config import DialogueConfig
 from regard.errors import ConfigError
 
 __all__ = ["SessionConfig", "load_session_config"]
@@ -78,6 +84,12 @@ class SessionConfig:
         Whether to write a recording.
     flush_interval_s
         Most wall time between recording flushes, s (a SIGKILL loses at most this much).
+    dialogue
+        Whether 002's conversation runs (comfort, intention, dialogue manager) on the people of
+        a scene source (``sim:SCENE`` or a recording with camera frames); on by default. The
+        seated-only source has no camera, so no dialogue.
+    dialogue_config
+        The dialogue manager's configuration; the file's ``[dialogue]`` table.
     """
 
     source: str = "sim:seated"
@@ -97,6 +109,8 @@ class SessionConfig:
     out_dir: str = "runs"
     record: bool = True
     flush_interval_s: float = 0.5
+    dialogue: bool = True
+    dialogue_config: DialogueConfig = field(default_factory=DialogueConfig)
 
     def __post_init__(self) -> None:
         _range("duration_s", self.duration_s, 1e-3, 86400.0, " s")
@@ -128,7 +142,8 @@ class SessionConfig:
 
 
 def load_session_config(path: str | Path | None) -> SessionConfig:
-    """The ``[session]`` table of ``path`` (the defaults when ``path`` is ``None``).
+    """The ``[session]`` table of ``path``, with its ``[dialogue]`` table as
+    ``dialogue_config`` (the defaults when ``path`` is ``None``).
 
     Raises
     ------
@@ -141,4 +156,12 @@ def load_session_config(path: str | Path | None) -> SessionConfig:
     table = data.get("session", {})
     if not isinstance(table, dict):
         raise ConfigError(f"{path}: [session] must be a table")
-    return from_mapping(SessionConfig, table, source=f"{path} [session]")
+    dialogue = data.get("dialogue", {})
+    if not isinstance(dialogue, dict):
+        raise ConfigError(f"{path}: [dialogue] must be a table")
+    config = from_mapping(SessionConfig, table, source=f"{path} [session]")
+    if dialogue:
+        config = config.replace(
+            dialogue_config=from_mapping(DialogueConfig, dialogue, source=f"{path} [dialogue]")
+        )
+    return config

@@ -9,17 +9,22 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from regard.attention.engine import PersonAttention
+from regard.engagement.comfort import ComfortReading
 from regard.engagement.detection import PersonEngagement
+from regard.engagement.intention import PersonIntention
 from regard.types import PersonObservation
 
 __all__ = [
     "TOPICS",
     "ActionRecord",
     "AttentionSnapshot",
+    "ComfortSnapshot",
     "EngagementSnapshot",
     "GoalChange",
     "HealthEvent",
+    "IntentionSnapshot",
     "ObservationFrame",
+    "PersonComfort",
 ]
 
 TOPICS: dict[str, str] = {
@@ -29,6 +34,11 @@ TOPICS: dict[str, str] = {
     "/engagement": "per-person engagement HMM state and posterior (002 §3.1)",
     "/attention": "per-person curiosity, habituation and cues (001 §IV-A)",
     "/selection": "selection machine state, person of interest, gaze target (001 §IV-B)",
+    "/comfort": "per-person comfort stage, index E and events (002 §3.3.1)",
+    "/intention": "per-person intention state and posterior (002 §3.2, Table 3)",
+    "/dialogue": "Utterance: what the dialogue manager said, to whom, why (002 §3.3, §4.4)",
+    "/dialogue/state": "Transition: a change of the dialogue's state (002 §3.3)",
+    "/speech": "SpeechRecord: what became of each dialogue line at the robot (said, dropped)",
     "/goal": "GoalChange: the engagement goal in force (000 §III-B-1)",
     "/action": "ActionRecord: the policy's action, its reward and the score it saw (000 §III-B)",
     "/levels": "BehaviorLevels: the four behaviour levels sent to the robot (000 §III-B-1)",
@@ -60,6 +70,30 @@ class AttentionSnapshot:
 
     t: float
     people: tuple[PersonAttention, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class PersonComfort:
+    """One person's comfort reading (002 §3.3.1): stage, index E in (-1, 0], events."""
+
+    person_id: str
+    reading: ComfortReading
+
+
+@dataclass(frozen=True, slots=True)
+class ComfortSnapshot:
+    """Everyone's comfort after the frame at ``t`` (s), ordered by id."""
+
+    t: float
+    people: tuple[PersonComfort, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class IntentionSnapshot:
+    """Everyone's intention (002 Table 3) after the frame at ``t`` (s), ordered by id."""
+
+    t: float
+    people: tuple[PersonIntention, ...]
 
 
 @dataclass(frozen=True, slots=True)

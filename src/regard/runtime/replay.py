@@ -1,9 +1,12 @@
-"""Replay: re-run the engagement and attention stages on a recording's inputs and compare.
+"""Replay: re-run the engagement, attention and dialogue stages on a recording's inputs and
+compare.
 
 A recording holds the inputs (``/gaze``, ``/observations``) and what the stages made of them
-(``/dgei``; ``/engagement``, ``/attention``, ``/selection``). Replay feeds the recorded inputs,
-in recorded order, to fresh stages built from the recorded configuration and seed (DGEI 2.0;
-002's engagement HMM; 001's attention engine and selection machine), and compares every output
+(``/dgei``; ``/engagement``, ``/attention``, ``/selection``; ``/comfort``, ``/intention``,
+``/dialogue``, ``/dialogue/state``). Replay feeds the recorded inputs, in recorded order, to
+fresh stages built from the recorded configuration and seed (DGEI 2.0; 002's engagement HMM;
+001's attention engine and selection machine; 002's comfort, intention and dialogue manager,
+:class:`regard.runtime.dialogue_stage.DialogueModel`), and compares every output
 with the recorded one field by field, through the same JSON encoding, so "equal" means
 bit-for-bit equal floats. A difference is a regression (or a
 changed configuration) and is reported with the message index and the first field that
@@ -82,9 +85,29 @@ def dgei_config_from(metadata: dict[str, dict[str, str]], path: Path) -> DGEICon
         raise DataFormatError(f"engagement.dgei metadata is not JSON: {exc}", path=path) from exc
 
 
-def _seed(metadata: dict[str, dict[str, str]]) -> int:
+def _session(metadata: dict[str, dict[str, str]]) -> dict[str, Any]:
     text = metadata.get("session", {}).get("config")
-    return int(json.loads(text).get("seed", 0)) if text else 0
+    return dict(json.loads(text)) if text else {}
+
+
+def _seed(metadata: dict[str, dict[str, str]]) -> int:
+    return int(_session(metadata).get("seed", 0))
+
+
+def _dialogue_model(metadata: dict[str, dict[str, str]], path: Path) -> Any | None:
+    """The dialogue model the session ran, or ``None`` if it ran none (older recordings)."""
+    from regard.dialogue import DialogueConfig
+    from regard.runtime.dialogue_stage import DIALOGUE_STREAM, DialogueModel
+
+    session = _session(metadata)
+    if not session.get("dialogue", False):
+        return None
+    config = from_mapping(
+        DialogueConfig,
+        session.get("dialogue_config", {}),
+        source=f"{path} metadata session.dialogue_config",
+    )
+    return DialogueModel(config, np.random.default_rng([_seed(metadata), DIALOGUE_STREAM]))
 
 
 def _compare(
@@ -113,31 +136,38 @@ def _replay_scene(recording: Any, result: ReplayResult, limit: int) -> None:
     detector = EngagementDetector()
     engine = AttentionEngine(rng=np.random.default_rng([_seed(recording.metadata), 1]))
     machine = SelectionMachine()
-    engagement: list[Any] = []
-    attention: list[Any] = []
-    selection: list[Any] = []
+    dialogue = _dialogue_model(recording.metadata, recording.path)
+    topics = ["/engagement", "/attention", "/selection"]
+    if dialogue is not None:
+        topics += ["/comfort", "/intention", "/dialogue", "/dialogue/state"]
+    replayed: dict[str, list[Any]] = {topic: [] for topic in topics}
     for frame in frames:
         detected = detector.update(frame.observations, frame.t)
         people = tuple(detected[pid] for pid in sorted(detected))
-        engagement.append(to_json(EngagementSnapshot(frame.t, people)))
+        replayed["/engagement"].append(to_json(EngagementSnapshot(frame.t, people)))
         scores = engine.update(frame.observations, frame.t, machine.person_of_interest)
         output = machine.tick(scores, frame.t)
-        attention.append(to_json(AttentionSnapshot(frame.t, tuple(scores[p] for p in scores))))
-        selection.append(to_json(output))
-    for topic, replayed in (
-        ("/engagement", engagement),
-        ("/attention", attention),
-        ("/selection", selection),
-    ):
-        _compare(result, topic, [m.data for m in recording.of(topic)], replayed, limit)
+        snapshot = tuple(scores[p] for p in scores)
+        replayed["/attention"].append(to_json(AttentionSnapshot(frame.t, snapshot)))
+        replayed["/selection"].append(to_json(output))
+        if dialogue is not None:
+            step = dialogue.step(frame, people, snapshot)
+            replayed["/comfort"].append(to_json(step.comfort))
+            replayed["/intention"].append(to_json(step.intention))
+            replayed["/dialogue/state"].extend(to_json(x) for x in step.transitions)
+            replayed["/dialogue"].extend(to_json(u) for u in step.utterances)
+    for topic in topics:
+        _compare(result, topic, [m.data for m in recording.of(topic)], replayed[topic], limit)
 
 
 def replay_recording(path: str | Path, limit: int = 20) -> ReplayResult:
-    """Re-run the engagement and attention stages on a recording and compare their outputs.
+    """Re-run the engagement, attention and dialogue stages on a recording and compare them.
 
     ``/gaze`` is replayed through DGEI 2.0 against ``/dgei``; ``/observations``, when recorded,
     through the engagement HMM, the attention engine and the selection machine against
-    ``/engagement``, ``/attention`` and ``/selection``.
+    ``/engagement``, ``/attention`` and ``/selection``, and, when the session ran the dialogue,
+    through comfort, intention and the dialogue manager against ``/comfort``, ``/intention``,
+    ``/dialogue`` and ``/dialogue/state``.
 
     Raises
     ------
@@ -146,6 +176,7 @@ def replay_recording(path: str | Path, limit: int = 20) -> ReplayResult:
     """
     path = Path(path)
     topics = {"/gaze", "/dgei", "/observations", "/engagement", "/attention", "/selection"}
+    topics |= {"/comfort", "/intention", "/dialogue", "/dialogue/state"}
     recording = read_recording(path, topics)
     result = ReplayResult(path, complete=recording.complete)
     samples = [gaze_from_json(m.data) for m in recording.of("/gaze")]

@@ -3,7 +3,8 @@
 :class:`Session` builds the pipeline from a :class:`SessionConfig` (or takes the pieces
 injected), then :meth:`Session.run` schedules the stages: each stage ``i`` is due at
 ``k * period_i`` (integer tick counts, so rates never drift) and the due stages run in
-pipeline order — source, engagement, modulation, robot. On a simulated clock the loop jumps
+pipeline order — source, engagement, (on a scene) 002's HMM, 001's attention and 002's
+dialogue, modulation, animation, robot. On a simulated clock the loop jumps
 from one due time to the next (as fast as the CPU allows, deterministic); on a wall clock it
 sleeps, and a robot tick that starts more than one period late is a deadline miss (the missed
 ticks are skipped, not replayed, so the loop never falls further behind).
@@ -11,7 +12,9 @@ ticks are skipped, not replayed, so the loop never falls further behind).
 Robustness (issue 8): stage exceptions are caught by the :class:`Supervisor` (logged, stage
 reset and restarted; the robot keeps its last safe command); a source silent for
 ``stall_timeout_s`` makes the robot fall back to the inactive levels until data returns; the
-goal can be changed while running with :meth:`Session.set_goal`; SIGINT and SIGTERM end the
+goal can be changed while running with :meth:`Session.set_goal`; one voice is shared by 000's
+volume ladder and 002's conversation through :class:`regard.runtime.voice.VoiceArbiter` in the
+robot stage (the conversation has priority while it is held); SIGINT and SIGTERM end the
 loop cleanly, after which the robot is sent to rest and the recording closed.
 """
 
@@ -42,6 +45,7 @@ from regard.robots.base import make_robot
 from regard.runtime.bus import Bus, Envelope
 from regard.runtime.clock import SimulatedClock, WallClock
 from regard.runtime.config import SessionConfig
+from regard.runtime.dialogue_stage import DIALOGUE_STREAM, DialogueStage
 from regard.runtime.messages import HealthEvent
 from regard.runtime.recorder import Recorder, read_recording
 from regard.runtime.scene_stages import (
@@ -94,6 +98,13 @@ class SessionSummary:
         The people 002's engagement HMM judged engaged at some time (scene sources only).
     utterances
         What the robot said, counted (robots that keep a list of ``utterances``).
+    conversations
+        Conversations 002's dialogue manager opened (IDLE -> OPENING; scene sources).
+    dialogue
+        Dialogue intent (``greeting``, ``goodbye``, an answered intent...) -> lines said.
+    speech
+        Outcome of the dialogue's lines at the robot (``said``, ``failed``, ``dropped``) ->
+        count.
     messages
         Messages published per topic.
     ticks
@@ -119,6 +130,9 @@ class SessionSummary:
     states: dict[str, float] = field(default_factory=dict)
     engaged: list[str] = field(default_factory=list)
     utterances: int = 0
+    conversations: int = 0
+    dialogue: dict[str, int] = field(default_factory=dict)
+    speech: dict[str, int] = field(default_factory=dict)
     messages: dict[str, int] = field(default_factory=dict)
     ticks: dict[str, int] = field(default_factory=dict)
     deadline_misses: int = 0
@@ -140,6 +154,9 @@ class _Monitor:
         self.in_band: dict[str, list[int]] = {}
         self.people: dict[str, None] = {}
         self.engaged: dict[str, None] = {}
+        self.conversations = 0
+        self.dialogue: dict[str, int] = {}
+        self.speech: dict[str, int] = {}
 
     def __call__(self, envelope: Envelope) -> None:
         topic, payload = envelope.topic, envelope.payload
@@ -156,6 +173,12 @@ class _Monitor:
             counts = self.in_band.setdefault(self.goal, [0, 0])
             counts[0] += int(self.bands.contains(Goal[self.goal.upper()], payload.score))
             counts[1] += 1
+        elif topic == "/speech":
+            self.speech[payload.status] = self.speech.get(payload.status, 0) + 1
+            if payload.status == "said":
+                self.dialogue[payload.intent] = self.dialogue.get(payload.intent, 0) + 1
+        elif topic == "/dialogue/state":
+            self.conversations += payload.target.value == "opening"
         elif topic == "/goal":
             self.close(envelope.t)
             self.goal, self.goal_since = payload.goal, envelope.t
@@ -321,11 +344,18 @@ class Session:
         return sources, watchers, person_id
 
     def _watchers(self, period: float) -> list[Stage]:
-        rng = np.random.default_rng([self.config.seed, 1])
-        return [
+        cfg = self.config
+        rng = np.random.default_rng([cfg.seed, 1])
+        watchers: list[Stage] = [
             DetectionStage(self.bus, period_s=period),
             AttentionStage(self.bus, rng, period_s=period),
         ]
+        if cfg.dialogue:
+            dialogue_rng = np.random.default_rng([cfg.seed, DIALOGUE_STREAM])
+            watchers.append(
+                DialogueStage(self.bus, cfg.dialogue_config, dialogue_rng, period_s=period)
+            )
+        return watchers
 
     def _robot_model(self) -> RobotModel:
         model = getattr(self.robot, "model", None)
@@ -491,6 +521,9 @@ class Session:
             states=self._states(t),
             engaged=list(monitor.engaged),
             utterances=len(getattr(self.robot, "utterances", ())),
+            conversations=monitor.conversations,
+            dialogue=dict(monitor.dialogue),
+            speech=dict(monitor.speech),
             messages=dict(self.bus.counts),
             ticks={name: h.steps for name, h in self.supervisor.health.items()},
             deadline_misses=self.deadline_misses,

@@ -27,6 +27,7 @@ from regard.engagement.dgei import DGEIBank, DGEIConfig
 from regard.runtime.bus import Bus
 from regard.runtime.messages import ActionRecord, GoalChange
 from regard.runtime.recorder import RecordedMessage
+from regard.runtime.voice import VoiceArbiter
 from regard.types import BehaviorLevels, GazeSample, MotorFrame, Participant, Robot
 
 __all__ = [
@@ -421,13 +422,19 @@ _INITIAL = object()
 
 
 class RobotStage:
-    """Sends each new ``/levels`` message and the latest ``/motor`` frame to the robot.
+    """Sends each new ``/levels`` message, the dialogue's lines and the latest ``/motor``
+    frame to the robot: the only stage that talks to it.
 
     Every policy step's levels are sent, unchanged ones included, so the robot performs the
     step's behaviour again (a held gesture level keeps gesturing, 000 §III-B: one action per
     step). While the source is stalled the robot gets the inactive levels (its idle behaviour)
     once; when data returns the latest levels are sent again. Failed commands are counted,
     never raised (the adapter retries its connection itself).
+
+    The voice is shared through ``voice`` (:class:`regard.runtime.voice.VoiceArbiter`): the
+    dialogue's ``/dialogue/state`` says whether a conversation is held, its ``/dialogue``
+    lines are said when the voice is free, and the outcome of each is published on
+    ``/speech``; while the dialogue has the voice the levels go out with their volume muted.
     """
 
     name = "robot"
@@ -439,19 +446,43 @@ class RobotStage:
         *,
         period_s: float = 0.01,
         is_stalled: Callable[[], bool] = lambda: False,
+        voice: VoiceArbiter | None = None,
     ) -> None:
         self.bus = bus
         self.robot = robot
         self.period_s = period_s
         self._is_stalled = is_stalled
+        self.voice = voice if voice is not None else VoiceArbiter()
+        self._lines = bus.subscribe("/dialogue", maxlen=64)
+        self._states = bus.subscribe("/dialogue/state", maxlen=256)
         self._sent_levels: object = None
         self._sent_frame: MotorFrame | None = None
         self.failed = 0
 
     def reset(self) -> None:
-        """Send everything again on the next step."""
+        """Send everything again on the next step (waiting lines are kept)."""
         self._sent_levels = None
         self._sent_frame = None
+
+    def _speak(self, t: float) -> None:
+        """Arbitrate the voice: take the dialogue's news, say a waiting line if it is free."""
+        voice = self.voice
+        for envelope in self._states.drain():
+            voice.set_conversation(envelope.payload.target.value != "idle")
+        for envelope in self._lines.drain():
+            u = envelope.payload
+            voice.queue(envelope.t, u.person_id, u.intent, u.text, u.volume)
+        for record in voice.expired(t):
+            self.bus.publish("/speech", t, record)
+        if not voice.waiting:
+            return
+        line = voice.next_line(t, self.robot.state().speaking)
+        if line is not None:
+            result = self.robot.say(line.text, line.volume)
+            if not result.ok:
+                self.failed += 1
+                logger.warning("robot could not say %r: %s", line.text, result.message)
+            self.bus.publish("/speech", t, voice.outcome(line, t, result.ok, result.message))
 
     def step(self, t: float) -> None:
         """Forward what is new since the last step."""
@@ -463,8 +494,9 @@ class RobotStage:
             key, levels = _INITIAL, BehaviorLevels()
         else:
             key, levels = latest, latest.payload
+        self._speak(t)
         if key is not self._sent_levels:
-            if not self.robot.apply_behavior(levels).ok:
+            if not self.robot.apply_behavior(self.voice.levels(levels, t)).ok:
                 self.failed += 1
             self._sent_levels = key
         frame = self.bus.latest("/motor")

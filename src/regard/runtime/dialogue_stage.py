@@ -1,0 +1,199 @@
+"""002's HRI model in the running system: comfort, intention and the dialogue, frame by frame.
+
+:class:`DialogueModel` is the per-frame computation (002 §3.3, §4.4): after the engagement HMM,
+:class:`~regard.engagement.comfort.ComfortMonitor` turns each person's engagement into comfort
+stages and the index E; :class:`~regard.engagement.intention.IntentionDetector` decodes the
+intention of Table 3; :func:`~regard.dialogue.inputs_from_engagement` joins them with what each
+person said (naturalness N*, one shared VADER :class:`~regard.engagement.sentiment.SpeechAnalyzer`)
+and the distance measured by 001's attention engine; and
+:class:`~regard.dialogue.DialogueManager` decides what to say. It is a plain object over
+recorded-able inputs, so :mod:`regard.runtime.replay` runs the very same code.
+
+:class:`DialogueStage` runs the model on every camera frame, pairing each ``/observations``
+frame with the ``/engagement`` and ``/attention`` snapshots of the same frame time, and
+publishes ``/comfort``, ``/intention``, ``/dialogue`` (each :class:`~regard.dialogue.Utterance`)
+and ``/dialogue/state`` (each :class:`~regard.dialogue.Transition`). It does not talk to the
+robot: the robot stage takes the utterances through :class:`regard.runtime.voice.VoiceArbiter`.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from regard.attention.engine import PersonAttention
+from regard.dialogue import (
+    DialogueConfig,
+    DialogueManager,
+    Transition,
+    Utterance,
+    inputs_from_engagement,
+)
+from regard.engagement.comfort import ComfortMonitor, ComfortReading
+from regard.engagement.detection import PersonEngagement
+from regard.engagement.intention import IntentionDetector
+from regard.engagement.sentiment import SpeechAnalyzer
+from regard.runtime.bus import Bus
+from regard.runtime.messages import (
+    AttentionSnapshot,
+    ComfortSnapshot,
+    EngagementSnapshot,
+    IntentionSnapshot,
+    ObservationFrame,
+    PersonComfort,
+)
+
+__all__ = ["DIALOGUE_STREAM", "DialogueModel", "DialogueStage", "DialogueStep"]
+
+logger = logging.getLogger(__name__)
+
+DIALOGUE_STREAM = 3
+"""A session's dialogue generator is ``default_rng([seed, DIALOGUE_STREAM])`` (1 is the
+attention engine's stream, 2 the animation's), so the same seed gives the same conversation, in
+the session and in its replay."""
+
+
+@dataclass(frozen=True, slots=True)
+class DialogueStep:
+    """What one frame gave: the messages to publish."""
+
+    comfort: ComfortSnapshot
+    intention: IntentionSnapshot
+    utterances: tuple[Utterance, ...]
+    transitions: tuple[Transition, ...]
+
+
+class DialogueModel:
+    """Comfort, intention and dialogue of one session, advanced one frame at a time.
+
+    Parameters
+    ----------
+    config
+        The dialogue's configuration (its domain included).
+    rng
+        The dialogue's randomness (which variant of a prompt); seeded by the session.
+    """
+
+    def __init__(self, config: DialogueConfig | None, rng: np.random.Generator) -> None:
+        self.config = config if config is not None else DialogueConfig()
+        self.analyzer = SpeechAnalyzer()
+        self.comfort = ComfortMonitor()
+        self.intention = IntentionDetector(analyzer=self.analyzer)
+        self.manager = DialogueManager(self.config, rng)
+        self._last: Transition | None = None
+
+    def step(
+        self,
+        frame: ObservationFrame,
+        engagement: Sequence[PersonEngagement],
+        attention: Sequence[PersonAttention] = (),
+    ) -> DialogueStep:
+        """Advance every model to ``frame.t`` (s) with this frame's engagement and attention."""
+        t = frame.t
+        engaged = {p.person_id: p for p in engagement}
+        readings = self.comfort.update(engaged, t)
+        intentions = self.intention.update(frame.observations, engaged, t)
+        distances = {p.person_id: p.distance_m for p in attention}
+        people = inputs_from_engagement(
+            readings,
+            intentions,
+            frame.observations,
+            analyzer=self.analyzer,
+            distances_m=distances,
+        )
+        utterances = tuple(self.manager.update(t, people))
+        return DialogueStep(
+            comfort=_comfort_snapshot(t, readings),
+            intention=IntentionSnapshot(t, tuple(intentions[p] for p in sorted(intentions))),
+            utterances=utterances,
+            transitions=self._new_transitions(),
+        )
+
+    def _new_transitions(self) -> tuple[Transition, ...]:
+        """The transitions since the previous step (the manager keeps a bounded history)."""
+        history = self.manager.transitions
+        new: list[Transition] = []
+        for transition in reversed(history):
+            if transition is self._last:
+                break
+            new.append(transition)
+        if history:
+            self._last = history[-1]
+        return tuple(reversed(new))
+
+
+def _comfort_snapshot(t: float, readings: Mapping[str, ComfortReading]) -> ComfortSnapshot:
+    return ComfortSnapshot(t, tuple(PersonComfort(p, readings[p]) for p in sorted(readings)))
+
+
+class DialogueStage:
+    """:class:`DialogueModel` on every camera frame (``/comfort``, ``/intention``,
+    ``/dialogue``, ``/dialogue/state``).
+
+    Parameters
+    ----------
+    bus
+        Reads ``/observations``, ``/engagement`` and ``/attention``.
+    config
+        The dialogue's configuration.
+    rng
+        The dialogue's randomness; seeded by the session.
+    period_s
+        Step period, s (the frame period: every frame is processed anyway).
+    """
+
+    name = "dialogue"
+
+    def __init__(
+        self,
+        bus: Bus,
+        config: DialogueConfig | None,
+        rng: np.random.Generator,
+        *,
+        period_s: float,
+    ) -> None:
+        self.bus = bus
+        self.period_s = period_s
+        self._config = config
+        self._rng = rng
+        self._frames = bus.subscribe("/observations", maxlen=256)
+        self._engagement = bus.subscribe("/engagement", maxlen=256)
+        self._attention = bus.subscribe("/attention", maxlen=256)
+        self.model = DialogueModel(config, rng)
+        self.unpaired = 0
+        """Frames skipped because their engagement snapshot was missing (a failed stage)."""
+
+    @property
+    def manager(self) -> DialogueManager:
+        """The dialogue manager (its state, interlocutor and history)."""
+        return self.model.manager
+
+    def reset(self) -> None:
+        """Start afresh (the supervisor's restart): every conversation forgotten."""
+        self.model = DialogueModel(self._config, self._rng)
+
+    def step(self, t: float) -> None:
+        """Process each frame that arrived, with its engagement and attention."""
+        engagement: dict[float, EngagementSnapshot] = {
+            e.payload.t: e.payload for e in self._engagement.drain()
+        }
+        attention: dict[float, AttentionSnapshot] = {
+            e.payload.t: e.payload for e in self._attention.drain()
+        }
+        for envelope in self._frames.drain():
+            frame: ObservationFrame = envelope.payload
+            snapshot = engagement.get(frame.t)
+            if snapshot is None:
+                self.unpaired += 1
+                continue
+            scores = attention.get(frame.t)
+            out = self.model.step(frame, snapshot.people, () if scores is None else scores.people)
+            self.bus.publish("/comfort", envelope.t, out.comfort)
+            self.bus.publish("/intention", envelope.t, out.intention)
+            for transition in out.transitions:
+                self.bus.publish("/dialogue/state", envelope.t, transition)
+            for utterance in out.utterances:
+                self.bus.publish("/dialogue", envelope.t, utterance)

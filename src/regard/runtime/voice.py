@@ -1,0 +1,195 @@
+"""One voice for two speakers: 000's attention-directing ladder and 002's conversation.
+
+The robot has one loudspeaker. 000's policy speaks through its volume level (the behaviour
+levels' ``volume``: a level above 0 makes the robot adapter say that level's ladder line,
+"hi" ... "look at me!", 000 §III-B-1), and 002's dialogue manager speaks its greetings, answers
+and goodbyes (002 §3.3). :class:`VoiceArbiter` decides, in this one place, who has the voice:
+
+1. **The conversation has priority while it is held**: from the moment the dialogue leaves
+   IDLE until it is back in IDLE *and* its last line has been spoken, the modulation's levels
+   reach the robot with ``volume = 0``, so the adapter says no ladder line (the head, navigation
+   and gesture levels go through unchanged: 000's non-verbal behaviour goes on).
+2. **A line is never cut off**: a dialogue line waits while the robot is still speaking (a
+   ladder line said before the conversation began, or the previous dialogue line), and a ladder
+   line is suppressed while a dialogue line is being spoken (rule 1 covers its estimated
+   duration).
+3. **What waits too long is dropped, not said late**: a dialogue line that could not start
+   within ``max_wait_s`` is dropped and counted (the manager has moved on; a greeting said
+   five seconds late is worse than none).
+
+The arbiter is pure bookkeeping over session time: :class:`regard.runtime.stages.RobotStage`
+asks it what to send. It never reads a clock and never talks to the robot itself.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections import deque
+from dataclasses import dataclass
+
+from regard.errors import ConfigError
+from regard.types import BehaviorLevels
+
+__all__ = ["SpeechRecord", "VoiceArbiter", "VoiceConfig"]
+
+
+@dataclass(frozen=True, slots=True)
+class VoiceConfig:
+    """How the arbiter shares the voice."""
+
+    max_wait_s: float = 2.0
+    """Longest a dialogue line may wait for the voice before it is dropped, s; in [0, 60].
+    2 s covers the longest ladder line at 0.4 s per word ("hey, look at me!") with room."""
+    words_per_s: float = 2.5
+    """Speaking rate for the estimated duration of a dialogue line, words/s; in (0, 20].
+    The dialogue manager's default (:class:`regard.dialogue.DialogueConfig`): the arbiter
+    keeps the ladder muted for as long as the manager believes the line lasts."""
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.max_wait_s) and 0.0 <= self.max_wait_s <= 60.0):
+            raise ConfigError(f"VoiceConfig.max_wait_s={self.max_wait_s!r} is outside 0..60 s")
+        if not (math.isfinite(self.words_per_s) and 0.0 < self.words_per_s <= 20.0):
+            raise ConfigError(
+                f"VoiceConfig.words_per_s={self.words_per_s!r} is outside (0, 20] words/s"
+            )
+
+
+@dataclass(frozen=True, slots=True)
+class SpeechRecord:
+    """What became of one dialogue line at the robot (``/speech``).
+
+    Attributes
+    ----------
+    t
+        Session time of the outcome, s.
+    person_id
+        Whom the line was for.
+    intent
+        The line's prompt or answered intent.
+    text
+        The words.
+    volume
+        Volume in [0, 1].
+    status
+        ``said`` (the robot accepted it), ``failed`` (the robot refused it) or ``dropped``
+        (the voice stayed busy for longer than ``max_wait_s``).
+    waited_s
+        How long it waited for the voice, s.
+    message
+        The robot's message when it failed.
+    """
+
+    t: float
+    person_id: str
+    intent: str
+    text: str
+    volume: float
+    status: str
+    waited_s: float
+    message: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class _Line:
+    t: float
+    person_id: str
+    intent: str
+    text: str
+    volume: float
+
+
+class VoiceArbiter:
+    """Who has the robot's voice now (see the module docstring for the rules).
+
+    Parameters
+    ----------
+    config
+        Waiting limit and speaking rate.
+
+    Examples
+    --------
+    >>> arbiter = VoiceArbiter()
+    >>> arbiter.set_conversation(True)
+    >>> arbiter.levels(BehaviorLevels(volume=3), t=0.0).volume
+    0
+    >>> arbiter.set_conversation(False)
+    >>> arbiter.levels(BehaviorLevels(volume=3), t=0.0).volume
+    3
+    """
+
+    def __init__(self, config: VoiceConfig | None = None) -> None:
+        self.config = config if config is not None else VoiceConfig()
+        self.reset()
+
+    def reset(self) -> None:
+        """No conversation, nothing waiting."""
+        self._conversation = False
+        self._line_ends = -math.inf
+        self._pending: deque[_Line] = deque()
+        self.muted = 0
+        """Levels sent with the ladder's voice muted."""
+        self.dropped = 0
+        """Dialogue lines dropped after waiting ``max_wait_s``."""
+
+    @property
+    def conversation(self) -> bool:
+        """Whether the dialogue holds a conversation (its state is not IDLE)."""
+        return self._conversation
+
+    def set_conversation(self, held: bool) -> None:
+        """The dialogue's state changed: ``held`` is ``state is not IDLE``."""
+        self._conversation = held
+
+    @property
+    def waiting(self) -> int:
+        """Dialogue lines waiting for the voice."""
+        return len(self._pending)
+
+    def holds_voice(self, t: float) -> bool:
+        """Whether the dialogue has the voice at ``t``: a conversation is held, a line is
+        waiting or a line is still being spoken (its estimated end is after ``t``)."""
+        return self._conversation or bool(self._pending) or t < self._line_ends
+
+    def levels(self, levels: BehaviorLevels, t: float) -> BehaviorLevels:
+        """The levels to send at ``t``: the ladder's volume muted while the dialogue has the
+        voice (rule 1), otherwise unchanged."""
+        if levels.volume == 0 or not self.holds_voice(t):
+            return levels
+        self.muted += 1
+        return dataclasses.replace(levels, volume=0)
+
+    def queue(self, t: float, person_id: str, intent: str, text: str, volume: float) -> None:
+        """A dialogue line to say as soon as the voice is free."""
+        self._pending.append(_Line(t, person_id, intent, text, volume))
+
+    def expired(self, t: float) -> list[SpeechRecord]:
+        """Drop the lines that waited longer than ``max_wait_s`` (rule 3)."""
+        out = []
+        while self._pending and t - self._pending[0].t > self.config.max_wait_s:
+            line = self._pending.popleft()
+            self.dropped += 1
+            out.append(self._record(line, t, "dropped"))
+        return out
+
+    def next_line(self, t: float, robot_speaking: str | None) -> _Line | None:
+        """The line to say now, or ``None`` while the robot is still speaking (rule 2).
+
+        ``robot_speaking`` is what the robot reports it is saying (``RobotState.speaking``).
+        """
+        if not self._pending or robot_speaking is not None or t < self._line_ends:
+            return None
+        line = self._pending.popleft()
+        words = max(1, len(line.text.split()))
+        self._line_ends = t + words / self.config.words_per_s
+        return line
+
+    def outcome(self, line: _Line, t: float, ok: bool, message: str = "") -> SpeechRecord:
+        """The record of a line handed to the robot at ``t``."""
+        return self._record(line, t, "said" if ok else "failed", message)
+
+    @staticmethod
+    def _record(line: _Line, t: float, status: str, message: str = "") -> SpeechRecord:
+        return SpeechRecord(
+            t, line.person_id, line.intent, line.text, line.volume, status, t - line.t, message
+        )

@@ -1,0 +1,211 @@
+"""002's conversation in a running session: streams, one voice, determinism, replay, config."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import pairwise
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from regard.dialogue import TRANSITIONS, DialogueState
+from regard.errors import ConfigError
+from regard.robots.pepper_gestures import UTTERANCES
+from regard.robots.simulated import SimulatedRobot
+from regard.runtime.config import SessionConfig, load_session_config
+from regard.runtime.export import export_recording
+from regard.runtime.recorder import Recording, read_recording
+from regard.runtime.replay import replay_recording
+from regard.runtime.session import Session, SessionSummary
+from regard.runtime.voice import VoiceArbiter
+from regard.types import BehaviorLevels, CommandResult
+
+LADDER = {text for text in UTTERANCES if text}
+"""000's volume-ladder lines."""
+
+
+class VoiceRobot(SimulatedRobot):
+    """A simulated robot that notes any line started while another was still being spoken."""
+
+    def __init__(self) -> None:
+        super().__init__("pepper")
+        self.cut: list[tuple[str, str]] = []
+
+    def say(self, text: str, volume: float) -> CommandResult:
+        speaking = self.state().speaking
+        if speaking is not None:
+            self.cut.append((speaking, text))
+        return super().say(text, volume)
+
+
+@dataclass
+class Run:
+    summary: SessionSummary
+    recording: Recording
+    robot: VoiceRobot
+
+
+def _run(path: Path, **kw: Any) -> Run:
+    base: dict[str, Any] = {
+        "source": "sim:shop",
+        "policy": "heuristic",
+        "duration_s": 40.0,
+        "step_s": 1.0,
+        "goals": ((0.0, "high"),),  # the heuristic raises the volume: the ladder speaks often
+    }
+    robot = VoiceRobot()
+    summary = Session(SessionConfig(**(base | kw)), robot=robot, recording=path).run()
+    return Run(summary, read_recording(path), robot)
+
+
+@pytest.fixture(scope="module")
+def shop(tmp_path_factory: pytest.TempPathFactory) -> Run:
+    return _run(tmp_path_factory.mktemp("shop") / "shop.mcap")
+
+
+def test_the_new_streams_are_recorded_and_sane(shop: Run) -> None:
+    rec, summary = shop.recording, shop.summary
+    n_frames = len(rec.of("/observations"))
+    assert len(rec.of("/comfort")) == len(rec.of("/intention")) == n_frames > 0
+    stages = {"disengaged", "onset", "period", "anxiety"}
+    for message in rec.of("/comfort"):
+        ids = [p["person_id"] for p in message.data["people"]]
+        assert ids == sorted(ids)
+        for person in message.data["people"]:
+            reading = person["reading"]
+            assert reading["stage"] in stages and -1.0 < reading["index"] <= 0.0
+    for message in rec.of("/intention"):
+        for person in message.data["people"]:
+            assert sum(person["posterior"]) == pytest.approx(1.0)
+    lines = rec.of("/dialogue")
+    assert lines and summary.conversations >= 1
+    seen = {o["person_id"] for m in rec.of("/observations") for o in m.data["observations"]}
+    assert all(m.data["person_id"] in seen and 0.0 <= m.data["volume"] <= 1.0 for m in lines)
+    assert lines[0].data["intent"].startswith("greeting")
+    assert summary.dialogue == {
+        i: sum(m.data["intent"] == i for m in lines) for i in {m.data["intent"] for m in lines}
+    }
+
+
+def test_dialogue_states_follow_the_transition_table(shop: Run) -> None:
+    transitions = [m.data for m in shop.recording.of("/dialogue/state")]
+    assert transitions[0]["source"] == "idle" and transitions[0]["target"] == "opening"
+    for before, after in pairwise(transitions):
+        assert after["source"] == before["target"]
+    for transition in transitions:
+        source, target = DialogueState(transition["source"]), DialogueState(transition["target"])
+        assert target in TRANSITIONS[source]
+    opened = sum(t["target"] == "opening" for t in transitions)
+    assert shop.summary.conversations == opened
+
+
+def test_one_voice_every_dialogue_line_is_said_and_no_ladder_line_interrupts(shop: Run) -> None:
+    robot, rec = shop.robot, shop.recording
+    assert robot.cut == []  # no line ever started over another
+    said = [m.data for m in rec.of("/speech")]
+    assert [s["text"] for s in said] == [m.data["text"] for m in rec.of("/dialogue")]
+    assert all(s["status"] == "said" for s in said)
+    dialogue_texts = {s["text"] for s in said}
+    spoken = [(t, text) for t, text, _ in robot.utterances]
+    assert [text for _, text in spoken if text in dialogue_texts]  # the robot said them
+    ladder = [(t, text) for t, text in spoken if text in LADDER]
+    assert ladder, "the scenario must make the ladder speak, or the check below is empty"
+    # while a conversation is held (OPENING until back in IDLE) the ladder is silent
+    held: list[tuple[float, float]] = []
+    start: float | None = None
+    for message in rec.of("/dialogue/state"):
+        if message.data["target"] == "opening":
+            start = message.t
+        elif message.data["target"] == "idle" and start is not None:
+            held.append((start, message.t))
+            start = None
+    if start is not None:
+        held.append((start, shop.summary.duration_s))
+    assert held
+    inside = [(t, text) for t, text in ladder if any(a <= t < b for a, b in held)]
+    assert inside == []
+
+
+def test_without_the_arbiter_the_ladder_would_speak_in_a_conversation(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The check above can fail: an arbiter that never mutes lets the ladder in."""
+
+    def no_mute(self: VoiceArbiter, levels: BehaviorLevels, t: float) -> BehaviorLevels:
+        return levels
+
+    monkeypatch.setattr(VoiceArbiter, "levels", no_mute)
+    run = _run(tmp_path / "loud.mcap")
+    states = run.recording.of("/dialogue/state")
+    opened = [m.t for m in states if m.data["target"] == "opening"]
+    closed = [m.t for m in states if m.data["target"] == "idle"] + [run.summary.duration_s]
+    ladder = [t for t, text, _ in run.robot.utterances if text in LADDER]
+    assert any(opened[0] <= t < closed[0] for t in ladder)
+
+
+def test_same_seed_same_conversation(shop: Run, tmp_path: Path) -> None:
+    again = _run(tmp_path / "again.mcap")
+    for topic in ("/comfort", "/intention", "/dialogue", "/dialogue/state", "/speech"):
+        assert [(m.t, m.data) for m in again.recording.of(topic)] == [
+            (m.t, m.data) for m in shop.recording.of(topic)
+        ], topic
+
+
+def test_replay_reproduces_the_conversation(shop: Run) -> None:
+    result = replay_recording(shop.recording.path)
+    assert result.equal, result.mismatches
+    for topic in ("/comfort", "/intention", "/dialogue", "/dialogue/state"):
+        recorded, replayed = result.compared[topic]
+        assert recorded == replayed == len(shop.recording.of(topic)) > 0
+
+
+def test_export_writes_the_dialogue_tables(shop: Run, tmp_path: Path) -> None:
+    written = export_recording(shop.recording.path, tmp_path / "csv")
+    for topic in ("/comfort", "/intention", "/dialogue", "/dialogue/state", "/speech"):
+        assert written[topic].exists()
+    header = written["/dialogue"].read_text(encoding="utf-8").splitlines()[0]
+    assert header == "log_time_s,t,person_id,text,intent,volume"
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        pytest.param({"dialogue": False}, id="switched-off"),
+        pytest.param({"source": "sim:seated"}, id="no-camera"),
+    ],
+)
+def test_no_dialogue_streams_without_the_dialogue(tmp_path: Path, kw: dict[str, Any]) -> None:
+    run = _run(tmp_path / "quiet.mcap", duration_s=10.0, **kw)
+    topics = set(run.recording.topics())
+    assert not topics & {"/comfort", "/intention", "/dialogue", "/dialogue/state", "/speech"}
+    assert run.summary.conversations == 0 and run.summary.dialogue == {}
+
+
+def test_dialogue_config_from_the_session_file(tmp_path: Path) -> None:
+    path = tmp_path / "session.toml"
+    path.write_text(
+        '[session]\nsource = "sim:shop"\ndialogue = true\n\n'
+        '[dialogue]\ndomain = "my-domain.toml"\nmin_gap_s = 2.0\n',
+        encoding="utf-8",
+    )
+    cfg = load_session_config(path)
+    assert cfg.dialogue and cfg.dialogue_config.min_gap_s == 2.0
+    assert cfg.dialogue_config.domain == "my-domain.toml"
+    assert load_session_config(None).dialogue_config.min_gap_s == 1.0
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        pytest.param("[dialogue]\nmin_gap_s = -1.0\n",
+                     r"DialogueConfig.min_gap_s=-1.0 is outside \[0, inf\) s", id="range"),
+        pytest.param("[dialogue]\nloudness = 3\n", r"\[dialogue\].*loudness", id="unknown"),
+        pytest.param("dialogue = 3\n", r"\[dialogue\] must be a table", id="not-a-table"),
+    ],
+)  # fmt: skip
+def test_dialogue_config_errors(tmp_path: Path, text: str, message: str) -> None:
+    path = tmp_path / "bad.toml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(ConfigError, match=message):
+        load_session_config(path)
