@@ -62,6 +62,27 @@ def test_bad_config_raises() -> None:
         TrainConfig(eval_settle_steps=20)
     with pytest.raises(ConfigError, match=r"DQNConfig.gamma=1.5 is outside 0..1"):
         DQNConfig(gamma=1.5)
+    with pytest.raises(ConfigError, match=r"DQNConfig.learning_rate_final=0.0 must be > 0"):
+        DQNConfig(learning_rate_final=0.0)
+
+
+@pytest.mark.parametrize(
+    ("progress_remaining", "expected"),
+    [
+        pytest.param(1.0, 5e-4, id="first-step"),
+        pytest.param(0.5, 2.75e-4, id="half-way"),
+        pytest.param(0.0, 5e-5, id="last-step"),
+    ],
+)
+def test_learning_rate_falls_linearly(progress_remaining: float, expected: float) -> None:
+    from regard.behavior.modulation.dqn import build_dqn
+    from regard.behavior.modulation.env import make_env
+
+    config = DQNConfig(learning_rate=5e-4, learning_rate_final=5e-5, net_arch=(8,))
+    model = build_dqn(make_env(_person(), max_episode_steps=10), config)
+    assert model.lr_schedule(progress_remaining) == pytest.approx(expected, rel=1e-12)
+    constant = build_dqn(make_env(_person(), max_episode_steps=10), DQNConfig(net_arch=(8,)))
+    assert constant.lr_schedule(progress_remaining) == pytest.approx(5e-4, rel=1e-12)
 
 
 def test_short_training_beats_random_and_writes_its_files(tmp_path: Path) -> None:
@@ -132,6 +153,16 @@ def test_training_is_a_function_of_config_and_seed(tmp_path: Path) -> None:
     assert runs["a"][1:] == runs["b"][1:]
     assert len(runs["a"][1]) == 2
     assert not same_weights("a", "other")
+    # The run's config.toml reads back as its config (an unset optional is left out of TOML).
+    assert load_train_config(tmp_path / "a" / "config.toml") == replace(config, seed=0)
+
+
+def test_config_toml_keeps_a_learning_rate_schedule(tmp_path: Path) -> None:
+    config = replace(
+        TINY, steps=50, dqn=replace(TINY.dqn, learning_starts=10, learning_rate_final=5e-5)
+    )
+    Trainer(config, _person(), tmp_path).train()
+    assert load_train_config(tmp_path / "config.toml") == config
 
 
 def test_numpy_policy_matches_the_torch_q_network() -> None:

@@ -25,7 +25,14 @@ from regard.errors import ConfigError, DependencyNotInstalled
 if TYPE_CHECKING:
     import gymnasium as gym
 
-__all__ = ["DQNConfig", "build_dqn", "export_policy", "import_policy", "require_sb3"]
+__all__ = [
+    "DQNConfig",
+    "LinearSchedule",
+    "build_dqn",
+    "export_policy",
+    "import_policy",
+    "require_sb3",
+]
 
 
 @dataclass(frozen=True)
@@ -34,7 +41,10 @@ class DQNConfig:
     defaults scaled to a 3-s step budget (tens of thousands of steps, not millions)."""
 
     learning_rate: float = 5e-4
-    """Adam step size, > 0."""
+    """Adam step size at the start of training, > 0."""
+    learning_rate_final: float | None = None
+    """Adam step size at the end of training, > 0: the step size falls linearly from
+    ``learning_rate`` to it over the run (steadier late Q-values); ``None`` keeps it constant."""
     buffer_size: int = 100_000
     """Replay buffer capacity, transitions (>= 1)."""
     learning_starts: int = 1_000
@@ -98,6 +108,10 @@ class DQNConfig:
                 f"DQNConfig.learning_rate={self.learning_rate} and max_grad_norm="
                 f"{self.max_grad_norm} must be > 0"
             )
+        if self.learning_rate_final is not None and not self.learning_rate_final > 0:
+            raise ConfigError(
+                f"DQNConfig.learning_rate_final={self.learning_rate_final} must be > 0 (or unset)"
+            )
         if not self.net_arch or any(n < 1 for n in self.net_arch):
             raise ConfigError(f"DQNConfig.net_arch={self.net_arch} needs positive layer sizes")
         if self.goal_selection_strategy not in ("future", "final", "episode"):
@@ -105,6 +119,17 @@ class DQNConfig:
                 f"DQNConfig.goal_selection_strategy={self.goal_selection_strategy!r} is not "
                 f"one of 'future', 'final', 'episode'"
             )
+
+
+@dataclass(frozen=True)
+class LinearSchedule:
+    """SB3 learning-rate schedule: ``start`` at progress 1 (the first step), ``end`` at 0."""
+
+    start: float
+    end: float
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.end + (self.start - self.end) * progress_remaining
 
 
 def require_sb3(feature: str = "training the goal-conditioned DQN") -> Any:
@@ -152,7 +177,11 @@ def build_dqn(
     return sb3.DQN(
         "MultiInputPolicy",
         env,
-        learning_rate=config.learning_rate,
+        learning_rate=(
+            config.learning_rate
+            if config.learning_rate_final is None
+            else LinearSchedule(config.learning_rate, config.learning_rate_final)
+        ),
         buffer_size=config.buffer_size,
         learning_starts=config.learning_starts,
         batch_size=config.batch_size,

@@ -127,6 +127,7 @@ def personalize(
         exploration_initial_eps=epsilon,
         exploration_final_eps=epsilon,
         learning_rate=config.dqn.learning_rate / 5.0 if learning_rate is None else learning_rate,
+        learning_rate_final=None,
         learning_starts=min(config.dqn.learning_starts, max(config.episode_steps * 5, 1)),
         net_arch=tuple(w.shape[0] for w, _ in policy.layers[:-1]),
     )

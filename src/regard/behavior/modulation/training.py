@@ -475,4 +475,15 @@ class Trainer:
     def _write_config(self) -> None:
         import tomli_w
 
-        (self.out_dir / "config.toml").write_text(tomli_w.dumps(to_mapping(self.config)))
+        # TOML has no null: an unset optional field is left out (and reads back as unset).
+        (self.out_dir / "config.toml").write_text(
+            tomli_w.dumps(_without_none(to_mapping(self.config)))
+        )
+
+
+def _without_none(mapping: dict[str, Any]) -> dict[str, Any]:
+    return {
+        key: _without_none(value) if isinstance(value, dict) else value
+        for key, value in mapping.items()
+        if value is not None
+    }
