@@ -25,6 +25,28 @@ def test_run_help_documents_the_flags() -> None:
     assert code == 0
     for flag in ("--config", "--source", "--robot", "--clock", "--goal", "--outage", "--out"):
         assert flag in out
+    assert "--dialogue" in out and "--no-dialogue" in out and "[dialogue]" in out
+
+
+def test_a_shop_session_converses_and_replay_and_export_cover_it(tmp_path: Path) -> None:
+    """002's dialogue in ``regard run``: the table counts it, replay and export include it."""
+    args = ["run", "--source", "sim:shop", "--policy", "heuristic", "--duration", "30"]
+    code, out = _run(*args, "--out", str(tmp_path), "--seed", "0")
+    assert code == 0, out
+    row = next(line for line in out.splitlines() if line.lstrip().startswith("conversations"))
+    assert "greeted 1" in row and "answered" in row
+    [recording] = tmp_path.glob("*.mcap")
+    code, out = _run("replay", str(recording))
+    assert code == 0, out
+    assert "/dialogue/state" in out and "/comfort" in out
+    code, out = _run("export", str(recording), "--out", str(tmp_path / "csv"))
+    assert code == 0, out
+    header = (tmp_path / "csv" / "dialogue.csv").read_text().splitlines()[0]
+    assert header == "log_time_s,t,person_id,text,intent,volume"
+    code, out = _run(*args, "--no-dialogue", "--no-record")
+    assert code == 0, out
+    row = next(line for line in out.splitlines() if line.lstrip().startswith("conversations"))
+    assert row.split() == ["conversations", "-"]
 
 
 def test_run_records_and_replay_and_export_read_it(tmp_path: Path) -> None:
@@ -81,6 +103,7 @@ def test_demo_through_the_console_script(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stderr
     assert "DGEI in band" in result.stdout
     assert "states visited" in result.stdout
+    assert "conversations" in result.stdout
     assert len(list(tmp_path.glob("*.mcap"))) == 1
     assert len(list(tmp_path.glob("*.html"))) == 1
 

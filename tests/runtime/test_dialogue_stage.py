@@ -10,10 +10,12 @@ from typing import Any
 import pytest
 
 from regard.dialogue import TRANSITIONS, DialogueState
+from regard.dialogue.domain import PROMPTS
 from regard.errors import ConfigError
 from regard.robots.pepper_gestures import UTTERANCES
 from regard.robots.simulated import SimulatedRobot
 from regard.runtime.config import SessionConfig, load_session_config
+from regard.runtime.dialogue_stage import LINE_KINDS, line_kind
 from regard.runtime.export import export_recording
 from regard.runtime.recorder import Recording, read_recording
 from regard.runtime.replay import replay_recording
@@ -209,3 +211,9 @@ def test_dialogue_config_errors(tmp_path: Path, text: str, message: str) -> None
     path.write_text(text, encoding="utf-8")
     with pytest.raises(ConfigError, match=message):
         load_session_config(path)
+
+
+def test_every_prompt_has_a_kind_and_domain_intents_are_answers() -> None:
+    assert set(LINE_KINDS) == set(PROMPTS)
+    assert line_kind("product_location") == line_kind("fallback") == "answered"
+    assert line_kind("greeting_gentle") == "greeted" and line_kind("goodbye") == "farewelled"

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import doctest
+import importlib
+
 import pytest
 
 from regard.dialogue import DialogueState, Transition, Utterance
@@ -124,3 +127,12 @@ def test_robot_stage_says_the_conversation_and_mutes_the_ladder() -> None:
     assert record.status == "said" and record.waited_s > 0  # it waited for the ladder line
     assert robot.state().behavior.volume == 0  # the levels went out muted
     assert stage.voice.muted == 1
+
+
+@pytest.mark.parametrize(
+    "name", [pytest.param(m, id=m) for m in ("voice", "dialogue_stage", "encoding", "export")]
+)
+def test_docstring_examples(name: str) -> None:
+    """The modules' examples run (make test does not collect doctests)."""
+    result = doctest.testmod(importlib.import_module(f"regard.runtime.{name}"))
+    assert result.failed == 0 and result.attempted > 0

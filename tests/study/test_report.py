@@ -9,6 +9,7 @@ import pytest
 
 from regard.errors import DataFormatError
 from regard.runtime.config import SessionConfig
+from regard.runtime.recorder import read_recording
 from regard.runtime.session import Session
 from regard.study.report import write_report
 
@@ -38,10 +39,29 @@ def test_report_has_a_plot_per_stage(scene_session: tuple[Path, object]) -> None
         "Engagement modulation (000)",
         "Attention and selection (001)",
         "Engagement detection (002)",
+        "Conversation (002)",
     ]
-    assert text.count("data:image/png;base64,") == 3
+    assert text.count("data:image/png;base64,") == 4
     assert "DGEI in band, goal low" in text
     assert "stalls / stage failures</th><td>1 / 0" in text
+
+
+def test_report_lists_every_line_of_the_conversation(scene_session: tuple[Path, object]) -> None:
+    """002's timeline: each dialogue line, whom it was for, what it did, what the voice did."""
+    path, summary = scene_session
+    rec = read_recording(path)
+    lines = [m.data for m in rec.of("/dialogue")]
+    assert lines
+    text = write_report(path, summary=summary).read_text()
+    table = text[text.index("<table class='lines'>") :]
+    rows = re.findall(r"<tr><td>([\d.]+)</td><td>(.*?)</td><td>(.*?)</td><td>(.*?)</td>"
+                      r"<td>(.*?)</td></tr>", table)  # fmt: skip
+    assert [(float(t), who) for t, who, *_ in rows] == [
+        (round(d["t"], 1), d["person_id"]) for d in lines
+    ]
+    assert rows[0][2].startswith("greeted (greeting")
+    assert {row[4] for row in rows} == {"said"}
+    assert f"conversations</th><td>{summary.conversations} (" in text  # type: ignore[attr-defined]
 
 
 def test_report_of_a_seated_only_session_leaves_out_the_scene(tmp_path: Path) -> None:

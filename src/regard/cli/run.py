@@ -45,6 +45,23 @@ def _parse_outages(entries: list[str]) -> tuple[tuple[float, float], ...]:
     return tuple(outages)
 
 
+def _conversations(summary: object) -> str:
+    """``2 (greeted 2, answered 1, farewelled 2)``: 002's dialogue, lines said by kind."""
+    from regard.runtime.dialogue_stage import line_kind
+    from regard.runtime.session import SessionSummary
+
+    assert isinstance(summary, SessionSummary)
+    if not summary.conversations and not summary.dialogue:
+        return "-"
+    kinds: dict[str, int] = {}
+    for intent, count in summary.dialogue.items():
+        kinds[line_kind(intent)] = kinds.get(line_kind(intent), 0) + count
+    said = ", ".join(f"{kind} {n}" for kind, n in sorted(kinds.items())) or "nothing said"
+    dropped = summary.speech.get("dropped", 0) + summary.speech.get("failed", 0)
+    lost = f"; {dropped} lines not said" if dropped else ""
+    return f"{summary.conversations} ({said}{lost})"
+
+
 def _print_summary(console: Console, summary: object, report: Path | None = None) -> None:
     from regard.runtime.session import SessionSummary
 
@@ -71,6 +88,7 @@ def _print_summary(console: Console, summary: object, report: Path | None = None
         ("states visited", ", ".join(f"{s} {t:.0f} s" for s, t in summary.states.items()) or "-"),
         ("people seen", f"{len(summary.people)} ({len(summary.engaged)} judged engaged)"),
         ("robot said", f"{summary.utterances} utterances"),
+        ("conversations", _conversations(summary)),
         ("stalls", f"{len(summary.stalls)}"),
         ("deadline misses", f"{summary.deadline_misses} animation ticks (wall clock only)"),
         ("stage failures", ", ".join(f"{k}: {v}" for k, v in summary.failures.items()) or "none"),
@@ -93,7 +111,10 @@ _DEMO_LEGEND = """\
       then high
  001  the attention engine scored everyone walking by; the selection machine
       read, glanced, engaged, and acknowledged familiar guests
- 002  the engagement HMM tracked who wanted to interact (look, face, actions)"""
+ 002  the engagement HMM tracked who wanted to interact (look, face, actions);
+      the dialogue greeted each at their point of engagement, answered, closed
+      the topic before eye-contact anxiety and said goodbye (one voice: the
+      policy's volume ladder is muted while a conversation is held)"""
 
 
 def _demo_policy(console: Console, name: str) -> str:
@@ -120,7 +141,12 @@ def register(app: typer.Typer) -> None:
     def run(
         config: Annotated[
             Path | None,
-            typer.Option("--config", "-c", help="Session TOML file with a \\[session] table."),
+            typer.Option(
+                "--config",
+                "-c",
+                help="Session TOML file: a \\[session] table (SessionConfig) and optionally a "
+                "\\[dialogue] table (DialogueConfig: domain, min_gap_s, volume, ...).",
+            ),
         ] = None,
         source: Annotated[
             str | None,
@@ -157,6 +183,14 @@ def register(app: typer.Typer) -> None:
         out: Annotated[
             Path | None, typer.Option(help="Folder of the recording (default ./runs).")
         ] = None,
+        dialogue: Annotated[
+            bool | None,
+            typer.Option(
+                "--dialogue/--no-dialogue",
+                help="Run 002's conversation (comfort, intention, dialogue manager) on the "
+                "people of a scene source; on by default, no effect on sim:seated.",
+            ),
+        ] = None,
         no_record: Annotated[
             bool, typer.Option("--no-record", help="Do not write a recording.")
         ] = False,
@@ -188,6 +222,7 @@ def register(app: typer.Typer) -> None:
                 outages=_parse_outages(outage) if outage else None,
                 out_dir=None if out is None else str(out),
                 record=False if no_record else None,
+                dialogue=dialogue,
             )
             summary = Session(cfg).run()
         except RegardError as exc:

@@ -46,7 +46,14 @@ from regard.runtime.messages import (
     PersonComfort,
 )
 
-__all__ = ["DIALOGUE_STREAM", "DialogueModel", "DialogueStage", "DialogueStep"]
+__all__ = [
+    "DIALOGUE_STREAM",
+    "LINE_KINDS",
+    "DialogueModel",
+    "DialogueStage",
+    "DialogueStep",
+    "line_kind",
+]
 
 logger = logging.getLogger(__name__)
 
@@ -54,6 +61,34 @@ DIALOGUE_STREAM = 3
 """A session's dialogue generator is ``default_rng([seed, DIALOGUE_STREAM])`` (1 is the
 attention engine's stream, 2 the animation's), so the same seed gives the same conversation, in
 the session and in its replay."""
+
+LINE_KINDS: dict[str, str] = {
+    "greeting": "greeted",
+    "greeting_gentle": "greeted",
+    "greeting_addressing": "greeted",
+    "greeting_reflection": "greeted",
+    "welcome_back": "welcomed back",
+    "wrap_up": "wrapped up",
+    "goodbye": "farewelled",
+    "apology": "apologised to",
+    "go_on": "offered more",
+}
+"""The robot's own prompts (:data:`regard.dialogue.domain.PROMPTS`) -> what they did to the
+person, for the demo's table and the report's timeline; any other intent is ``answered``."""
+
+
+def line_kind(intent: str) -> str:
+    """What a dialogue line did: ``greeted``, ``answered``, ``farewelled``...
+
+    A domain intent named like a prompt (``greeting``, ``goodbye``) means the same (the
+    dialogue shares the names where they do), so it counts as that prompt.
+
+    Examples
+    --------
+    >>> line_kind("greeting_gentle"), line_kind("product_location"), line_kind("goodbye")
+    ('greeted', 'answered', 'farewelled')
+    """
+    return LINE_KINDS.get(intent, "answered")
 
 
 @dataclass(frozen=True, slots=True)

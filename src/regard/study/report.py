@@ -9,6 +9,8 @@ PNG) next to it, for a newcomer to see in a minute what regard does:
 2. **Attention and selection (001)**: the curiosity score Φ of everyone who passed, and the
    selection machine's state (Read, Glance, Engage, Acknowledge) with the person of interest.
 3. **Engagement detection (002)**: each person's filtered P(engaged) from the engagement HMM.
+4. **Conversation (002)**: the comfort index E of everyone the robot spoke to, with each of
+   its lines marked (greeted, answered, wrapped up, farewelled, ...), and the lines as a table.
 
 Stages that did not run in the session (no scene: no attention plot) are left out.
 """
@@ -18,7 +20,7 @@ from __future__ import annotations
 import base64
 import html
 import io
-from collections import defaultdict
+from collections import defaultdict, deque
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +30,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
 
+from regard.runtime.dialogue_stage import line_kind
 from regard.runtime.recorder import Recording, read_recording
 
 __all__ = ["write_report"]
@@ -165,6 +168,75 @@ def _detection_plot(rec: Recording) -> str | None:
     return _png(fig)
 
 
+_KIND_MARKERS = {
+    "greeted": ("^", "#55a868"),
+    "answered": ("o", "#4c72b0"),
+    "offered more": ("P", "#4c72b0"),
+    "apologised to": ("X", "#c44e52"),
+    "wrapped up": ("s", "#dd8452"),
+    "farewelled": ("v", "#8172b3"),
+    "welcomed back": ("D", "#937860"),
+}
+_POINT_OF_ENGAGEMENT, _ANXIETY = -0.231, -0.83  # 002 §3.3.1
+
+
+def _dialogue_plot(rec: Recording) -> str | None:
+    lines = rec.of("/dialogue")
+    if not lines:
+        return None
+    addressed = {m.data["person_id"] for m in lines}
+    series: dict[str, list[tuple[float, float]]] = defaultdict(list)
+    for m in rec.of("/comfort"):
+        for person in m.data["people"]:
+            if person["person_id"] in addressed:
+                series[person["person_id"]].append((m.data["t"], person["reading"]["index"]))
+    fig, ax = plt.subplots(figsize=(10, 3.4))
+    for pid, points in sorted(series.items()):
+        ax.plot(*zip(*points, strict=True), lw=1, label=pid)
+    index_at = {pid: dict(points) for pid, points in series.items()}
+    shown: set[str] = set()
+    for m in lines:
+        kind = line_kind(m.data["intent"])
+        marker, colour = _KIND_MARKERS.get(kind, ("o", "black"))
+        y = index_at.get(m.data["person_id"], {}).get(m.data["t"], 0.0)
+        ax.scatter(
+            m.data["t"], y, marker=marker, s=60, color=colour, edgecolor="black", zorder=3,
+            label=None if kind in shown else kind,
+        )  # fmt: skip
+        shown.add(kind)
+    for level, name in ((_POINT_OF_ENGAGEMENT, "point of engagement"), (_ANXIETY, "anxiety")):
+        ax.axhline(level, color="grey", lw=0.8, ls="--")
+        ax.annotate(name, (0, level), xycoords=("axes fraction", "data"), fontsize=7,
+                    color="grey", va="bottom")  # fmt: skip
+    ax.set_ylim(-1.0, 0.05)
+    ax.set_ylabel("comfort index E")
+    ax.set_xlabel("session time (s)")
+    ax.set_title("002: conversation, the robot's lines on each person's comfort index")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7)
+    return _png(fig)
+
+
+def _dialogue_table(rec: Recording) -> str:
+    # each line gets one /speech record, in the order the lines were queued
+    outcomes: dict[tuple[str, str], deque[str]] = defaultdict(deque)
+    for m in rec.of("/speech"):
+        outcomes[(m.data["person_id"], m.data["text"])].append(m.data["status"])
+    rows = []
+    for m in rec.of("/dialogue"):
+        d = m.data
+        waiting = outcomes.get((d["person_id"], d["text"]))
+        status = waiting.popleft() if waiting else "-"
+        rows.append(
+            f"<tr><td>{d['t']:.1f}</td><td>{html.escape(d['person_id'])}</td>"
+            f"<td>{html.escape(line_kind(d['intent']))} ({html.escape(d['intent'])})</td>"
+            f"<td>{html.escape(d['text'])}</td><td>{html.escape(status)}</td></tr>"
+        )
+    return (
+        "<table class='lines'><tr><th>t (s)</th><th>to</th><th>what</th><th>said</th>"
+        f"<th>voice</th></tr>{''.join(rows)}</table>"
+    )
+
+
 def _summary_rows(rec: Recording, summary: Any | None) -> list[tuple[str, str]]:
     rows = [("recording", str(rec.path)), ("complete", "yes" if rec.complete else "no (crash)")]
     if summary is not None:
@@ -176,6 +248,10 @@ def _summary_rows(rec: Recording, summary: Any | None) -> list[tuple[str, str]]:
                 ("selection states", ", ".join(f"{k} {v:.0f} s" for k, v in summary.states.items()))
             )
         rows.append(("people seen", str(len(summary.people))))
+        conversations = getattr(summary, "conversations", 0)
+        if conversations:
+            lines = ", ".join(f"{k} {v}" for k, v in sorted(summary.dialogue.items()))
+            rows.append(("conversations", f"{conversations} ({lines or 'nothing said'})"))
         rows.append(
             ("stalls / stage failures", f"{len(summary.stalls)} / {sum(summary.failures.values())}")
         )
@@ -191,7 +267,9 @@ _INTRO = (
     "(DGEI 2.0) to a low, then a medium, then a high goal. Meanwhile the <b>attention "
     "engine</b> of paper 001 scored everyone who passed by their motion and closeness, and "
     "its state machine decided whether to keep reading, glance or engage; the <b>engagement "
-    "HMM</b> of paper 002 tracked who wanted to interact."
+    "HMM</b> of paper 002 tracked who wanted to interact, and its <b>dialogue</b> greeted "
+    "each person at their point of engagement, answered them, closed the topic before "
+    "eye-contact anxiety and said goodbye when they left."
 )
 
 
@@ -205,6 +283,11 @@ _CAPTIONS = (
     "state; a familiar guest gets an Acknowledge nod.",
     "The filtered probability that each person in view is engaged, from whether they look "
     "at the robot, face it and act towards it (002 §3.1; the dashed line marks 0.5).",
+    "The comfort index E of each person the robot spoke to (002 §3.3.1: it falls from 0 while "
+    "they stay engaged; dashed: the point of engagement, E = -0.231, and eye-contact anxiety, "
+    "E = -0.83) with the robot's lines marked; below, every line, whom it was for, what it did "
+    "and whether the voice said it (while the robot holds a conversation, the policy's "
+    "volume ladder is muted).",
 )
 
 
@@ -234,14 +317,16 @@ def write_report(
         ("Engagement modulation (000)", _modulation_plot(rec, end), _CAPTIONS[0]),
         ("Attention and selection (001)", _attention_plot(rec), _CAPTIONS[1]),
         ("Engagement detection (002)", _detection_plot(rec), _CAPTIONS[2]),
+        ("Conversation (002)", _dialogue_plot(rec), _CAPTIONS[3]),
     ]
+    extra = {"Conversation (002)": _dialogue_table(rec) if rec.of("/dialogue") else ""}
     rows = "".join(
         f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>"
         for k, v in _summary_rows(rec, summary)
     )
     body = "".join(
         f"<h2>{html.escape(title)}</h2><p>{caption}</p><img alt='{html.escape(title)}' "
-        f"src='data:image/png;base64,{png}'>"
+        f"src='data:image/png;base64,{png}'>{extra.get(title, '')}"
         for title, png, caption in sections
         if png is not None
     )
@@ -249,7 +334,8 @@ def write_report(
     target.write_text(
         "<!doctype html><html><head><meta charset='utf-8'><title>regard session report</title>"
         "<style>body{font-family:sans-serif;max-width:1050px;margin:2em auto;color:#222}"
-        "th{text-align:left;padding-right:1em}img{max-width:100%}</style></head><body>"
+        "th{text-align:left;padding-right:1em}img{max-width:100%}"
+        "table.lines td{padding:0 1em 0 0;vertical-align:top;font-size:90%}</style></head><body>"
         f"<h1>regard session report</h1><p>{_INTRO}</p><table>{rows}</table>{body}"
         "</body></html>",
         encoding="utf-8",
