@@ -9,10 +9,13 @@ benchmark budget, ``--minutes 10`` gives the issue's 10-minute figure.
    ``--minutes`` of session time, recorded. Figures: wall time, simulated-to-wall ratio, wall
    time per stage, peak memory (RSS) and recording size. Baselines measured in the same run:
    real time (ratio 1), the simulator's own stages (the cost of making the world, which a
-   real camera would not have), and the resident memory before the session.
+   real camera would not have), and the resident memory before the session. 002's dialogue
+   stage (comfort, intention, dialogue manager) is set against the engagement HMM's stage
+   (``detection``), which sees the same frames.
 2. **Wall clock**: ``--wall-seconds`` of the same session on a wall clock running ``--speed``
    times real time, so every 10 ms animation tick has 10/speed ms of wall time: animation
-   deadline misses (ticks that started more than one period late), against the ticks run.
+   deadline misses (ticks that started more than one period late), against the ticks run;
+   baseline: the same wall-clock run without 002's dialogue stage.
 """
 
 from __future__ import annotations
@@ -70,11 +73,21 @@ def simulated(minutes: float, out: Path) -> None:
         f"  peak memory (RSS)    {peak:8.0f} MiB (baseline before the session "
         f"{baseline_rss:.0f} MiB: {peak / baseline_rss:.2f}x)"
     )
+    if "dialogue" in health:
+        dialogue, hmm = health["dialogue"].busy_s, health["detection"].busy_s
+        print(
+            f"  002 dialogue stage   {dialogue:8.2f} s  (baseline the engagement HMM "
+            f"{hmm:.2f} s on the same frames: {dialogue / max(hmm, 1e-9):.2f}x); "
+            f"{summary.conversations} conversations, "
+            f"{sum(summary.dialogue.values())} lines said, "
+            f"{summary.speech.get('dropped', 0)} dropped"
+        )
     print(f"  recording            {size:8.1f} MiB, dropped messages {summary.dropped}")
 
 
-def wall(seconds: float, speed: float) -> None:
-    """The same loop on a wall clock, deadlines ``speed`` times tighter than real time."""
+def wall(seconds: float, speed: float, *, dialogue: bool = True) -> float:
+    """The same loop on a wall clock, deadlines ``speed`` times tighter than real time; returns
+    the share of animation ticks missed."""
     cfg = SessionConfig(
         source="sim:crowd",
         policy="heuristic",
@@ -82,6 +95,7 @@ def wall(seconds: float, speed: float) -> None:
         clock="wall",
         speed=speed,
         record=False,
+        dialogue=dialogue,
     )
     session = Session(cfg)
     start = time.perf_counter()
@@ -90,14 +104,14 @@ def wall(seconds: float, speed: float) -> None:
     ticks = summary.ticks.get("robot", 0)
     misses = summary.deadline_misses
     period_ms = 1e3 / cfg.animation_hz / speed
+    share = misses / max(ticks + misses, 1)
     print(
-        f"wall clock at {speed:g}x real time ({period_ms:.2f} ms per animation tick): "
+        f"wall clock at {speed:g}x real time ({period_ms:.2f} ms per animation tick), "
+        f"dialogue {'on' if dialogue else 'off'}: "
         f"{summary.duration_s:.0f} s of session in {elapsed:.1f} s"
     )
-    print(
-        f"  animation deadline misses {misses} of {ticks + misses} ticks "
-        f"({100 * misses / max(ticks + misses, 1):.2f} %; baseline 0 misses)"
-    )
+    print(f"  animation deadline misses {misses} of {ticks + misses} ticks ({100 * share:.2f} %)")
+    return share
 
 
 def main() -> None:
@@ -110,7 +124,12 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as out:
         simulated(args.minutes, Path(out))
     print(flush=True)
-    wall(args.wall_seconds, args.speed)
+    baseline = wall(args.wall_seconds, args.speed, dialogue=False)
+    share = wall(args.wall_seconds, args.speed)
+    print(
+        f"  misses with the dialogue {100 * share:.2f} % against {100 * baseline:.2f} % "
+        f"without it (baseline): {share / baseline if baseline else float('inf'):.2f}x"
+    )
 
 
 if __name__ == "__main__":
