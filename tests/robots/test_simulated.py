@@ -8,6 +8,7 @@ from regard.errors import ConfigError
 from regard.robots.base import make_robot
 from regard.robots.pepper import PepperRobot
 from regard.robots.simulated import SimulatedRobot
+from regard.runtime.voice import LadderMute
 from regard.types import BehaviorLevels, MotorFrame, Robot
 
 
@@ -34,6 +35,25 @@ def test_volume_speaks_the_ladder_when_the_voice_is_free() -> None:
     assert robot.view().volume == pytest.approx(1.0)
     robot.apply_behavior(BehaviorLevels(volume=0))
     assert len(said) == 2
+
+
+def test_a_muted_ladder_holds_the_levels_but_says_nothing() -> None:
+    """One voice: while 002's dialogue holds a conversation the ladder is muted, the levels
+    (loudness included) are still held, and the dialogue's own lines are said."""
+    said: list[tuple[str, float]] = []
+    robot = SimulatedRobot(on_say=lambda text, v: said.append((text, v)))
+    robot.connect()
+    assert isinstance(robot, LadderMute)
+    robot.mute_ladder(True)
+    robot.apply_behavior(BehaviorLevels(head=1, gesture=3, volume=6))
+    assert said == []
+    assert robot.state().behavior == BehaviorLevels(head=1, gesture=3, volume=6)
+    assert robot.say("Hello! How can I help you?", 0.7).ok
+    assert said == [("Hello! How can I help you?", 0.7)]
+    robot.mute_ladder(False)
+    robot.apply_motor_frame(MotorFrame(5.0, {}))  # the greeting is over
+    robot.apply_behavior(BehaviorLevels(volume=1))
+    assert said[-1] == ("hi", 0.1)
 
 
 @pytest.mark.parametrize(

@@ -21,7 +21,7 @@ from regard.runtime.recorder import Recording, read_recording
 from regard.runtime.replay import replay_recording
 from regard.runtime.session import Session, SessionSummary
 from regard.runtime.voice import VoiceArbiter
-from regard.types import BehaviorLevels, CommandResult
+from regard.types import CommandResult
 
 LADDER = {text for text in UTTERANCES if text}
 """000's volume-ladder lines."""
@@ -134,10 +134,10 @@ def test_without_the_arbiter_the_ladder_would_speak_in_a_conversation(
 ) -> None:
     """The check above can fail: an arbiter that never mutes lets the ladder in."""
 
-    def no_mute(self: VoiceArbiter, levels: BehaviorLevels, t: float) -> BehaviorLevels:
-        return levels
+    def never(self: VoiceArbiter, t: float) -> bool:
+        return False
 
-    monkeypatch.setattr(VoiceArbiter, "levels", no_mute)
+    monkeypatch.setattr(VoiceArbiter, "ladder_muted", never)
     run = _run(tmp_path / "loud.mcap")
     states = run.recording.of("/dialogue/state")
     opened = [m.t for m in states if m.data["target"] == "opening"]

@@ -18,27 +18,23 @@ from regard.types import BehaviorLevels, CommandResult, MotorFrame
 
 def test_the_ladder_is_muted_while_a_conversation_is_held() -> None:
     arbiter = VoiceArbiter()
-    loud = BehaviorLevels(head=2, navigation=1, gesture=4, volume=5)
-    assert arbiter.levels(loud, 0.0) == loud
+    assert not arbiter.ladder_muted(0.0)
     arbiter.set_conversation(True)
-    muted = arbiter.levels(loud, 1.0)
-    assert muted == BehaviorLevels(head=2, navigation=1, gesture=4, volume=0)
-    assert arbiter.muted == 1
+    assert arbiter.ladder_muted(1.0)
     arbiter.set_conversation(False)
-    assert arbiter.levels(loud, 2.0) == loud
+    assert not arbiter.ladder_muted(2.0)
 
 
 def test_the_ladder_stays_muted_until_the_last_line_has_been_spoken() -> None:
     """Rule 2: the goodbye ends the conversation (IDLE) but is still being spoken."""
     arbiter = VoiceArbiter(VoiceConfig(words_per_s=2.0))
     arbiter.queue(10.0, "p1", "goodbye", "goodbye and have a nice day", 0.7)  # 6 words: 3 s
+    assert arbiter.ladder_muted(10.0)  # a line waiting holds the voice too
     line = arbiter.next_line(10.0, robot_speaking=None)
     assert line is not None and line.intent == "goodbye"
     arbiter.set_conversation(False)
-    assert arbiter.holds_voice(12.9)
-    assert arbiter.levels(BehaviorLevels(volume=3), 12.9).volume == 0
-    assert not arbiter.holds_voice(13.0)
-    assert arbiter.levels(BehaviorLevels(volume=3), 13.0).volume == 3
+    assert arbiter.ladder_muted(12.9)
+    assert not arbiter.ladder_muted(13.0)
 
 
 def test_a_line_waits_while_the_robot_speaks_and_is_dropped_when_too_late() -> None:
@@ -125,8 +121,48 @@ def test_robot_stage_says_the_conversation_and_mutes_the_ladder() -> None:
     assert robot.cut == []
     [record] = [e.payload for e in speech.drain()]
     assert record.status == "said" and record.waited_s > 0  # it waited for the ladder line
-    assert robot.state().behavior.volume == 0  # the levels went out muted
-    assert stage.voice.muted == 1
+    assert robot.state().behavior.volume == 4  # the levels themselves went out unchanged
+    assert robot.ladder_muted
+
+
+def test_the_ladder_is_unmuted_once_the_conversation_is_over() -> None:
+    bus, robot, stage = _stage()
+    for target, t in ((DialogueState.OPENING, 0.0), (DialogueState.IDLE, 1.0)):
+        source = DialogueState.IDLE if target is DialogueState.OPENING else DialogueState.OPENING
+        bus.publish("/dialogue/state", t, Transition(t, source, target, "p1", "test"))
+        _tick(bus, stage, t)
+        assert robot.ladder_muted is (target is DialogueState.OPENING)
+    bus.publish("/levels", 1.01, BehaviorLevels(volume=2))
+    _tick(bus, stage, 1.01)
+    assert [text for _, text, _ in robot.utterances] == ["hello there"]  # level 2's line
+
+
+class _PlainRobot(_Robot):
+    """A robot adapter without ``mute_ladder`` (as Pepper's is today)."""
+
+    mute_ladder = None  # type: ignore[assignment]
+
+
+def test_a_robot_that_cannot_mute_still_never_has_a_line_cut(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    bus = Bus()
+    robot = _PlainRobot()
+    robot.connect()
+    stage = RobotStage(bus, robot, period_s=0.01)
+    bus.publish(
+        "/dialogue/state",
+        0.0,
+        Transition(0.0, DialogueState.IDLE, DialogueState.OPENING, "p1", "point"),
+    )
+    bus.publish("/dialogue", 0.0, Utterance(0.0, "p1", "hello, can I help?", "greeting", 0.7))
+    bus.publish("/levels", 0.0, BehaviorLevels(volume=4))
+    with caplog.at_level("INFO", logger="regard.runtime.stages"):
+        for k in range(300):
+            _tick(bus, stage, k / 100)
+    assert "cannot mute its volume ladder" in caplog.text
+    assert robot.utterances[0][1] == "hello, can I help?"
+    assert robot.cut == []
 
 
 @pytest.mark.parametrize(

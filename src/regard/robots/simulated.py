@@ -5,9 +5,10 @@ robot model's limits, behaviour levels held, a :meth:`view` of what people aroun
 plus what a robot adapter does with the levels on real hardware: a volume level above 0 speaks
 that level's utterance of 000 §III-B-1's ladder ("hi", "hello there", ... "look at me!", the
 same table as the Pepper adapter, :mod:`regard.robots.pepper_gestures`) whenever the voice is
-free, so the simulated people hear what a Pepper would say. Motor frames advance the robot's
-clock, which ends utterances on time. It is the default robot of ``regard run`` and
-``regard demo``.
+free, so the simulated people hear what a Pepper would say, unless the ladder is muted
+(:meth:`SimulatedRobot.mute_ladder`: the session's voice arbiter mutes it while 002's dialogue
+holds a conversation, :mod:`regard.runtime.voice`). Motor frames advance the robot's clock,
+which ends utterances on time. It is the default robot of ``regard run`` and ``regard demo``.
 """
 
 from __future__ import annotations
@@ -41,6 +42,12 @@ class SimulatedRobot(WorldRobot):
     ) -> None:
         super().__init__(model)
         self._on_say = on_say
+        self.ladder_muted = False
+        """Whether :meth:`apply_behavior` says no ladder line (see :meth:`mute_ladder`)."""
+
+    def mute_ladder(self, muted: bool) -> None:
+        """While ``muted``, hold the levels as usual but say no ladder line (one voice)."""
+        self.ladder_muted = bool(muted)
 
     def apply_motor_frame(self, frame: MotorFrame) -> CommandResult:
         """Advance the robot's clock to the frame's time and take its positions."""
@@ -48,10 +55,12 @@ class SimulatedRobot(WorldRobot):
         return super().apply_motor_frame(frame)
 
     def apply_behavior(self, levels: BehaviorLevels) -> CommandResult:
-        """Hold the levels; with the voice free and volume > 0, say the level's utterance."""
+        """Hold the levels; with the voice free, volume > 0 and the ladder not muted, say the
+        level's utterance."""
         result = super().apply_behavior(levels)
         utterance = utterance_for_level(levels.volume)
-        if result.ok and utterance is not None and self.state().speaking is None:
+        free = self.state().speaking is None and not self.ladder_muted
+        if result.ok and utterance is not None and free:
             return self.say(utterance, levels.volume / 10)
         return result
 

@@ -27,7 +27,7 @@ from regard.engagement.dgei import DGEIBank, DGEIConfig
 from regard.runtime.bus import Bus
 from regard.runtime.messages import ActionRecord, GoalChange
 from regard.runtime.recorder import RecordedMessage
-from regard.runtime.voice import VoiceArbiter
+from regard.runtime.voice import LadderMute, VoiceArbiter
 from regard.types import BehaviorLevels, GazeSample, MotorFrame, Participant, Robot
 
 __all__ = [
@@ -434,7 +434,8 @@ class RobotStage:
     The voice is shared through ``voice`` (:class:`regard.runtime.voice.VoiceArbiter`): the
     dialogue's ``/dialogue/state`` says whether a conversation is held, its ``/dialogue``
     lines are said when the voice is free, and the outcome of each is published on
-    ``/speech``; while the dialogue has the voice the levels go out with their volume muted.
+    ``/speech``; while the dialogue has the voice the robot's volume ladder is muted (robots
+    that implement :class:`regard.runtime.voice.LadderMute`).
     """
 
     name = "robot"
@@ -457,12 +458,26 @@ class RobotStage:
         self._states = bus.subscribe("/dialogue/state", maxlen=256)
         self._sent_levels: object = None
         self._sent_frame: MotorFrame | None = None
+        self._muted = False
+        self._ladder: LadderMute | None = robot if isinstance(robot, LadderMute) else None
         self.failed = 0
 
     def reset(self) -> None:
         """Send everything again on the next step (waiting lines are kept)."""
         self._sent_levels = None
         self._sent_frame = None
+
+    def _mute(self, muted: bool) -> None:
+        if muted == self._muted:
+            return
+        self._muted = muted
+        if self._ladder is not None:
+            self._ladder.mute_ladder(muted)
+        elif muted:
+            logger.info(
+                "%s cannot mute its volume ladder: 000's lines may fall between the dialogue's",
+                type(self.robot).__name__,
+            )
 
     def _speak(self, t: float) -> None:
         """Arbitrate the voice: take the dialogue's news, say a waiting line if it is free."""
@@ -474,6 +489,7 @@ class RobotStage:
             voice.queue(envelope.t, u.person_id, u.intent, u.text, u.volume)
         for record in voice.expired(t):
             self.bus.publish("/speech", t, record)
+        self._mute(voice.ladder_muted(t))
         if not voice.waiting:
             return
         line = voice.next_line(t, self.robot.state().speaking)
@@ -496,7 +512,7 @@ class RobotStage:
             key, levels = latest, latest.payload
         self._speak(t)
         if key is not self._sent_levels:
-            if not self.robot.apply_behavior(self.voice.levels(levels, t)).ok:
+            if not self.robot.apply_behavior(levels).ok:
                 self.failed += 1
             self._sent_levels = key
         frame = self.bus.latest("/motor")

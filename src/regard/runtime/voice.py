@@ -6,9 +6,13 @@ levels' ``volume``: a level above 0 makes the robot adapter say that level's lad
 and goodbyes (002 §3.3). :class:`VoiceArbiter` decides, in this one place, who has the voice:
 
 1. **The conversation has priority while it is held**: from the moment the dialogue leaves
-   IDLE until it is back in IDLE *and* its last line has been spoken, the modulation's levels
-   reach the robot with ``volume = 0``, so the adapter says no ladder line (the head, navigation
-   and gesture levels go through unchanged: 000's non-verbal behaviour goes on).
+   IDLE until it is back in IDLE *and* its last line has been spoken, the robot's volume ladder
+   is muted (:meth:`LadderMute.mute_ladder`): the adapter still takes all four levels (000's
+   head, navigation, gesture and the loudness setting go on) but says no ladder line. The
+   levels themselves are not changed: on Pepper the volume level is the loudspeaker's output
+   volume, and zeroing it would silence the conversation too. A robot adapter without
+   ``mute_ladder`` cannot be muted: rule 2 still keeps the lines from overlapping, but ladder
+   lines may fall between the dialogue's (logged once).
 2. **A line is never cut off**: a dialogue line waits while the robot is still speaking (a
    ladder line said before the conversation began, or the previous dialogue line), and a ladder
    line is suppressed while a dialogue line is being spoken (rule 1 covers its estimated
@@ -23,15 +27,22 @@ asks it what to send. It never reads a clock and never talks to the robot itself
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections import deque
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 from regard.errors import ConfigError
-from regard.types import BehaviorLevels
 
-__all__ = ["SpeechRecord", "VoiceArbiter", "VoiceConfig"]
+__all__ = ["LadderMute", "SpeechRecord", "VoiceArbiter", "VoiceConfig"]
+
+
+@runtime_checkable
+class LadderMute(Protocol):
+    """A robot adapter whose volume ladder (000 §III-B-1's lines) can be muted."""
+
+    def mute_ladder(self, muted: bool) -> None:
+        """While ``muted``, take the behaviour levels as usual but say no ladder line."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -110,12 +121,11 @@ class VoiceArbiter:
     Examples
     --------
     >>> arbiter = VoiceArbiter()
+    >>> arbiter.ladder_muted(0.0)
+    False
     >>> arbiter.set_conversation(True)
-    >>> arbiter.levels(BehaviorLevels(volume=3), t=0.0).volume
-    0
-    >>> arbiter.set_conversation(False)
-    >>> arbiter.levels(BehaviorLevels(volume=3), t=0.0).volume
-    3
+    >>> arbiter.ladder_muted(0.0)
+    True
     """
 
     def __init__(self, config: VoiceConfig | None = None) -> None:
@@ -127,8 +137,6 @@ class VoiceArbiter:
         self._conversation = False
         self._line_ends = -math.inf
         self._pending: deque[_Line] = deque()
-        self.muted = 0
-        """Levels sent with the ladder's voice muted."""
         self.dropped = 0
         """Dialogue lines dropped after waiting ``max_wait_s``."""
 
@@ -146,18 +154,10 @@ class VoiceArbiter:
         """Dialogue lines waiting for the voice."""
         return len(self._pending)
 
-    def holds_voice(self, t: float) -> bool:
-        """Whether the dialogue has the voice at ``t``: a conversation is held, a line is
+    def ladder_muted(self, t: float) -> bool:
+        """Whether the ladder is muted at ``t`` (rule 1): a conversation is held, a line is
         waiting or a line is still being spoken (its estimated end is after ``t``)."""
         return self._conversation or bool(self._pending) or t < self._line_ends
-
-    def levels(self, levels: BehaviorLevels, t: float) -> BehaviorLevels:
-        """The levels to send at ``t``: the ladder's volume muted while the dialogue has the
-        voice (rule 1), otherwise unchanged."""
-        if levels.volume == 0 or not self.holds_voice(t):
-            return levels
-        self.muted += 1
-        return dataclasses.replace(levels, volume=0)
 
     def queue(self, t: float, person_id: str, intent: str, text: str, volume: float) -> None:
         """A dialogue line to say as soon as the voice is free."""
