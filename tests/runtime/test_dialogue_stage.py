@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from datetime import datetime
 from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
 import pytest
 
-from regard.dialogue import TRANSITIONS, DialogueState
+from regard.dialogue import TRANSITIONS, DialogueConfig, DialogueState
 from regard.dialogue.domain import PROMPTS
 from regard.errors import ConfigError
 from regard.robots.pepper_gestures import UTTERANCES
@@ -217,3 +218,42 @@ def test_every_prompt_has_a_kind_and_domain_intents_are_answers() -> None:
     assert set(LINE_KINDS) == set(PROMPTS)
     assert line_kind("product_location") == line_kind("fallback") == "answered"
     assert line_kind("greeting_gentle") == "greeted" and line_kind("goodbye") == "farewelled"
+
+
+def test_a_live_session_tells_the_real_time_of_day() -> None:
+    """On a wall clock the dialogue's day_start_s default becomes the time of day at the start;
+    a configured one and a simulated session keep theirs."""
+    now = datetime.now().astimezone()
+    expected = now.hour * 3600 + now.minute * 60 + now.second
+    live = Session(SessionConfig(source="sim:shop", clock="wall", record=False))
+    gap = (live.config.dialogue_config.day_start_s - expected) % 86400.0
+    assert min(gap, 86400.0 - gap) <= 5.0
+    chosen = SessionConfig(
+        source="sim:shop", clock="wall", record=False,
+        dialogue_config=DialogueConfig(day_start_s=3600.0),
+    )  # fmt: skip
+    assert Session(chosen).config.dialogue_config.day_start_s == 3600.0
+    simulated = Session(SessionConfig(source="sim:shop", record=False))
+    assert simulated.config.dialogue_config.day_start_s == DialogueConfig().day_start_s
+
+
+def test_voice_wait_is_range_checked() -> None:
+    with pytest.raises(
+        ConfigError, match=r"SessionConfig.voice_wait_s=-1.0 is outside 0.0..60.0 s"
+    ):
+        SessionConfig(voice_wait_s=-1.0)
+
+
+def test_on_the_wall_the_animation_thread_says_the_lines() -> None:
+    """Wall clock: the dialogue runs on the main loop, the robot stage on the animation thread;
+    the lines cross over on the bus and none is cut."""
+    robot = VoiceRobot()
+    cfg = SessionConfig(
+        source="sim:shop", policy="heuristic", duration_s=20.0, clock="wall", speed=4.0,
+        record=False,
+    )  # fmt: skip
+    summary = Session(cfg, robot=robot).run()
+    lines = summary.messages.get("/dialogue", 0)
+    assert lines >= 1
+    assert sum(summary.speech.values()) in (lines, lines - 1)  # the last may still wait
+    assert robot.cut == []

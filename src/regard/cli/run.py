@@ -282,7 +282,8 @@ def register(app: typer.Typer) -> None:
     def replay(
         session: Annotated[Path, typer.Argument(help="A recording (.mcap) written by regard.")],
     ) -> None:
-        """Re-run engagement and attention on a recording's inputs; check the outputs match."""
+        """Re-run engagement, attention and dialogue on a recording's inputs; check the outputs
+        match (DGEI; 002's HMM, comfort, intention and dialogue; 001's attention, selection)."""
         from regard.runtime.replay import replay_recording
 
         console = Console()

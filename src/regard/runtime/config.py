@@ -89,7 +89,11 @@ class SessionConfig:
         a scene source (``sim:SCENE`` or a recording with camera frames); on by default. The
         seated-only source has no camera, so no dialogue.
     dialogue_config
-        The dialogue manager's configuration; the file's ``[dialogue]`` table.
+        The dialogue manager's configuration; the file's ``[dialogue]`` table. On a wall clock
+        a ``day_start_s`` left at its default becomes the local time of day at the start.
+    voice_wait_s
+        Longest a dialogue line waits for the robot's voice (a ladder line still being
+        spoken) before it is dropped, s, 0-60 (:class:`regard.runtime.voice.VoiceConfig`).
     """
 
     source: str = "sim:seated"
@@ -111,6 +115,7 @@ class SessionConfig:
     flush_interval_s: float = 0.5
     dialogue: bool = True
     dialogue_config: DialogueConfig = field(default_factory=DialogueConfig)
+    voice_wait_s: float = 2.0
 
     def __post_init__(self) -> None:
         _range("duration_s", self.duration_s, 1e-3, 86400.0, " s")
@@ -120,6 +125,7 @@ class SessionConfig:
         _range("animation_hz", self.animation_hz, 1.0, 1000.0, " Hz")
         _range("stall_timeout_s", self.stall_timeout_s, 0.01, 60.0, " s")
         _range("flush_interval_s", self.flush_interval_s, 0.01, 1.0, " s")
+        _range("voice_wait_s", self.voice_wait_s, 0.0, 60.0, " s")
         if self.clock not in ("simulated", "wall"):
             raise ConfigError(f"SessionConfig.clock={self.clock!r} is not 'simulated' or 'wall'")
         if not 0 <= self.participants <= 100:

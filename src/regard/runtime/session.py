@@ -20,6 +20,7 @@ loop cleanly, after which the robot is sent to rest and the recording closed.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import platform
@@ -40,6 +41,7 @@ from regard.animation.model import RobotModel, load_robot_model
 from regard.behavior.modulation.goals import Goal, GoalBands
 from regard.behavior.modulation.policy import Policy, load_policy
 from regard.config import to_mapping
+from regard.dialogue.config import DialogueConfig
 from regard.errors import ConfigError
 from regard.robots.base import make_robot
 from regard.runtime.bus import Bus, Envelope
@@ -66,6 +68,7 @@ from regard.runtime.stages import (
     gaze_from_json,
 )
 from regard.runtime.supervisor import Stage, StallDetector, Supervisor, SupervisorConfig
+from regard.runtime.voice import VoiceArbiter, VoiceConfig
 from regard.types import Clock, Participant, Robot
 
 __all__ = ["Session", "SessionSummary"]
@@ -189,6 +192,19 @@ class _Monitor:
             self.goal_since = t
 
 
+def _with_time_of_day(config: SessionConfig, *, wall: Clock | None) -> SessionConfig:
+    """On a wall clock, the dialogue's ``day_start_s`` left at its default becomes the local time
+    of day now (its ``{time}`` answers then tell the real time); the recorded configuration
+    carries it, so a replay gives the same answers."""
+    on_wall = isinstance(wall, WallClock) if wall is not None else config.clock == "wall"
+    dialogue = config.dialogue_config
+    if not on_wall or dialogue.day_start_s != DialogueConfig().day_start_s:
+        return config
+    now = datetime.now().astimezone()
+    seconds = now.hour * 3600.0 + now.minute * 60.0 + now.second
+    return config.replace(dialogue_config=dataclasses.replace(dialogue, day_start_s=seconds))
+
+
 class Session:
     """One running system, recorded: sources -> engagement (DGEI, HMM) -> attention and
     selection -> modulation -> animation -> robot.
@@ -222,7 +238,7 @@ class Session:
         supervisor: Supervisor | None = None,
         recording: str | Path | None = None,
     ) -> None:
-        self.config = config or SessionConfig()
+        self.config = _with_time_of_day(config or SessionConfig(), wall=clock)
         cfg = self.config
         self.clock: Clock = clock or (
             WallClock(speed=cfg.speed) if cfg.clock == "wall" else SimulatedClock()
@@ -256,6 +272,11 @@ class Session:
             self.robot,
             period_s=1.0 / cfg.animation_hz,
             is_stalled=lambda: self.stall.stalled,
+            voice=VoiceArbiter(
+                VoiceConfig(
+                    max_wait_s=cfg.voice_wait_s, words_per_s=cfg.dialogue_config.words_per_s
+                )
+            ),
         )
         self.animation = AnimationStage(
             self.bus,
