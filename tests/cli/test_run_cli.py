@@ -43,7 +43,7 @@ def test_a_shop_session_converses_and_replay_and_export_cover_it(tmp_path: Path)
     assert code == 0, out
     header = (tmp_path / "csv" / "dialogue.csv").read_text().splitlines()[0]
     assert header == "log_time_s,t,person_id,text,intent,volume"
-    code, out = _run(*args, "--no-dialogue", "--no-record")
+    code, out = _run(*args[:-1], "5", "--no-dialogue", "--no-record")
     assert code == 0, out
     row = next(line for line in out.splitlines() if line.lstrip().startswith("conversations"))
     assert row.split() == ["conversations", "-"]

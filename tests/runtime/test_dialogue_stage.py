@@ -53,7 +53,7 @@ def _run(path: Path, **kw: Any) -> Run:
     base: dict[str, Any] = {
         "source": "sim:shop",
         "policy": "heuristic",
-        "duration_s": 40.0,
+        "duration_s": 30.0,
         "step_s": 1.0,
         "goals": ((0.0, "high"),),  # the heuristic raises the volume: the ladder speaks often
     }
