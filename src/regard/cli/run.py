@@ -45,8 +45,19 @@ def _parse_outages(entries: list[str]) -> tuple[tuple[float, float], ...]:
     return tuple(outages)
 
 
+_KIND_ORDER = (
+    "greeted", "answered", "offered more", "apologised to", "wrapped up", "welcomed back",
+    "farewelled",
+)  # fmt: skip
+"""The dialogue's line kinds in the order of a conversation, for the table."""
+
+
+def _kind_order(item: tuple[str, int]) -> int:
+    return _KIND_ORDER.index(item[0]) if item[0] in _KIND_ORDER else len(_KIND_ORDER)
+
+
 def _conversations(summary: object) -> str:
-    """``2 (greeted 2, answered 1, farewelled 2)``: 002's dialogue, lines said by kind."""
+    """``2 (lines said: greeted 2, answered 1, farewelled 2)``: 002's dialogue, by kind."""
     from regard.runtime.dialogue_stage import line_kind
     from regard.runtime.session import SessionSummary
 
@@ -56,10 +67,10 @@ def _conversations(summary: object) -> str:
     kinds: dict[str, int] = {}
     for intent, count in summary.dialogue.items():
         kinds[line_kind(intent)] = kinds.get(line_kind(intent), 0) + count
-    said = ", ".join(f"{kind} {n}" for kind, n in sorted(kinds.items())) or "nothing said"
+    said = ", ".join(f"{kind} {n}" for kind, n in sorted(kinds.items(), key=_kind_order))
     dropped = summary.speech.get("dropped", 0) + summary.speech.get("failed", 0)
     lost = f"; {dropped} lines not said" if dropped else ""
-    return f"{summary.conversations} ({said}{lost})"
+    return f"{summary.conversations} (lines said: {said or 'none'}{lost})"
 
 
 def _print_summary(console: Console, summary: object, report: Path | None = None) -> None:
