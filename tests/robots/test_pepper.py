@@ -178,6 +178,36 @@ def test_say_sets_the_speech_volume(naoqi: StandInNaoqi, robot: PepperRobot) -> 
     assert naoqi.calls_to("ALTextToSpeech", "say")[-1].args == ("hello",)
 
 
+def test_a_line_is_audible_at_volume_level_zero(naoqi: StandInNaoqi, robot: PepperRobot) -> None:
+    """Volume level 0 mutes the loudspeaker (000: "0 = no volume"); a line of 002's dialogue
+    raises it to the speech floor so the person hears it."""
+    robot.apply_behavior(BehaviorLevels(volume=0))
+    robot.wait()
+    assert naoqi.calls_to("ALAudioDevice", "setOutputVolume")[-1].args == (0,)
+    assert robot.say("Hello, can I help you?", 0.7).ok
+    robot.wait()
+    assert naoqi.calls_to("ALAudioDevice", "setOutputVolume")[-1].args == (45,)
+    assert naoqi.calls_to("ALTextToSpeech", "say")[-1].args == ("Hello, can I help you?",)
+
+
+def test_muted_ladder_says_no_ladder_line_and_keeps_the_voice_audible(
+    naoqi: StandInNaoqi, robot: PepperRobot
+) -> None:
+    """One voice (regard.runtime.voice): while a conversation holds it, the levels still apply
+    but the ladder's lines are not said, and the loudspeaker stays at the speech floor."""
+    robot.mute_ladder(True)
+    robot.apply_behavior(BehaviorLevels(gesture=8, volume=2))
+    robot.wait()
+    assert not naoqi.calls_to("ALTextToSpeech", "say")
+    assert naoqi.calls_to("ALAnimationPlayer", "run")
+    assert naoqi.calls_to("ALAudioDevice", "setOutputVolume")[-1].args == (45,)
+    robot.mute_ladder(False)
+    robot.apply_behavior(BehaviorLevels(gesture=8, volume=10))
+    robot.wait()
+    assert naoqi.calls_to("ALTextToSpeech", "say")[-1].args == ("look at me!",)
+    assert naoqi.calls_to("ALAudioDevice", "setOutputVolume")[-1].args == (90,)
+
+
 def test_missing_optional_services_are_left_alone() -> None:
     with StandInNaoqi(services=StandInNaoqi.ALL[:4]) as server:
         robot = PepperRobot(PepperConfig(url=server.url))

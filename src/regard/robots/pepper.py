@@ -66,6 +66,11 @@ class PepperConfig:
         Largest base offset from the start position either way, metres (000: ±0.15 m).
     max_output_volume_percent
         ``ALAudioDevice`` output volume at volume level 10, 0-100 %.
+    speech_output_volume_percent
+        The least output volume while the robot speaks a line of its own (:meth:`say`, 002's
+        dialogue) or while the ladder is muted for a conversation, 0-100 %. Volume level 0 sets
+        the loudspeaker to 0 %, which would make a greeting inaudible; 45 % is the output of
+        volume level 5, a conversational level.
     joints
         ``(motor-frame DOF, NAOqi joint, sign)`` triples. The ``pepper`` robot model of
         :mod:`regard.animation.model` already names its DOFs ``HeadYaw``/``HeadPitch`` in NAOqi's
@@ -84,6 +89,7 @@ class PepperConfig:
     head_pitch_by_level_rad: tuple[float, float, float] = (0.436, 0.218, 0.0)
     navigation_band_m: float = 0.15
     max_output_volume_percent: int = 90
+    speech_output_volume_percent: int = 45
     joints: tuple[tuple[str, str, float], ...] = (
         ("HeadYaw", "HeadYaw", 1.0),
         ("HeadPitch", "HeadPitch", 1.0),
@@ -110,6 +116,11 @@ class PepperConfig:
             raise ConfigError(
                 "PepperConfig.max_output_volume_percent="
                 f"{self.max_output_volume_percent} is outside 0..100"
+            )
+        if not 0 <= self.speech_output_volume_percent <= 100:
+            raise ConfigError(
+                "PepperConfig.speech_output_volume_percent="
+                f"{self.speech_output_volume_percent} is outside 0..100"
             )
         if not 0.0 < self.retry_initial_s <= self.retry_max_s:
             raise ConfigError(
@@ -177,6 +188,9 @@ class PepperRobot:
         self._gesture_future: Any = None
         self._speech_future: Any = None
         self._speaking: str | None = None
+        self._output_percent: int | None = None
+        self._ladder_muted = False
+        self._line_future: Any = None
         self._next_retry = 0.0
         self._backoff = self.config.retry_initial_s
         self._message = "not connected"
@@ -215,6 +229,7 @@ class PepperRobot:
             logger.warning(self._message)
             return CommandResult(False, self._message)
         self._session = session
+        self._output_percent = None  # a fresh connection: the loudspeaker's volume is unknown
         try:
             if self._saved is None:
                 self._saved = {
@@ -358,17 +373,13 @@ class PepperRobot:
             if not math.isclose(target, self._base_offset_m, abs_tol=1e-9):
                 self._send(self._motion.moveTo(target - self._base_offset_m, 0.0, 0.0, _async=True))
                 self._base_offset_m = target
-            if levels.volume != previous.volume:
-                percent = output_volume_percent(
-                    levels.volume, self.config.max_output_volume_percent
-                )
-                self._send(self._audio.setOutputVolume(percent, _async=True))
+            self._set_output_volume(self._speech_floor() if self._holding_voice() else 0)
             gesture = gesture_for_level(levels.gesture)
             if gesture.animation is not None and _idle(self._gesture_future):
                 self._gesture_future = self._send(
                     self._animation.run(gesture.animation, _async=True)
                 )
-            utterance = utterance_for_level(levels.volume)
+            utterance = None if self._ladder_muted else utterance_for_level(levels.volume)
             if utterance is not None and _idle(self._speech_future):
                 self._speaking = utterance
                 self._speech_future = self._send(self._tts.say(utterance, _async=True))
@@ -376,14 +387,47 @@ class PepperRobot:
             return self._failed("apply_behavior", exc)
         return CommandResult(True)
 
+    def mute_ladder(self, muted: bool) -> None:
+        """While ``muted``, take the four levels as usual but say no ladder line, and keep the
+        loudspeaker at least at ``speech_output_volume_percent`` (one voice: the session's
+        arbiter, :mod:`regard.runtime.voice`, mutes it while 002's dialogue holds a
+        conversation)."""
+        self._ladder_muted = bool(muted)
+        if self._ready():
+            try:
+                self._set_output_volume(self._speech_floor() if self._ladder_muted else 0)
+            except RuntimeError as exc:
+                self._failed("mute_ladder", exc)
+
+    def _speech_floor(self) -> int:
+        return self.config.speech_output_volume_percent
+
+    def _holding_voice(self) -> bool:
+        """A conversation holds the voice, or a line of :meth:`say` is still being spoken."""
+        return self._ladder_muted or not _idle(self._line_future)
+
+    def _set_output_volume(self, floor_percent: int) -> None:
+        """Set the loudspeaker to the volume level's output, at least ``floor_percent``; send
+        nothing when that is what it already is."""
+        percent = max(
+            output_volume_percent(self._behavior.volume, self.config.max_output_volume_percent),
+            floor_percent,
+        )
+        if percent != self._output_percent:
+            self._send(self._audio.setOutputVolume(percent, _async=True))
+            self._output_percent = percent
+
     def say(self, text: str, volume: float) -> CommandResult:
-        """Say ``text`` at text-to-speech volume ``volume`` in [0, 1] (clamped)."""
+        """Say ``text`` at text-to-speech volume ``volume`` in [0, 1] (clamped), with the
+        loudspeaker at least at ``speech_output_volume_percent`` so the line is heard."""
         if not self._ready():
             return CommandResult(False, self._message)
         try:
+            self._set_output_volume(self._speech_floor())
             self._send(self._tts.setVolume(min(max(float(volume), 0.0), 1.0), _async=True))
             self._speaking = text
             self._speech_future = self._send(self._tts.say(text, _async=True))
+            self._line_future = self._speech_future
         except RuntimeError as exc:
             return self._failed("say", exc)
         return CommandResult(True)
@@ -418,6 +462,7 @@ class PepperRobot:
             self._speaking = None
         session, self._session = self._session, None
         self._saved = None
+        self._output_percent = None
         session.close()
         self._message = "rested and restored"
         return CommandResult(True, self._message)
