@@ -4,8 +4,10 @@
 shipped configuration (``regard/data/gcrl/default.toml``) on participants 0..199 of simulated
 population 0, evaluates the greedy policy on held-out participants every ``eval_every`` steps,
 writes checkpoints (model and replay buffer) that a second call with the same ``--out``
-resumes, a metrics CSV, and the final policy ``policy.npz`` (load it with
-``--policy runs/default/policy.npz`` or ``load_policy``).
+resumes, a metrics CSV, the final policy ``policy.npz`` and the best evaluated one
+``best_policy.npz`` (load either with ``--policy runs/default/best_policy.npz`` or
+``load_policy``). Training is deterministic for a config, seed and population: the shipped
+``regard/data/policies/default.npz`` is that command's ``best_policy.npz``, unchanged.
 """
 
 from __future__ import annotations
