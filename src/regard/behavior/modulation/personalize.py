@@ -17,7 +17,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from regard.behavior.modulation.dqn import build_dqn, export_policy, import_policy
-from regard.behavior.modulation.env import make_env
 from regard.behavior.modulation.goals import Goal
 from regard.behavior.modulation.mlp import MLPQPolicy
 from regard.behavior.modulation.training import TrainConfig, evaluate_time_in_band
@@ -131,15 +130,7 @@ def personalize(
         learning_starts=min(config.dqn.learning_starts, max(config.episode_steps * 5, 1)),
         net_arch=tuple(w.shape[0] for w, _ in policy.layers[:-1]),
     )
-    env = make_env(
-        participant,
-        max_episode_steps=config.episode_steps,
-        observation=config.observation,
-        step_s=config.step_s,
-        bands=config.bands,
-        initial_levels="random" if config.initial_levels == "random" else None,
-        reward_scale=config.reward_scale,
-    )
+    env = config.make_env(participant)
     env.reset(seed=seed)
     model = build_dqn(env, dqn_config, seed=seed)
     import_policy(model, policy)

@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from regard.behavior.modulation.dqn import DQNConfig, build_dqn, export_policy, require_sb3
@@ -136,6 +137,28 @@ class TrainConfig:
                 f"episode_steps={self.episode_steps}"
             )
 
+    def make_env(
+        self,
+        participant: Participant,
+        *,
+        observation: str | None = None,
+        clock: Clock | None = None,
+        robot: Robot | None = None,
+    ) -> gym.Env[dict[str, Any], int]:
+        """The environment this run trains in: episodes, observation mode (``observation``
+        overrides it), step, bands, start levels and reward scale of this config."""
+        return make_env(
+            participant,
+            max_episode_steps=self.episode_steps,
+            observation=self.observation if observation is None else observation,
+            step_s=self.step_s,
+            bands=self.bands,
+            initial_levels="random" if self.initial_levels == "random" else None,
+            reward_scale=self.reward_scale,
+            clock=clock,
+            robot=robot,
+        )
+
 
 def load_train_config(path: str | Path | None = None) -> TrainConfig:
     """A :class:`TrainConfig` from a TOML file; ``None`` reads the shipped default."""
@@ -160,13 +183,8 @@ def evaluate_time_in_band(
     scores the steps after ``eval_settle_steps``. The policy sees the observation mode it was
     trained on (its ``observation_mode``), else the config's.
     """
-    env = make_env(
-        participant,
-        max_episode_steps=config.episode_steps,
-        observation=str(getattr(policy, "observation_mode", config.observation)),
-        step_s=config.step_s,
-        bands=config.bands,
-        initial_levels="random" if config.initial_levels == "random" else None,
+    env = config.make_env(
+        participant, observation=str(getattr(policy, "observation_mode", config.observation))
     )
     result: dict[Goal, float] = {}
     for goal in Goal:
@@ -251,17 +269,7 @@ class Trainer:
         self.out_dir = Path(out_dir)
         self.eval_participant = eval_participant
         self.progress = progress
-        self.env = make_env(
-            participant,
-            max_episode_steps=config.episode_steps,
-            observation=config.observation,
-            step_s=config.step_s,
-            bands=config.bands,
-            initial_levels="random" if config.initial_levels == "random" else None,
-            reward_scale=config.reward_scale,
-            clock=clock,
-            robot=robot,
-        )
+        self.env = config.make_env(participant, clock=clock, robot=robot)
         self.env.reset(seed=config.seed)
         tensorboard = (
             str(self.out_dir / "tensorboard")
