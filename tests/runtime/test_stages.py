@@ -119,3 +119,28 @@ def test_every_policy_step_reaches_the_robot_even_unchanged() -> None:
         stage.step(3.0 * step + 0.01)  # nothing new: nothing sent
         robot.advance(3.0 * step + 2.9)  # the voice is free again
     assert said == ["hello there"] * 3
+
+
+class Recorder(Keep):
+    observation_mode = "history"
+
+    def __init__(self) -> None:
+        self.seen: list[Observation] = []
+
+    def act(self, observation: Observation) -> int:
+        self.seen.append(observation)
+        return KEEP
+
+
+def test_modulation_feeds_a_history_policy_the_scores_it_saw() -> None:
+    """The runtime keeps the same StepHistory as GazeLoop: newest score first, one per step."""
+    bus = Bus()
+    policy = Recorder()
+    stage = ModulationStage(bus, policy, GoalTimeline(((0.0, "medium"),)), person_id="p0")
+    for k, value in enumerate((40.0, 50.0, 20.0)):
+        bus.publish("/dgei", 3.0 * k + 1.0, _score(3.0 * k + 1.0, value))
+        stage.step(3.0 * k + 3.0)
+    scores = [obs["observation"][7:12].tolist() for obs in policy.seen]
+    assert scores[0] == pytest.approx([0.4] * 5)
+    assert scores[2] == pytest.approx([0.2, 0.5, 0.4, 0.4, 0.4])
+    assert policy.seen[2]["observation"][16] == pytest.approx(0.5)  # kept twice: 2 / 4

@@ -21,6 +21,7 @@ from regard.animation.stack import AnimationInput, AnimationStack, AnimationStat
 from regard.behavior.modulation.actions import action_to_delta, apply_action
 from regard.behavior.modulation.env import build_observation
 from regard.behavior.modulation.goals import Goal, GoalBands, parse_goal
+from regard.behavior.modulation.history import StepHistory
 from regard.behavior.modulation.policy import Policy
 from regard.behavior.modulation.reward import gcrl_reward
 from regard.engagement.dgei import DGEIBank, DGEIConfig
@@ -300,6 +301,7 @@ class ModulationStage:
         self._latest: float | None = None
         self.levels = BehaviorLevels()
         self._previous: float | None = None
+        self._history = StepHistory()
 
     def reset(self) -> None:
         """Restart from the inactive levels."""
@@ -307,6 +309,7 @@ class ModulationStage:
         self.levels = BehaviorLevels()
         self._previous = None
         self._latest = None
+        self._history = StepHistory()
 
     def _score(self) -> float | None:
         for envelope in self._dgei.drain():
@@ -320,7 +323,12 @@ class ModulationStage:
         score = self._score()
         if score is None or self._is_stalled():
             return
-        previous = score if self._previous is None else self._previous
+        if self._previous is None:
+            previous = score
+            self._history.reset(score, self.levels)
+        else:
+            previous = self._previous
+            self._history.record(self.levels, score)  # as GazeLoop.hold: levels held, scored
         observation = build_observation(
             self._mode,
             score=score,
@@ -328,6 +336,7 @@ class ModulationStage:
             levels=self.levels,
             goal=goal,
             bands=self.bands,
+            history=self._history,
         )
         action = int(self.policy.act(observation))
         t_min, t_max = self.bands.band(goal)

@@ -285,6 +285,7 @@ def _run_phase(
                 levels=loop.levels,
                 goal=phase.goal,
                 bands=bands,
+                history=loop.history,
             )
             actor = policy if phase.controller is Controller.POLICY else baseline
             action = actor.act(obs)

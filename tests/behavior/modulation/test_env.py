@@ -23,7 +23,7 @@ def _env(**kwargs: object) -> GazeModulationEnv:
     return GazeModulationEnv(ScriptedParticipant(), **kwargs)  # type: ignore[arg-type]
 
 
-MODES = [pytest.param("paper", id="paper"), pytest.param("rich", id="rich")]
+MODES = [pytest.param(m, id=m) for m in ("paper", "rich", "history")]
 
 
 @pytest.mark.parametrize("mode", MODES)

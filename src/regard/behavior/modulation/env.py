@@ -16,6 +16,13 @@ Observation modes
     score / 100, shape (9,). With delta actions the category alone is not Markov (the same
     category at different levels needs different deltas), so this mode adds what the robot
     knows anyway.
+``"history"``
+    The category, the four levels, the last :data:`HISTORY_DEPTH` scores / 100 (newest
+    first), the levels of the step before (so the last action), and the steps since the levels
+    last changed (capped at :data:`UNCHANGED_CAP`, scaled to [0, 1]), shape (17,). One 3-s
+    score is a noisy reading and a change's novelty response fades over seconds (see
+    :mod:`regard.behavior.modulation.history`); this is the frame stacking a DQN needs to
+    average the one and wait out the other. Needs a :class:`StepHistory`.
 """
 
 from __future__ import annotations
@@ -34,6 +41,7 @@ from regard.behavior.modulation.actions import (
     apply_action,
 )
 from regard.behavior.modulation.goals import Goal, GoalBands, parse_goal
+from regard.behavior.modulation.history import StepHistory
 from regard.behavior.modulation.loop import GazeLoop, ScoreEstimator
 from regard.behavior.modulation.reward import (
     GOAL_DIM,
@@ -46,7 +54,9 @@ from regard.errors import ConfigError
 from regard.types import BehaviorLevels, Clock, Participant, Robot
 
 __all__ = [
+    "HISTORY_DEPTH",
     "OBSERVATION_MODES",
+    "UNCHANGED_CAP",
     "GazeModulationEnv",
     "ObservationMode",
     "build_observation",
@@ -54,8 +64,14 @@ __all__ = [
     "observation_size",
 ]
 
-ObservationMode = Literal["paper", "rich"]
-OBSERVATION_MODES: tuple[str, ...] = ("paper", "rich")
+ObservationMode = Literal["paper", "rich", "history"]
+OBSERVATION_MODES: tuple[str, ...] = ("paper", "rich", "history")
+
+HISTORY_DEPTH = 5
+"""Scores in the ``"history"`` observation: 15 s of readings at the 3-s step."""
+UNCHANGED_CAP = 4
+"""Steps since the last change counted in the ``"history"`` observation (12 s: two novelty
+time constants of the simulated participant, after which the response has settled)."""
 
 F32 = npt.NDArray[np.float32]
 
@@ -71,6 +87,8 @@ def observation_size(mode: str) -> int:
         return len(Goal)
     if mode == "rich":
         return len(Goal) + 4 + 2
+    if mode == "history":
+        return len(Goal) + 4 + HISTORY_DEPTH + 4 + 1
     raise ConfigError(f"unknown observation mode {mode!r}; use one of {OBSERVATION_MODES}")
 
 
@@ -82,25 +100,33 @@ def build_observation(
     levels: BehaviorLevels,
     goal: Goal,
     bands: GoalBands,
+    history: StepHistory | None = None,
 ) -> dict[str, F32]:
     """The env's Dict observation from the loop's state (used by the runtime too).
 
-    Built from plain Python floats with one array per entry: this runs on every step.
+    ``history`` is required by the ``"history"`` mode (its newest score is ``score``). Built
+    from plain Python floats with one array per entry: this runs on every step.
     """
     category = [0.0, 0.0, 0.0]
     category[bands.category(score)] = 1.0
     if mode == "paper":
         observation = category
     elif mode == "rich":
-        head, navigation, gesture, volume = levels.as_tuple()
         observation = [
             *category,
-            head / _SPAN[0],
-            navigation / _SPAN[1],
-            gesture / _SPAN[2],
-            volume / _SPAN[3],
-            min(max(score / 100.0, 0.0), 1.0),
-            min(max(previous_score / 100.0, 0.0), 1.0),
+            *_scaled_levels(levels),
+            _unit_score(score),
+            _unit_score(previous_score),
+        ]
+    elif mode == "history":
+        if history is None:
+            raise ConfigError("the 'history' observation needs the StepHistory of the loop")
+        observation = [
+            *category,
+            *_scaled_levels(levels),
+            *(_unit_score(s) for s in history.scores[:HISTORY_DEPTH]),
+            *_scaled_levels(history.previous_levels),
+            min(history.steps_unchanged, UNCHANGED_CAP) / UNCHANGED_CAP,
         ]
     else:
         raise ConfigError(f"unknown observation mode {mode!r}; use one of {OBSERVATION_MODES}")
@@ -109,6 +135,14 @@ def build_observation(
         "achieved_goal": achieved_goal_vector(previous_score, score, bands),
         "desired_goal": desired_goal_vector(goal, bands),
     }
+
+
+def _scaled_levels(levels: BehaviorLevels) -> list[float]:
+    return [level / span for level, span in zip(levels.as_tuple(), _SPAN, strict=True)]
+
+
+def _unit_score(score: float) -> float:
+    return min(max(score / 100.0, 0.0), 1.0)
 
 
 class GazeModulationEnv(gym.Env[dict[str, Any], int]):
@@ -122,7 +156,7 @@ class GazeModulationEnv(gym.Env[dict[str, Any], int]):
         The goal of each step: a schedule, one goal, or ``None`` for one random goal per
         episode (HER assumes the goal stays fixed within an episode).
     observation
-        ``"paper"`` or ``"rich"`` (see the module docstring).
+        ``"paper"``, ``"rich"`` or ``"history"`` (see the module docstring).
     step_s
         Seconds each action's levels are held, default 3 s (the DGEI window W of 000 §III-A).
     bands
@@ -274,6 +308,7 @@ class GazeModulationEnv(gym.Env[dict[str, Any], int]):
             levels=self.loop.levels,
             goal=self.goal,
             bands=self.bands,
+            history=self.loop.history,
         )
 
     def _info(self) -> dict[str, Any]:

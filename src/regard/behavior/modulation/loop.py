@@ -16,6 +16,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from regard.behavior.modulation.history import StepHistory
 from regard.types import BehaviorLevels, Clock, GazeSample, Participant, Robot
 
 __all__ = ["GazeLoop", "ScoreEstimator"]
@@ -60,6 +61,9 @@ class GazeLoop:
     score, previous_score
         The latest smoothed DGEI score and the one before the last interval, 0-100 (0 until the
         estimator has produced a score).
+    history
+        The last few steps' scores and levels (:class:`StepHistory`), one record per
+        :meth:`hold` after :meth:`reset`.
     """
 
     def __init__(
@@ -85,6 +89,7 @@ class GazeLoop:
         self.t = 0.0
         self.score = 0.0
         self.previous_score = 0.0
+        self.history = StepHistory()
         self._origin = 0.0
 
     def reset(self, rng: np.random.Generator, levels: BehaviorLevels | None = None) -> float:
@@ -98,6 +103,7 @@ class GazeLoop:
         if self.warmup_s > 0:
             self.hold(self.levels, self.warmup_s)
         self.previous_score = self.score
+        self.history.reset(self.score, self.levels)
         return self.score
 
     def hold(self, levels: BehaviorLevels, duration_s: float) -> list[Any]:
@@ -119,4 +125,5 @@ class GazeLoop:
         self.previous_score = self.score
         if scores:
             self.score = float(scores[-1].score)
+        self.history.record(levels, self.score)
         return scores

@@ -82,7 +82,7 @@ class TrainConfig:
     steps: int = 60_000
     """Environment steps to train for (each ``step_s`` of simulated time)."""
     observation: str = "rich"
-    """Observation mode: ``"paper"`` or ``"rich"``."""
+    """Observation mode: ``"paper"``, ``"rich"`` or ``"history"`` (see ``env``)."""
     step_s: float = 3.0
     """Seconds each action is held (000 §III-A: W = 3 s), > 0."""
     episode_steps: int = 20
