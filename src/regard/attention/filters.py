@@ -132,6 +132,11 @@ class OneEuroFilter:
         """Each point's last valid sample: Casiez et al.'s reference implementation takes the
         velocity from consecutive raw samples (a difference to the lagging estimate would
         overstate the speed of a steady motion)."""
+        self.all_valid = False
+        """Whether every point of the last update took a valid sample."""
+        self._synced_rows = 0
+        self._synced_t = -math.inf
+        self._views: _Views | None = None
         self.resize(max(capacity, 1))
 
     @property
@@ -155,6 +160,8 @@ class OneEuroFilter:
         last_t[:keep] = self.last_t[:keep]
         raw[:keep] = self.raw[:keep]
         self.position, self.velocity, self.last_t, self.raw = position, velocity, last_t, raw
+        self._synced_rows = min(self._synced_rows, keep)
+        self._views = None
 
     def reset_row(self, row: int) -> None:
         """Forget everything about ``row`` (a new person takes it)."""
@@ -163,6 +170,7 @@ class OneEuroFilter:
         self.last_t[row] = -np.inf
         self.raw[row] = 0.0
         self.speed[row] = 0.0
+        self._synced_rows = min(self._synced_rows, row)
 
     def move_row(self, src: int, dst: int) -> None:
         """Copy row ``src`` into row ``dst`` (compaction after a person leaves)."""
@@ -171,6 +179,8 @@ class OneEuroFilter:
         self.last_t[dst] = self.last_t[src]
         self.raw[dst] = self.raw[src]
         self.speed[dst] = self.speed[src]
+        if src >= self._synced_rows:
+            self._synced_rows = min(self._synced_rows, dst)
 
     def update(self, measured: FloatArray, t: float, rows: int | None = None) -> BoolArray:
         """Filter one frame of measurements taken at time ``t``.
@@ -190,9 +200,67 @@ class OneEuroFilter:
             Boolean (rows, points): which points took a valid sample this frame.
         """
         n = measured.shape[0] if rows is None else rows
-        cfg = self.config
         meas = measured[:n]
-        x, dx, last, raw = self.position[:n], self.velocity[:n], self.last_t[:n], self.raw[:n]
+        views = self._views_of(n)
+        dt = t - self._synced_t
+        if (
+            self._synced_rows >= n
+            and 0.0 < dt <= self.config.reinit_after_s
+            and np.count_nonzero(np.isfinite(meas, out=views.finite)) == views.finite.size
+        ):
+            self._step_synced(meas, views, t, dt)
+            self.all_valid = True
+            return np.ones((n, self.n_points), dtype=bool)
+        valid = self._step_masked(meas, views, t)
+        self.all_valid = self._synced_rows == n
+        return valid
+
+    def _views_of(self, n: int) -> _Views:
+        """The views of the first ``n`` rows and the scratch arrays, made once per ``n``."""
+        views = self._views
+        if views is None or views.n != n:
+            views = self._views = _Views(self, n)
+        return views
+
+    def _step_synced(self, meas: FloatArray, v: _Views, t: float, dt: float) -> None:
+        """Every point valid and last sampled at the same time, ``dt = t - last`` ago, in
+        (0, reinit_after_s].
+
+        The common frame: the time step is one number, so the arithmetic of
+        :meth:`_step_masked` runs without masks, in place, with the same operations in the
+        same order (the results are identical).
+        """
+        dt_c = max(dt, _MIN_DT_S)
+        k_d = self._two_pi_d_cutoff * dt_c
+        gain_d = k_d / (1.0 + k_d)
+        tmp, dx, x = v.tmp, v.dx, v.x
+        # dx += gain_d * ((meas - raw) / dt - dx): velocity from consecutive raw samples.
+        np.subtract(meas, v.raw, out=tmp)
+        np.divide(tmp, dt_c, out=tmp)
+        np.subtract(tmp, dx, out=tmp)
+        np.multiply(tmp, gain_d, out=tmp)
+        np.add(dx, tmp, out=dx)
+        speed = v.speed
+        np.einsum("ijk,ijk->ij", dx, dx, out=speed)
+        np.sqrt(speed, out=speed)
+        # The adaptive cut-off (2 pi (f_min + beta |dx|)) and alpha = k / (1 + k), k = 2 pi fc dt.
+        gain = v.gain
+        np.multiply(speed, self._two_pi_beta, out=gain)
+        np.add(gain, self._two_pi_min_cutoff, out=gain)
+        np.multiply(gain, dt_c, out=gain)
+        np.add(gain, 1.0, out=v.gain_den)
+        np.divide(gain, v.gain_den, out=gain)
+        np.subtract(meas, x, out=tmp)
+        np.multiply(tmp, v.gain3, out=tmp)
+        np.add(x, tmp, out=x)
+        v.raw[...] = meas
+        v.last.fill(t)
+        self._synced_rows, self._synced_t = v.n, t
+
+    def _step_masked(self, meas: FloatArray, v: _Views, t: float) -> BoolArray:
+        """The general frame: points missing, restarting, or sampled at different times."""
+        cfg = self.config
+        x, dx, last, raw = v.x, v.dx, v.last, v.raw
         valid = np.isfinite(meas).all(axis=-1)
         dt = t - last
         recent = dt <= cfg.reinit_after_s
@@ -213,10 +281,32 @@ class OneEuroFilter:
         raw_velocity = (np.where(step3, meas, raw) - raw) / dt_c[..., None]
         dx += gain_d * (raw_velocity - dx)
         speed = np.sqrt(np.einsum("ijk,ijk->ij", dx, dx))
-        self.speed[:n] = speed
+        v.speed[...] = speed
         k = (self._two_pi_min_cutoff + self._two_pi_beta * speed) * dt_c
         gain = (k / (1.0 + k) * step)[..., None]
         x += gain * (np.where(step3, meas, x) - x)
         np.copyto(raw, meas, where=valid[..., None])
         np.copyto(last, t, where=valid)
+        n = valid.shape[0]
+        if np.count_nonzero(valid) == valid.size:
+            self._synced_rows, self._synced_t = n, t
+        else:
+            self._synced_rows = 0
         return valid
+
+
+class _Views:
+    """Views of a filter's first ``n`` rows plus scratch arrays, for the in-place step."""
+
+    __slots__ = ("dx", "finite", "gain", "gain3", "gain_den", "last", "n", "raw", "speed",
+                 "tmp", "x")
+
+    def __init__(self, filt: OneEuroFilter, n: int) -> None:
+        self.n = n
+        self.x, self.dx = filt.position[:n], filt.velocity[:n]
+        self.raw, self.last, self.speed = filt.raw[:n], filt.last_t[:n], filt.speed[:n]
+        self.tmp = np.empty((n, filt.n_points, 3))
+        self.finite = np.empty((n, filt.n_points, 3), dtype=bool)
+        self.gain = np.empty((n, filt.n_points))
+        self.gain_den = np.empty((n, filt.n_points))
+        self.gain3 = self.gain[..., None]

@@ -168,6 +168,9 @@ class Guestbase:
         self._ids: list[str] = []
         self._row: dict[str, int] = {}
         self._stores: list[RowStore] = []
+        self.version = 0
+        """Incremented whenever a guest is added or removed (rows may have moved)."""
+        self._seen_floor = -math.inf
         self.skeleton: list[Skeleton | None] = []
         """Latest raw skeleton per row."""
         self.observation: list[PersonObservation | None] = []
@@ -225,6 +228,8 @@ class Guestbase:
         if person_id in self._row:
             raise ConfigError(f"guest {person_id!r} is already in the guestbase")
         row = len(self._ids)
+        self.version += 1
+        self._seen_floor = min(self._seen_floor, t)
         if row == self.capacity:
             self._grow(2 * self.capacity)
         self._ids.append(person_id)
@@ -266,6 +271,7 @@ class Guestbase:
     def remove(self, person_id: str) -> None:
         """Forget ``person_id`` (the last row moves into its place)."""
         row = self._row.pop(person_id)
+        self.version += 1
         last = len(self._ids) - 1
         if row != last:
             moved = self._ids[last]
@@ -283,9 +289,18 @@ class Guestbase:
         self.observation.pop()
 
     def expire(self, t: float) -> list[str]:
-        """Remove the guests unseen for more than ``forget_after_s`` at ``t``; returns them."""
+        """Remove the guests unseen for more than ``forget_after_s`` at ``t``; returns them.
+
+        :attr:`last_seen` only ever grows (the engine writes the time of each sighting), so a
+        remembered lower bound of its minimum answers "nobody to forget" without reading the
+        column on almost every call; the column is read when the bound has aged out.
+        """
         n = len(self._ids)
-        if n == 0 or t - self.last_seen[:n].min() <= self.config.forget_after_s:
+        forget = self.config.forget_after_s
+        if n == 0 or t - self._seen_floor <= forget:
+            return []
+        self._seen_floor = float(self.last_seen[:n].min())
+        if t - self._seen_floor <= forget:
             return []
         stale = np.flatnonzero(t - self.last_seen[:n] > self.config.forget_after_s)
         gone = [self._ids[i] for i in stale]
