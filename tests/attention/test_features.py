@@ -22,6 +22,7 @@ from regard.attention.features import (
     WaveDetector,
     head_point,
     lateral_axis,
+    lateral_velocities,
     raised_hands,
 )
 from regard.errors import ConfigError
@@ -158,3 +159,37 @@ def test_normaliser_config_errors(kwargs: dict[str, object], message: str) -> No
 def test_wave_config_error() -> None:
     with pytest.raises(ConfigError, match=r"WaveConfig.decay_s=0.0 must be > 0"):
         WaveConfig(decay_s=0.0)
+
+
+def test_sparse_wave_update_equals_the_vectorised_one() -> None:
+    """update_hands (plain Python over the raised hands) is update's arithmetic exactly."""
+    rng = np.random.default_rng(7)
+    dense, sparse = WaveDetector(capacity=6), WaveDetector(capacity=6)
+    peak = 0.0
+    for k in range(200):
+        if k % 40 == 0:  # hands go up and down in stretches of 40 frames
+            raised = rng.random((5, 2)) < (0.6 if k % 80 == 0 else 0.2)
+        lateral = (-1.0) ** (k // 6) * 0.5 + rng.normal(0.0, 0.3, size=(5, 2))
+        lateral[rng.random((5, 2)) < 0.05] = np.nan
+        hands = np.flatnonzero(raised).tolist()
+        expected = dense.update(lateral, raised, 1 / 30.0)
+        got = sparse.update_hands(5, hands, lateral.reshape(-1)[hands].tolist(), 1 / 30.0)
+        np.testing.assert_array_equal(got, expected)
+        np.testing.assert_array_equal(sparse.count, dense.count)
+        np.testing.assert_array_equal(sparse.sign, dense.sign)
+        peak = max(peak, float(dense.count.max()))
+    assert peak > WaveConfig().threshold  # some hands did wave
+
+
+def test_lateral_velocities_of_a_few_hands_match_the_array_form() -> None:
+    rng = np.random.default_rng(8)
+    joints = rng.normal(0.0, 0.3, size=(6, 7, 3))
+    joints[2, LEFT_SHOULDER] = joints[2, RIGHT_SHOULDER]  # degenerate: the robot's y axis
+    joints[3, RIGHT_SHOULDER] = np.nan
+    velocity = rng.normal(0.0, 1.0, size=(6, 7, 3))
+    wrists = velocity[:, [RIGHT_WRIST, LEFT_WRIST], :2]
+    expected = np.einsum("ijk,ik->ij", wrists, lateral_axis(joints)).reshape(-1)
+    hands = [0, 3, 4, 5, 6, 7, 11]
+    np.testing.assert_allclose(lateral_velocities(joints, velocity, hands), expected[hands],
+                               rtol=1e-12, atol=1e-15)
+    assert lateral_velocities(joints, velocity, [4])[0] == velocity[2, RIGHT_WRIST, 1]

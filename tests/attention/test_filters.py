@@ -119,3 +119,24 @@ def test_repeated_timestamp_is_not_a_step() -> None:
     filt.update(np.zeros((1, 1, 3)), t=0.0)
     filt.update(np.array([[[0.5, 0.0, 0.0]]]), t=0.0)
     assert filt.velocity[0, 0, 0] == 0.0 and filt.position[0, 0, 0] == 0.0
+
+
+def test_the_in_place_step_equals_the_masked_step() -> None:
+    """Frames where every joint is sampled on one clock take the in-place step; it must give
+    exactly what the general (masked) step gives. Row 1 of ``masked`` is never measured, which
+    keeps that filter on the masked step throughout."""
+    rng = np.random.default_rng(5)
+    synced, masked = OneEuroFilter(4, capacity=3), OneEuroFilter(4, capacity=3)
+    for k in range(80):
+        sample = rng.normal(0.0, 0.5, size=(2, 4, 3)) + k * 0.02
+        if k in (30, 31):
+            sample[0, 2] = np.nan  # a dropout sends both filters through the masked step
+        t = k / 30.0 + (0.6 if k >= 50 else 0.0)  # a gap past reinit_after_s restarts all
+        synced.update(sample, t)
+        padded = np.concatenate([sample[:1], np.full((1, 4, 3), np.nan), sample[1:]])
+        masked.update(padded, t)
+        assert synced.all_valid == (k not in (30, 31))
+        for name in ("position", "velocity", "speed", "raw", "last_t"):
+            ours, theirs = getattr(synced, name)[:2], getattr(masked, name)[[0, 2]]
+            np.testing.assert_array_equal(ours, theirs, err_msg=f"{name} at frame {k}")
+    assert synced.speed.max() > 0.1

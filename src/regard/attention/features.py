@@ -38,6 +38,7 @@ __all__ = [
     "distance_factor",
     "head_point",
     "lateral_axis",
+    "lateral_velocities",
     "raised_hands",
 ]
 
@@ -132,8 +133,42 @@ def lateral_axis(joints: FloatArray) -> FloatArray:
     axis = joints[:, LEFT_SHOULDER, :2] - joints[:, RIGHT_SHOULDER, :2]
     norm = np.hypot(axis[:, 0], axis[:, 1])
     ok = norm > 1e-6  # False for NaN too
+    if np.count_nonzero(ok) == ok.shape[0]:  # the common case: everybody's shoulders known
+        return np.divide(axis, norm[:, None], out=axis)
     unit = axis / np.where(ok, norm, 1.0)[:, None]
     return np.asarray(np.where(ok[:, None], unit, _ROBOT_Y))
+
+
+def lateral_velocities(
+    joints: FloatArray, velocity: FloatArray, hands: list[int]
+) -> list[float]:
+    """Lateral velocity of a few wrists, m/s: the einsum of :func:`lateral_axis` and the wrist
+    velocities, in plain Python for the handful of raised hands the wave detector needs.
+
+    Parameters
+    ----------
+    joints, velocity
+        Smoothed tracked joints and their velocities, shape (n, len(TRACKED_JOINTS), 3).
+    hands
+        Flat indices ``2 * row + hand`` (hand 0 = right, 1 = left) into an (n, 2) array.
+
+    Returns
+    -------
+    list of float
+        Each wrist's horizontal velocity along its person's lateral axis (right to left
+        shoulder; the robot's y axis where the shoulders are unknown), in the order of
+        ``hands``.
+    """
+    out = []
+    item, vitem = joints.item, velocity.item
+    for k in hands:
+        row, wrist = k >> 1, (RIGHT_WRIST, LEFT_WRIST)[k & 1]
+        ax = item(row, LEFT_SHOULDER, 0) - item(row, RIGHT_SHOULDER, 0)
+        ay = item(row, LEFT_SHOULDER, 1) - item(row, RIGHT_SHOULDER, 1)
+        norm = math.hypot(ax, ay)
+        ux, uy = (ax / norm, ay / norm) if norm > 1e-6 else (0.0, 1.0)  # False for NaN too
+        out.append(vitem(row, wrist, 0) * ux + vitem(row, wrist, 1) * uy)
+    return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -285,6 +320,52 @@ class WaveDetector:
         self.sign[:n] = 0.0
         return np.zeros((n, 2), dtype=bool)
 
+    def update_hands(
+        self, n: int, hands: list[int], lateral_mps: list[float], dt_s: float
+    ) -> BoolArray:
+        """:meth:`update` when only the hands ``hands`` are raised, in plain Python.
+
+        The same arithmetic as :meth:`update` (so the same result), cheaper while few hands
+        are raised: a wave is a raised hand, and most people's hands are down.
+
+        Parameters
+        ----------
+        n
+            Rows to advance.
+        hands
+            Flat indices ``2 * row + hand`` of the raised hands (hand 0 = right, 1 = left);
+            every other hand is down.
+        lateral_mps
+            Each raised wrist's lateral velocity, m/s, in the order of ``hands``.
+        dt_s
+            Time since the previous frame, s.
+
+        Returns
+        -------
+        numpy.ndarray
+            Boolean (n, 2): waving right hand, waving left hand.
+        """
+        cfg = self.config
+        count, sign = self.count[:n].reshape(-1), self.sign[:n].reshape(-1)
+        counts, signs = count.take(hands).tolist(), sign.take(hands).tolist()
+        decay = math.exp(-max(dt_s, 0.0) / cfg.decay_s)
+        deadband, threshold = cfg.deadband_mps, cfg.threshold
+        waving = np.zeros((n, 2), dtype=bool)
+        flat_waving = waving.reshape(-1)
+        for i, (k, v) in enumerate(zip(hands, lateral_mps, strict=True)):
+            direction = 1.0 if v > deadband else -1.0 if v < -deadband else 0.0
+            c = counts[i] * decay + (direction * signs[i] < 0.0)
+            counts[i] = c
+            if direction != 0.0:
+                signs[i] = direction
+            if c >= threshold:
+                flat_waving[k] = True
+        count.fill(0.0)
+        sign.fill(0.0)
+        count.put(hands, counts)
+        sign.put(hands, signs)
+        return waving
+
     def update(
         self,
         lateral_velocity_mps: FloatArray,
@@ -311,11 +392,19 @@ class WaveDetector:
         n = lateral_velocity_mps.shape[0]
         cfg = self.config
         v = lateral_velocity_mps
-        # -1, 0 or +1; NaN compares False, so an unknown velocity has no direction.
-        direction = np.where(np.abs(v) > cfg.deadband_mps, np.sign(v), 0.0)
-        sign = self.sign[:n]
-        reversal = raised & (direction * sign < 0.0)  # both known and opposite
-        count = (self.count[:n] * math.exp(-max(dt_s, 0.0) / cfg.decay_s) + reversal) * raised
-        self.count[:n] = count
-        self.sign[:n] = np.where(direction != 0.0, direction, sign) * raised
-        return np.asarray(count >= cfg.threshold)
+        # Lateral direction -1, 0 or +1 beyond the deadband; NaN compares False: no direction.
+        right = np.greater(v, cfg.deadband_mps)
+        left = np.less(v, -cfg.deadband_mps)
+        direction = np.subtract(right, left, dtype=np.float64)
+        sign, count = self.sign[:n], self.count[:n]
+        # A reversal: both directions known and opposite. A hand that is not raised needs no
+        # mask here: its count is zeroed below whatever it adds.
+        reversal = np.less(np.multiply(direction, sign), 0.0)
+        np.multiply(count, math.exp(-max(dt_s, 0.0) / cfg.decay_s), out=count)
+        np.add(count, reversal, out=count)
+        np.multiply(count, raised, out=count)
+        # The last known direction, forgotten when the hand comes down.
+        np.copyto(sign, 1.0, where=right)
+        np.copyto(sign, -1.0, where=left)
+        np.multiply(sign, raised, out=sign)
+        return np.greater_equal(count, cfg.threshold)

@@ -42,6 +42,7 @@ from regard.attention.features import (
     distance_factor,
     head_point,
     lateral_axis,
+    lateral_velocities,
 )
 from regard.attention.filters import OneEuroFilter
 
@@ -55,6 +56,10 @@ _SPEED_ROWS = np.array([RIGHT_WRIST, LEFT_WRIST, NOSE])
 _REFERENCE_OF_SPEED = np.array([HAND_FEATURE, HAND_FEATURE, NOSE_FEATURE])
 _WRISTS = np.array([RIGHT_WRIST, LEFT_WRIST])
 _SHOULDERS = np.array([RIGHT_SHOULDER, LEFT_SHOULDER])
+
+_FEW_HANDS = 24
+"""Up to this many raised hands, the wave detector runs in plain Python over those hands (about
+a microsecond each); beyond, over everybody in numpy (a fixed cost of some 30 us)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -149,15 +154,24 @@ class FeaturePipeline:
         if self._margin:
             shoulders += self._margin
         raised = np.greater(z.take(_WRISTS, axis=1), shoulders)
-        if np.count_nonzero(raised):
-            wrists = filt.velocity[:n].take(_WRISTS, axis=1)[:, :, :2]
-            lateral = np.einsum("ijk,ik->ij", wrists, lateral_axis(joints))
-            waving = self.waves.update(lateral, raised, dt)
-        else:  # the common case: nobody can be waving, skip the detector's arithmetic
-            waving = self.waves.rest(n)
+        waving = self._waving(joints, raised, dt)
         distance, f = self._distance(joints)
         return Features(joints, valid, speeds, raised, waving, distance, f,
                         joints.take(_FACE_ROWS, axis=1))
+
+    def _waving(self, joints: FloatArray, raised: BoolArray, dt: float) -> BoolArray:
+        """Advance the wave detector; only raised hands can wave (001 §IV-A "waving")."""
+        n = raised.shape[0]
+        hands: list[int] = raised.reshape(-1).nonzero()[0].tolist()
+        if not hands:  # the common case: nobody can be waving, skip the detector's arithmetic
+            return self.waves.rest(n)
+        velocity = self.filter.velocity[:n]
+        if len(hands) <= _FEW_HANDS:
+            lateral = lateral_velocities(joints, velocity, hands)
+            return self.waves.update_hands(n, hands, lateral, dt)
+        wrists = velocity.take(_WRISTS, axis=1)[:, :, :2]
+        lateral_all = np.einsum("ijk,ik->ij", wrists, lateral_axis(joints))
+        return self.waves.update(lateral_all, raised, dt)
 
     def _speeds(
         self, speed: FloatArray, valid: BoolArray, t: float, fresh_rows: list[int] | None

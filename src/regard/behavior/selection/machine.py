@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from regard.attention.engine import AttentionFrame
 from regard.behavior.selection.config import SelectionConfig
@@ -41,6 +41,9 @@ __all__ = ["SelectionMachine"]
 
 logger = logging.getLogger(__name__)
 
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
 _TIME_EPS_S = 1e-9
 """Durations are compared with this slack so that sampled times (0.01 * k) meet them exactly."""
 
@@ -48,22 +51,65 @@ _READ, _GLANCE, _ENGAGE, _ACK = (SelectionState.READ, SelectionState.GLANCE,
                                  SelectionState.ENGAGE, SelectionState.ACKNOWLEDGE)
 
 
-@dataclass(slots=True)
 class _Situation:
-    """Everything the guards read, computed once per tick."""
+    """Everything the guards read, computed once per tick (the rarer quantities on demand)."""
 
-    t: float
-    time_in_state: float
-    best_row: int
-    best_phi: float
-    other_row: int
-    other_phi: float
-    poi_row: int | None
-    poi_phi: float
-    poi_present: bool
-    poi_familiar: bool
-    n_salient: int
-    """People at or above GLANCE_LEVEL minus the hysteresis."""
+    __slots__ = ("_n_salient", "_other", "best_phi", "best_row", "phi", "poi_familiar",
+                 "poi_phi", "poi_present", "poi_row", "salient_floor", "t", "time_in_state")
+
+    def __init__(
+        self, t: float, time_in_state: float, phi: FloatArray, poi_row: int | None,
+        present: BoolArray, familiar: BoolArray, salient_floor: float,
+    ) -> None:
+        self.t = t
+        self.time_in_state = time_in_state
+        self.phi = phi
+        self.salient_floor = salient_floor
+        if phi.shape[0]:
+            self.best_row = int(phi.argmax())
+            self.best_phi = float(phi[self.best_row])
+        else:
+            self.best_row, self.best_phi = -1, 0.0
+        self.poi_row = poi_row
+        if poi_row is None:
+            self.poi_phi, self.poi_present, self.poi_familiar = 0.0, False, False
+        else:
+            self.poi_phi = float(phi[poi_row])
+            self.poi_present = bool(present[poi_row])
+            self.poi_familiar = bool(familiar[poi_row])
+        self._other: tuple[int, float] | None = None
+        self._n_salient = -1
+
+    @property
+    def other_row(self) -> int:
+        """Row of the highest Φ among everybody but the person of interest (-1 if nobody)."""
+        return self._the_other()[0]
+
+    @property
+    def other_phi(self) -> float:
+        """That person's Φ (0 if nobody)."""
+        return self._the_other()[1]
+
+    def _the_other(self) -> tuple[int, float]:
+        if self._other is None:
+            poi_row, phi = self.poi_row, self.phi
+            if poi_row is None or poi_row != self.best_row:
+                self._other = (self.best_row, self.best_phi)
+            elif phi.shape[0] > 1:
+                masked = phi.copy()
+                masked[poi_row] = -math.inf
+                row = int(masked.argmax())
+                self._other = (row, float(phi[row]))
+            else:
+                self._other = (-1, 0.0)
+        return self._other
+
+    @property
+    def n_salient(self) -> int:
+        """People at or above GLANCE_LEVEL minus the hysteresis."""
+        if self._n_salient < 0:
+            self._n_salient = int(np.count_nonzero(self.phi >= self.salient_floor))
+        return self._n_salient
 
 
 class SelectionMachine:
@@ -154,42 +200,10 @@ class SelectionMachine:
         return row
 
     def _situation(self, frame: AttentionFrame, t: float) -> _Situation:
-        phi = frame.phi
-        n = phi.shape[0]
-        poi_row = self._row_of(frame, self._poi)
-        if n:
-            best_row = int(np.argmax(phi))
-            best_phi = float(phi[best_row])
-            floor = self.config.glance_level - self.config.level_hysteresis
-            n_salient = int(np.count_nonzero(phi >= floor))
-        else:
-            best_row, best_phi, n_salient = -1, 0.0, 0
-        other_row, other_phi = best_row, best_phi
-        poi_phi, poi_present, poi_familiar = 0.0, False, False
-        if poi_row is not None:
-            poi_phi = float(phi[poi_row])
-            poi_present = bool(frame.present[poi_row])
-            poi_familiar = bool(frame.familiar[poi_row])
-            if poi_row == best_row:
-                if n > 1:
-                    masked = phi.copy()
-                    masked[poi_row] = -math.inf
-                    other_row = int(np.argmax(masked))
-                    other_phi = float(phi[other_row])
-                else:
-                    other_row, other_phi = -1, 0.0
+        cfg = self.config
         return _Situation(
-            t=t,
-            time_in_state=t - self._entered,
-            best_row=best_row,
-            best_phi=best_phi,
-            other_row=other_row,
-            other_phi=other_phi,
-            poi_row=poi_row,
-            poi_phi=poi_phi,
-            poi_present=poi_present,
-            poi_familiar=poi_familiar,
-            n_salient=n_salient,
+            t, t - self._entered, frame.phi, self._row_of(frame, self._poi), frame.present,
+            frame.familiar, cfg.glance_level - cfg.level_hysteresis,
         )
 
     def _holds(self, guard: Guard, s: _Situation) -> bool:
