@@ -29,6 +29,7 @@ from regard.types import Emotion, PersonObservation
 
 __all__ = [
     "ActionTerm",
+    "CrowdScore",
     "EmotionTerm",
     "FeatureContext",
     "FeatureTerm",
@@ -209,6 +210,61 @@ def curiosity_score(
             if weight and name in extra:
                 inner = inner + weight * np.asarray(extra[name])
     return np.asarray(np.asarray(theta) * profile.w_distance * f * inner)
+
+
+class CrowdScore:
+    """:func:`curiosity_score` over the attention engine's row arrays, in a few matrix products.
+
+    The same eq. (1) for ``n`` people at once, with the raised hands as one (n, 2) array and
+    the normalised speeds as one (n, 3) array, so that each weighted sum is one product
+    instead of a product per term; it differs from :func:`curiosity_score` only by the
+    rounding of the sums (about 1e-16 relative).
+
+    Parameters
+    ----------
+    profile
+        The weights.
+    """
+
+    def __init__(self, profile: PersonalityProfile) -> None:
+        self.profile = profile
+        self._w_raised = np.full(2, profile.w_raised_hand)
+        self._w_speeds = np.array([profile.w_hand, profile.w_hand, profile.w_nose])
+        self._w_distance = profile.w_distance
+        self._extra = tuple((name, w) for name, w in profile.extra_weights.items() if w)
+
+    def __call__(
+        self,
+        theta: FloatArray,
+        f_distance: FloatArray,
+        raised: BoolArray,
+        speeds: FloatArray,
+        extra: Mapping[str, FloatArray] | None = None,
+    ) -> FloatArray:
+        """Φ, shape (n,).
+
+        Parameters
+        ----------
+        theta, f_distance
+            Shape (n,): :math:`\\Theta` and :math:`f(d_{nose})`.
+        raised
+            Shape (n, 2): :math:`h_{r\\_hand}, h_{l\\_hand}`.
+        speeds
+            Shape (n, 3): :math:`\\hat v` of the right wrist, the left wrist and the nose.
+        extra
+            As in :func:`curiosity_score`.
+        """
+        weighted_f = np.multiply(f_distance, self._w_distance)
+        inner = np.dot(raised, self._w_raised)
+        inner += np.dot(speeds, self._w_speeds)
+        inner += weighted_f
+        if extra:
+            for name, weight in self._extra:
+                if name in extra:
+                    inner += weight * np.asarray(extra[name])
+        inner *= weighted_f
+        inner *= theta
+        return inner
 
 
 def phi_upper_bound(

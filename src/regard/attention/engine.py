@@ -27,9 +27,9 @@ import numpy.typing as npt
 
 from regard.attention.config import AttentionConfig
 from regard.attention.curiosity import (
+    CrowdScore,
     FeatureContext,
     FeatureTerm,
-    curiosity_score,
     default_terms,
     phi_upper_bound,
 )
@@ -89,6 +89,7 @@ class AttentionEngine:
         self.phi_max = phi_upper_bound(self.profile, self.config.velocity.cap, all_terms)
         """The largest Φ this engine can produce."""
         self._terms = tuple(t for t in all_terms if self.profile.extra_weights.get(t.name, 0.0))
+        self._eq1 = CrowdScore(self.profile)
         self.guestbase = Guestbase(
             self.config.guestbase,
             rng=rng,
@@ -216,11 +217,7 @@ class AttentionEngine:
             context = FeatureContext(t, self.guestbase.observation, features.joints,
                                      features.waving)
             extra = {term.name: term.values(context) for term in self._terms}
-        raised, speeds = features.raised, features.speeds
-        phi = curiosity_score(
-            theta, features.f_distance, raised[:, 0], raised[:, 1], speeds[:, 0], speeds[:, 1],
-            speeds[:, 2], self.profile, extra,
-        )
+        phi = self._eq1(theta, features.f_distance, features.raised, features.speeds, extra)
         # Bounded by construction; fmax/fmin (which also turn NaN into 0) guard against an
         # extra term that breaks its [0, max_value] contract.
         np.fmax(phi, 0.0, out=phi)

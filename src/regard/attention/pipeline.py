@@ -198,7 +198,9 @@ class FeaturePipeline:
         shoulder (:func:`~regard.attention.features.head_point`)."""
         head = joints[:, NOSE] - self._robot_point
         distance = np.sqrt(np.einsum("ij,ij->i", head, head))
-        if math.isnan(np.add.reduce(distance)):  # a nose never seen (the joints come whole)
+        # A joint is NaN until its first sample; after a frame where every joint took one,
+        # none is, so the test is needed only after the others.
+        if not self.filter.all_valid and math.isnan(np.add.reduce(distance)):
             head = head_point(joints) - self._robot_point
             distance = np.sqrt(np.einsum("ij,ij->i", head, head))
             return distance, distance_factor(distance, self._decay)
