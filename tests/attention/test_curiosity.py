@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from regard.attention.curiosity import (
+    CrowdScore,
     FeatureContext,
     WaveTerm,
     curiosity_score,
@@ -54,6 +55,25 @@ def test_eq1_vectorised_matches_scalar() -> None:
     many = curiosity_score(*args, PROFILE)
     one = [float(curiosity_score(*(a[i] for a in args), PROFILE)) for i in range(20)]
     np.testing.assert_allclose(many, one, rtol=1e-14)
+
+
+@pytest.mark.parametrize(
+    "profile",
+    [pytest.param(PROFILE, id="eq1"),
+     pytest.param(PersonalityProfile(w_distance=1.3, extra_weights={"wave": 0.4, "speech": 0.2}),
+                  id="with-extra-terms")],
+)
+def test_crowd_score_is_eq1(profile: PersonalityProfile) -> None:
+    """The engine's row-array form of eq. (1) agrees with curiosity_score to rounding."""
+    rng = np.random.default_rng(9)
+    theta, f = rng.random(30), rng.random(30)
+    raised, speeds = rng.random((30, 2)) < 0.4, rng.random((30, 3))
+    extra = {"wave": rng.integers(0, 3, 30).astype(float), "speech": rng.random(30)}
+    expected = curiosity_score(theta, f, raised[:, 0], raised[:, 1], speeds[:, 0],
+                               speeds[:, 1], speeds[:, 2], profile, extra)
+    got = CrowdScore(profile)(theta, f, raised, speeds, extra)
+    np.testing.assert_allclose(got, expected, rtol=1e-14)
+    assert got.max() > 0.1
 
 
 def test_distance_factor_by_hand() -> None:

@@ -296,6 +296,7 @@ class WaveDetector:
         """Decaying reversal count per person and hand (right, left)."""
         self.sign = np.zeros((capacity, 2))
         """Last lateral direction per person and hand: -1, 0 (none yet) or +1."""
+        self._flat_count, self._flat_sign = self.count.reshape(-1), self.sign.reshape(-1)
 
     def resize(self, capacity: int) -> None:
         """Grow to ``capacity`` rows; new rows start at rest."""
@@ -303,6 +304,7 @@ class WaveDetector:
         count, sign = np.zeros((capacity, 2)), np.zeros((capacity, 2))
         count[:keep], sign[:keep] = self.count[:keep], self.sign[:keep]
         self.count, self.sign = count, sign
+        self._flat_count, self._flat_sign = count.reshape(-1), sign.reshape(-1)
 
     def reset_row(self, row: int) -> None:
         """Forget ``row``."""
@@ -316,8 +318,8 @@ class WaveDetector:
 
     def rest(self, n: int) -> BoolArray:
         """Advance the first ``n`` rows by a frame in which no hand is raised (nobody waves)."""
-        self.count[:n] = 0.0
-        self.sign[:n] = 0.0
+        self._flat_count[: 2 * n].fill(0.0)
+        self._flat_sign[: 2 * n].fill(0.0)
         return np.zeros((n, 2), dtype=bool)
 
     def update_hands(
@@ -347,23 +349,20 @@ class WaveDetector:
         """
         cfg = self.config
         count, sign = self.count[:n].reshape(-1), self.sign[:n].reshape(-1)
-        counts, signs = count.take(hands).tolist(), sign.take(hands).tolist()
+        state = [(count.item(k), sign.item(k)) for k in hands]
+        count.fill(0.0)  # every hand that is down: no count, no direction
+        sign.fill(0.0)
         decay = math.exp(-max(dt_s, 0.0) / cfg.decay_s)
         deadband, threshold = cfg.deadband_mps, cfg.threshold
         waving = np.zeros((n, 2), dtype=bool)
         flat_waving = waving.reshape(-1)
-        for i, (k, v) in enumerate(zip(hands, lateral_mps, strict=True)):
+        for k, v, (c, last) in zip(hands, lateral_mps, state, strict=True):
             direction = 1.0 if v > deadband else -1.0 if v < -deadband else 0.0
-            c = counts[i] * decay + (direction * signs[i] < 0.0)
-            counts[i] = c
-            if direction != 0.0:
-                signs[i] = direction
+            c = c * decay + (direction * last < 0.0)
+            count[k] = c
+            sign[k] = direction if direction != 0.0 else last
             if c >= threshold:
                 flat_waving[k] = True
-        count.fill(0.0)
-        sign.fill(0.0)
-        count.put(hands, counts)
-        sign.put(hands, signs)
         return waving
 
     def update(

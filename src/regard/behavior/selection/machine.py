@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
 
 import numpy as np
 import numpy.typing as npt
@@ -129,11 +130,12 @@ class SelectionMachine:
         config: SelectionConfig | None = None,
         transitions: tuple[Transition, ...] | None = None,
     ) -> None:
-        self.config = config if config is not None else SelectionConfig()
+        self._config = config if config is not None else SelectionConfig()
         table = TRANSITIONS if transitions is None else transitions
         self._rows: dict[SelectionState, tuple[Transition, ...]] = {
             state: tuple(row for row in table if row.source is state) for state in SelectionState
         }
+        self._guards = self._guard_table()
         self.reset()
 
     def reset(self) -> None:
@@ -147,6 +149,12 @@ class SelectionMachine:
         self._acknowledged: set[str] = set()
         self.latest: SelectionOutput | None = None
         """The output of the last tick."""
+
+    @property
+    def config(self) -> SelectionConfig:
+        """Levels, timeouts and hysteresis (fixed for the machine's life: the guards are built
+        from them once)."""
+        return self._config
 
     @property
     def state(self) -> SelectionState:
@@ -182,8 +190,9 @@ class SelectionMachine:
             self._acknowledged.intersection_update(frame.ids)
         situation = self._situation(frame, t)
         events: tuple[SelectionEvent, ...] = ()
+        guards = self._guards
         for row in self._rows[self._state]:
-            if self._holds(row.guard, situation):
+            if guards[row.guard](situation):
                 events = self._fire(row, situation, frame, t)
                 situation.poi_row = self._row_of(frame, self._poi)
                 break
@@ -206,44 +215,46 @@ class SelectionMachine:
             frame.familiar, cfg.glance_level - cfg.level_hysteresis,
         )
 
-    def _holds(self, guard: Guard, s: _Situation) -> bool:
+    def _guard_table(self) -> dict[Guard, Callable[[_Situation], bool]]:
+        """Each guard of :class:`~regard.behavior.selection.states.Guard` as a function."""
         cfg = self.config
-        if guard is Guard.SOMEONE_ENGAGING:
-            return s.best_phi >= cfg.engage_level
-        if guard is Guard.SOMEONE_SALIENT:
-            return s.best_phi >= cfg.glance_level and s.t >= self._read_ready_at - _TIME_EPS_S
-        if guard is Guard.POI_FAMILIAR:
-            return s.poi_present and s.poi_familiar and self._poi not in self._acknowledged
-        if guard is Guard.GLANCE_TIMEOUT:
-            return s.time_in_state >= self._glance_timeout - _TIME_EPS_S
-        if guard is Guard.STRONGER_STIMULUS:
-            return (
-                s.other_phi >= cfg.glance_level
+        engage, glance = cfg.engage_level, cfg.glance_level
+        eps = _TIME_EPS_S
+
+        def released(s: _Situation) -> bool:
+            return not s.poi_present or (
+                s.time_in_state >= cfg.min_engage_s - eps
+                and s.poi_phi < engage - cfg.level_hysteresis
+            )
+
+        def acknowledged(s: _Situation) -> bool:
+            return not s.poi_present or s.time_in_state >= cfg.acknowledge_s - eps
+
+        return {
+            Guard.SOMEONE_ENGAGING: lambda s: s.best_phi >= engage,
+            Guard.SOMEONE_SALIENT:
+                lambda s: s.best_phi >= glance and s.t >= self._read_ready_at - eps,
+            Guard.POI_FAMILIAR: lambda s: (
+                s.poi_present and s.poi_familiar and self._poi not in self._acknowledged
+            ),
+            Guard.GLANCE_TIMEOUT: lambda s: s.time_in_state >= self._glance_timeout - eps,
+            Guard.STRONGER_STIMULUS: lambda s: (
+                s.other_phi >= glance
                 and s.other_phi >= s.poi_phi + cfg.switch_margin
-                and s.time_in_state >= cfg.min_dwell_s - _TIME_EPS_S
-            )
-        if guard is Guard.POI_LOST:
-            return not s.poi_present
-        if guard is Guard.NOBODY_SALIENT:
-            return s.n_salient == 0 and s.time_in_state >= cfg.min_glance_s - _TIME_EPS_S
-        if guard in (Guard.RELEASED_TO_OTHER, Guard.RELEASED_TO_SALIENT, Guard.RELEASED):
-            released = not s.poi_present or (
-                s.time_in_state >= cfg.min_engage_s - _TIME_EPS_S
-                and s.poi_phi < cfg.engage_level - cfg.level_hysteresis
-            )
-            if guard is Guard.RELEASED_TO_OTHER:
-                return released and s.other_phi >= cfg.engage_level
-            if guard is Guard.RELEASED_TO_SALIENT:
-                return released and s.best_phi >= cfg.glance_level
-            return released
-        done = not s.poi_present or s.time_in_state >= cfg.acknowledge_s - _TIME_EPS_S
-        if guard is Guard.ACKNOWLEDGED_ENGAGING:
-            return done and s.best_phi >= cfg.engage_level
-        if guard is Guard.ACKNOWLEDGED_SALIENT:
-            return done and s.best_phi >= cfg.glance_level
-        if guard is Guard.ACKNOWLEDGED:
-            return done
-        raise AssertionError(f"unhandled guard {guard}")  # pragma: no cover
+                and s.time_in_state >= cfg.min_dwell_s - eps
+            ),
+            Guard.POI_LOST: lambda s: not s.poi_present,
+            # N(GLANCE_LEVEL - hysteresis <= Φ) = 0 is the highest Φ below that level.
+            Guard.NOBODY_SALIENT: lambda s: (
+                s.best_phi < s.salient_floor and s.time_in_state >= cfg.min_glance_s - eps
+            ),
+            Guard.RELEASED_TO_OTHER: lambda s: released(s) and s.other_phi >= engage,
+            Guard.RELEASED_TO_SALIENT: lambda s: released(s) and s.best_phi >= glance,
+            Guard.RELEASED: released,
+            Guard.ACKNOWLEDGED_ENGAGING: lambda s: acknowledged(s) and s.best_phi >= engage,
+            Guard.ACKNOWLEDGED_SALIENT: lambda s: acknowledged(s) and s.best_phi >= glance,
+            Guard.ACKNOWLEDGED: acknowledged,
+        }
 
     def _pick(self, row: Transition, s: _Situation, frame: AttentionFrame) -> str | None:
         pick = row.pick
