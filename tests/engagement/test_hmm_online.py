@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from regard.engagement.hmm import DiscreteHMM
+from regard.errors import ConfigError
 
 PUBLISHED = DiscreteHMM(
     [0.8, 0.2],
@@ -243,3 +244,85 @@ def test_batch_fast_path_drops_out_of_range_symbols() -> None:
         assert out.states[row] == expected.state
         np.testing.assert_allclose(out.posterior[row], expected.posterior, atol=1e-12)
     assert batch.n_dropped == 2
+
+
+@pytest.mark.parametrize(
+    "A",
+    [
+        pytest.param([[0.9, 0.1], [0.3, 0.7]], id="sticky-fast-path"),
+        pytest.param([[0.2, 0.8], [0.7, 0.3]], id="alternating-general-path"),
+    ],
+)
+def test_batch_two_state_paths_equal_a_literal_max_product(
+    A: list[list[float]], rng: np.random.Generator
+) -> None:
+    """The batched two-state update (one clip for sticky chains) against the log-domain
+    recursion, with zeros in B that rule a state out for a frame and 10 % missing frames."""
+    B = [[0.5, 0.3, 0.2, 0.0], [0.0, 0.2, 0.3, 0.5]]
+    model = DiscreteHMM([0.6, 0.4], A, B)
+    n, frames = 6, 400
+    symbols = rng.integers(0, 4, (frames, n))
+    symbols[rng.random((frames, n)) < 0.1] = -1
+    batch = model.batch(n)
+    for t in range(frames):
+        out = batch.step(symbols[t])
+        if t % 25 == 0 or t == frames - 1:
+            for i in range(n):
+                seq = [None if k < 0 else int(k) for k in symbols[: t + 1, i]]
+                delta = _last_delta_missing(model, seq)
+                best = delta.max()
+                assert best - delta[out.states[i]] < 1e-9, f"frame {t} row {i}"
+                np.testing.assert_allclose(
+                    out.posterior[i], forward_filter(model, seq)[-1], atol=1e-10
+                )
+    assert batch.n_dropped == 0
+
+
+def _last_delta_missing(model: DiscreteHMM, obs: list[int | None]) -> np.ndarray:
+    """Max-product vector after ``obs``; a missing frame applies the transition only."""
+    with np.errstate(divide="ignore"):
+        log_b = np.log(np.asarray(model.B))
+    first = obs[0]
+    delta = model.log_pi + (0.0 if first is None else log_b[:, first])
+    for k in obs[1:]:
+        delta = (delta[:, None] + model.log_A).max(axis=0) + (0.0 if k is None else log_b[:, k])
+    return delta
+
+
+def test_batch_published_model_equals_single_decoders_up_to_ties(rng: np.random.Generator) -> None:
+    """002's matrices on the fast path (zeros in B, exact ties) against the single decoder and
+    the literal log-domain max-product vector, carried alongside."""
+    n, frames = 10, 800
+    symbols = rng.integers(-1, 8, (frames, n))
+    batch = PUBLISHED.batch(n)
+    singles = [PUBLISHED.online() for _ in range(n)]
+    with np.errstate(divide="ignore"):
+        log_b = np.log(np.asarray(PUBLISHED.B))
+    delta = np.zeros((n, 2))
+    for t in range(frames):
+        out = batch.step(symbols[t])
+        emission = np.where(symbols[t, :, None] < 0, 0.0, log_b.T[symbols[t]])
+        if t == 0:
+            delta = PUBLISHED.log_pi + emission
+        else:
+            delta = (delta[:, :, None] + PUBLISHED.log_A).max(axis=1) + emission
+        delta -= delta.max(axis=1, keepdims=True)
+        for i, decoder in enumerate(singles):
+            single = decoder.step(None if symbols[t, i] < 0 else int(symbols[t, i]))
+            np.testing.assert_allclose(out.posterior[i], single.posterior, atol=1e-10)
+            assert delta[i, out.states[i]] > -1e-9, f"frame {t} row {i}: not a best path end"
+            if out.states[i] != single.state:
+                assert abs(delta[i, 0] - delta[i, 1]) < 1e-9, f"frame {t} row {i}: not a tie"
+
+
+def test_batch_accepts_lists_and_rejects_non_integers() -> None:
+    batch = PUBLISHED.batch(3)
+    batch.step([7, 0, -1])
+    out = batch.step([7, 7, 7])  # a list takes the same fast path
+    expected = PUBLISHED.batch(3)
+    expected.step(np.array([7, 0, -1]))
+    np.testing.assert_array_equal(out.posterior, expected.step(np.array([7, 7, 7])).posterior)
+    with pytest.raises(ConfigError, match="integer symbols, got float64"):
+        batch.step(np.array([0.5, 1.0, 2.0]))
+    with pytest.raises(ConfigError, match=r"shape \(3,\), got \(2,\)"):
+        batch.step([1, 2])

@@ -25,7 +25,18 @@ the ratio ``(c1 + c2 p) / (c3 + c4 p)`` of per-symbol constants, and ``x = delta
 whose max-product update is ``max(L01, x + L11) - max(L00, x + L10)``. A state ruled out by a
 zero probability makes ``x`` infinite; ``x`` is capped at a bound beyond which the update no
 longer depends on it, so the recursion stays exact. Any other size uses numpy.
-:class:`BatchDecoder` advances many people at once with whole-array operations.
+
+:class:`BatchDecoder` advances many people at once with whole-array operations. At 100 people a
+numpy call costs far more than its arithmetic (about 1 us here), so its two-state path is laid
+out for the fewest calls, each on contiguous memory (a strided or broadcast operand costs as
+much as a second call). The max-product update is piecewise linear in ``x`` with slopes 0 and
+1 when the chain is sticky (``A_00 > A_10``, as 002's is), so it collapses to one add and one
+clip: ``x' = clip(x + L11 - L00, L01 - L00, L11 - L10)``. Zero probabilities are raised to
+``EPS = 1e-100`` in those constants, which keeps ``x`` finite (within about 230 of 0) without a
+cap: a path through a raised zero is ``1e-100`` times less likely than the worst path through
+the published probabilities (at least ``1e-2`` per frame), so no decision changes. Per frame
+that is one shift, one gather and six arithmetic calls for both recursions and the drop count
+together (the fast path of :meth:`BatchDecoder.step`).
 """
 
 from __future__ import annotations
@@ -41,6 +52,10 @@ __all__ = ["BatchDecoded", "BatchDecoder", "Decoded", "OnlineDecoder"]
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
+StateArray = npt.NDArray[np.integer[Any]]
+
+EPS = 1e-100
+"""Zero probabilities in the batched two-state max-product update (see the module docstring)."""
 
 _IMPOSSIBLE = 1e-300
 """A forward normaliser at or below this means the observation had probability 0."""
@@ -67,12 +82,13 @@ class BatchDecoded(NamedTuple):
     Attributes
     ----------
     states
-        Current Viterbi state per person, shape ``(N,)``.
+        Current Viterbi state per person, shape ``(N,)`` (``int8`` for two states, else
+        ``int64``).
     posterior
         Filtered posteriors, shape ``(N, S)``.
     """
 
-    states: IntArray
+    states: StateArray
     posterior: FloatArray
 
 
@@ -100,6 +116,36 @@ def _two_state_table(A: FloatArray, B1: FloatArray) -> FloatArray:
     return np.stack(
         [c1, c3, c2, c4, la[0, 1] + lb1, la[0, 0] + lb0, la[1, 1] + lb1, la[1, 0] + lb0], axis=1
     )
+
+
+def _fast_two_state_table(A: FloatArray, B1: FloatArray) -> FloatArray:
+    """Per-symbol constants of the fast path of :meth:`BatchDecoder.step`, shape ``(12, n)``.
+
+    With ``p' = (c1 + c2 p) / (c3 + c4 p)`` as in :func:`_two_state_table` and
+    ``Lij = log max(A_ij B_j(k), EPS)``, the rows are: ``c4 - c2, c2, c4, c4`` (multiplying
+    ``p``); ``c3 - c1, c1, c3, c3, L11 - L00`` and the drop flag (added to those products, to
+    ``x`` and to the drop count); the clip bounds ``L01 - L00`` and ``L11 - L10``. So the
+    numerators of ``1 - p'`` and ``p'`` sit over two copies of their denominator, and one
+    contiguous quotient writes both. The flag marks the dropped column (the last of ``B1``).
+    """
+    c1, c3, c2, c4 = _two_state_table(A, B1)[:, :4].T
+    (a00, a01), (a10, a11) = A.tolist()
+    l00, l01, l10, l11 = (
+        np.log(np.maximum(a * b, EPS))
+        for a, b in ((a00, B1[0]), (a01, B1[1]), (a10, B1[0]), (a11, B1[1]))
+    )
+    dropped = np.zeros_like(c1)
+    dropped[-1] = 1.0
+    return np.stack(
+        [c4 - c2, c2, c4, c4, c3 - c1, c1, c3, c3, l11 - l00, dropped, l01 - l00, l11 - l10]
+    )
+
+
+def _clip_ufunc() -> np.ufunc:
+    """numpy's ``clip`` ufunc itself: ``np.clip`` wraps it in about 2 us of Python per call."""
+    umath = getattr(getattr(np, "_core", None), "umath", None)  # numpy 2 renamed numpy.core
+    clip: np.ufunc = (umath or np.core.umath).clip
+    return clip
 
 
 def _x_cap(table: FloatArray) -> float:
@@ -327,38 +373,65 @@ class BatchDecoder:
         self._first_delta = _log(pi)[None, :] + _log(B1.T)
         self._can_fail = bool(np.any(A == 0.0) or np.any(B.max(axis=0) == 0.0))
         self._two = S == 2
-        if self._two:
-            table = _two_state_table(A, B1)  # rows 0..M-1 symbols, M missing, M+1 dropped
-            self._x_cap2 = _x_cap(table)
-            # Indexed by symbol + 2 with clipping: row 0 for < -1 (dropped), 1 for -1
-            # (missing), then the symbols, then >= M (dropped); column 8 flags dropped rows.
-            flags = np.zeros((M + 3, 1))
-            flags[[0, M + 2]] = 1.0
-            self._table2 = np.ascontiguousarray(
-                np.hstack([np.vstack([table[M + 1], table[M], table[:M], table[M + 1]]), flags])
-            )
-            # The same, transposed: a gather along axis 1 gives contiguous (2, N) pairs, on
-            # which numpy's loops run far faster than on strided (N, 2) columns.
-            self._table2_t = np.ascontiguousarray(self._table2.T)
-            self._x = np.zeros(self.n)
-            self._pair = np.empty((2, self.n))
-            self._g = np.empty((9, self.n))
-            self._above = np.empty(self.n, dtype=bool)
-            self._cap = np.array(self._x_cap2)
-            self._zero = np.array(0.0)
-            self._one = np.array(1.0)
+        self._shape = (self.n,)
+        # symbols + 2 into a fixed buffer (a full array of 2s: a 0-d one costs 0.4 us more).
+        self._shift_plan = (np.add, np.full(self.n, 2, dtype=np.int64), np.empty(self.n, np.int64))
+        self._fast_ok = False
         self._posterior_t = np.empty((S, self.n))  # (S, N) contiguous; exposed as (N, S)
+        self._states: StateArray = np.zeros(self.n, dtype=np.int64)
+        if self._two:
+            self._setup_two_state(A, B1)
         self._posterior = self._posterior_t.T
+        self._decoded = BatchDecoded(self._states, self._posterior)  # views, returned each step
         self._delta = np.zeros((self.n, S))
-        self._states = np.zeros(self.n, dtype=np.int64)
         self._fresh = np.ones(self.n, dtype=bool)
         self._any_fresh = True
+        self._fast_ready = False  # _fast_ok and no fresh rows
         self._steps = 0
-        self.n_dropped = 0
+        self._n_dropped = 0
         self._posterior[:] = pi
 
+    def _setup_two_state(self, A: FloatArray, B1: FloatArray) -> None:
+        """Tables, buffers and fixed views of the two-state paths (built once: a view costs as
+        much as a small numpy call)."""
+        M, n = self.n_symbols, self.n
+        table = _two_state_table(A, B1)  # rows 0..M-1 symbols, M missing, M+1 dropped
+        self._x_cap2 = _x_cap(table)
+        # Indexed by symbol + 2 with clipping: row 0 for < -1 (dropped), 1 for -1 (missing),
+        # then the symbols, then >= M (dropped).
+        order = [M + 1, M, *range(M), M + 1]
+        self._table2 = np.ascontiguousarray(table[order])
+        # The fast path: per column (symbol + 2) the constants of _fast_two_state_table, gathered
+        # along axis 1 into contiguous rows, on which numpy's loops run fastest.
+        self._fast_table = np.ascontiguousarray(_fast_two_state_table(A, B1)[:, order])
+        self._fast_g = np.empty((12, n))
+        # Rows: the numerators of p0 and p1 over two copies of their denominator, x, drops.
+        self._fast_q = np.zeros((6, n))
+        self._x = self._fast_q[4]
+        self._fast_dropped = self._fast_q[5]
+        # A sticky chain's max-product update is one clip (module docstring); others take the
+        # general two-state path.
+        self._fast_ok = bool(A[0, 0] > A[1, 0]) and not self._can_fail
+        self._above = np.zeros(n, dtype=bool)
+        self._states = self._above.view(np.int8)
+        g, q, post = self._fast_g, self._fast_q, self._posterior_t
+        # Everything the fast path touches, bound once: at ~1 us per call, attribute
+        # look-ups and keyword parsing are a measurable share of a frame.
+        self._plan = (
+            *self._shift_plan,
+            self._fast_table.take, g, np.multiply, np.divide, _clip_ufunc(), np.greater,
+            g[0:4], g[4:10], g[10], g[11], q, q[0:4], q[0:2], q[2:4], post, post[1], self._x,
+            np.zeros(n), self._above,
+        )
+
     @property
-    def states(self) -> IntArray:
+    def n_dropped(self) -> int:
+        """Symbols dropped so far (out of range, or impossible in every state)."""
+        fast = int(self._fast_dropped.sum()) if self._fast_ok else 0
+        return self._n_dropped + fast
+
+    @property
+    def states(self) -> StateArray:
         """Current Viterbi state per row (0 for rows not stepped yet)."""
         return self._states
 
@@ -372,6 +445,7 @@ class BatchDecoder:
         index = slice(None) if rows is None else np.asarray(rows, dtype=np.intp)
         self._fresh[index] = True
         self._any_fresh = True
+        self._fast_ready = False
         self._states[index] = 0
         self._delta[index] = 0.0
 
@@ -389,16 +463,27 @@ class BatchDecoder:
         BatchDecoded
             Views of the current states and posteriors (overwritten by the next step).
         """
-        shifted = np.add(symbols, 2)
-        if shifted.shape != (self.n,):
-            raise ConfigError(
-                f"step needs one symbol per row, shape ({self.n},), got {shifted.shape}"
-            )
-        if self._two and not self._any_fresh and not self._can_fail:
-            self._step_two_fast(shifted)
-            return BatchDecoded(self._states, self._posterior)
+        if self._fast_ready and getattr(symbols, "shape", None) == self._shape:
+            (add, twos, shifted, take, g, multiply, divide, clip, greater, multipliers, addends,
+             low, high, q, products, numerators, denominators, posterior, p1, x, zeros,
+             above) = self._plan
+            try:
+                add(symbols, twos, shifted)
+            except TypeError:  # not integers: _shift says what is wrong
+                pass
+            else:  # the two-state fast path, inlined: a method call costs a tenth of a frame
+                take(shifted, 1, g, "clip")  # the symbols' constants (_fast_two_state_table)
+                multiply(multipliers, p1, products)  # p times c4 - c2, c2, c4, c4
+                add(q, addends, q)  # numerators of p0', p1'; 2 x denominator; x + L11 - L00; drops
+                divide(numerators, denominators, posterior)  # p0', p1'
+                clip(x, low, high, x)  # x' (module docstring)
+                greater(x, zeros, above)  # the Viterbi state, seen through the int8 view
+                return self._decoded
+        shifted = self._shift(symbols)
+        if self._fast_ready:  # valid symbols that were not an int array of shape (N,)
+            return self.step(shifted - 2)
         rows = self._lut.take(shifted, mode="clip")
-        self.n_dropped += int(np.count_nonzero(rows > self.n_symbols))
+        self._n_dropped += int(np.count_nonzero(rows > self.n_symbols))
         if self._two:
             self._step_two(rows, shifted)
         else:
@@ -412,28 +497,18 @@ class BatchDecoder:
         self._steps += 1
         if self._steps % 64 == 0:  # keep delta near 0 for precision; argmax is unchanged
             self._delta -= self._delta.max(axis=1, keepdims=True)
-        return BatchDecoded(self._states, self._posterior)
+        return self._decoded
 
-    def _step_two_fast(self, shifted: npt.NDArray[np.integer[Any]]) -> None:
-        """Two states, every row started, no zero that could rule an observation out: the
-        whole update in a dozen array operations (see the module docstring)."""
-        g = self._g
-        self._table2_t.take(shifted, axis=1, mode="clip", out=g)
-        self.n_dropped += int(np.count_nonzero(g[8]))
-        post = self._posterior_t
-        p = post[1]
-        pair = self._pair
-        np.multiply(g[2:4], p, out=pair)
-        pair += g[0:2]
-        np.divide(pair[0], pair[1], out=p)
-        np.subtract(self._one, p, out=post[0])
-        x = self._x
-        np.add(g[6:8], x, out=pair)
-        np.maximum(pair, g[4:6], out=pair)
-        np.subtract(pair[0], pair[1], out=x)
-        np.minimum(x, self._cap, out=x)
-        np.greater(x, self._zero, out=self._above)
-        self._states[:] = self._above
+    def _shift(self, symbols: npt.ArrayLike) -> npt.NDArray[np.int64]:
+        """``symbols + 2`` (the table column), checked to be one integer per row."""
+        shifted = np.add(symbols, 2)
+        if shifted.shape != self._shape:
+            raise ConfigError(
+                f"step needs one symbol per row, shape ({self.n},), got {shifted.shape}"
+            )
+        if shifted.dtype.kind not in "iu":
+            raise ConfigError(f"step needs integer symbols, got {shifted.dtype} values")
+        return shifted.astype(np.int64, copy=False)
 
     def _step_two(self, rows: npt.NDArray[np.intp], shifted: npt.NDArray[np.integer[Any]]
                   ) -> None:
@@ -453,7 +528,7 @@ class BatchDecoder:
         if self._any_fresh:
             bad &= ~self._fresh
         if bad.any():
-            self.n_dropped += int(bad.sum())
+            self._n_dropped += int(bad.sum())
             m = self._table2[0]  # a dropped row: transition only
             pb = p[bad]
             num[bad] = m[0] + m[2] * pb
@@ -477,7 +552,7 @@ class BatchDecoder:
             if self._any_fresh:
                 bad &= ~self._fresh
             if bad.any():
-                self.n_dropped += int(bad.sum())
+                self._n_dropped += int(bad.sum())
                 rows[bad] = self.n_symbols + 1
                 missing = self._kernel[self.n_symbols + 1]
                 alpha[bad] = self._posterior[bad] @ missing
@@ -496,7 +571,7 @@ class BatchDecoder:
         total = alpha.sum(axis=1)
         bad = (total <= _IMPOSSIBLE) | ~np.isfinite(delta).any(axis=1)
         if bad.any():
-            self.n_dropped += int(bad.sum())
+            self._n_dropped += int(bad.sum())
             alpha[bad] = self._first_alpha[self.n_symbols + 1]
             delta[bad] = self._first_delta[self.n_symbols + 1]
             total = alpha.sum(axis=1)
@@ -505,3 +580,4 @@ class BatchDecoder:
         self._states[fresh] = delta.argmax(axis=1)
         self._fresh[:] = False
         self._any_fresh = False
+        self._fast_ready = self._fast_ok
