@@ -122,21 +122,40 @@ def test_repeated_timestamp_is_not_a_step() -> None:
 
 
 def test_the_in_place_step_equals_the_masked_step() -> None:
-    """Frames where every joint is sampled on one clock take the in-place step; it must give
-    exactly what the general (masked) step gives. Row 1 of ``masked`` is never measured, which
-    keeps that filter on the masked step throughout."""
+    """Frames where every measured joint was measured at the previous frame take the in-place
+    step; it must give exactly what the general (masked) step gives, with and without
+    joints missing. ``general`` is forced onto the general step throughout."""
     rng = np.random.default_rng(5)
-    synced, masked = OneEuroFilter(4, capacity=3), OneEuroFilter(4, capacity=3)
-    for k in range(80):
-        sample = rng.normal(0.0, 0.5, size=(2, 4, 3)) + k * 0.02
-        if k in (30, 31):
-            sample[0, 2] = np.nan  # a dropout sends both filters through the masked step
-        t = k / 30.0 + (0.6 if k >= 50 else 0.0)  # a gap past reinit_after_s restarts all
-        synced.update(sample, t)
-        padded = np.concatenate([sample[:1], np.full((1, 4, 3), np.nan), sample[1:]])
-        masked.update(padded, t)
-        assert synced.all_valid == (k not in (30, 31))
+    synced, general = OneEuroFilter(4, capacity=3), OneEuroFilter(4, capacity=3)
+    general._step_synced = (  # type: ignore[method-assign]
+        lambda meas, v, valid, t, dt: general._step_masked(meas, v, valid, t)
+    )
+    for k in range(90):
+        sample = rng.normal(0.0, 0.5, size=(3, 4, 3)) + k * 0.02
+        sample[2, 3] = np.nan  # a joint never seen
+        if 20 <= k < 40:
+            sample[0, 1] = np.nan  # a joint lost for a while (held), then back
+        if k % 7 == 0:
+            sample[1] = np.nan  # a person missing a frame now and then
+        t = k / 30.0 + (0.6 if k >= 60 else 0.0)  # a gap past reinit_after_s restarts all
+        for filt in (synced, general):
+            filt.update(sample, t)
         for name in ("position", "velocity", "speed", "raw", "last_t"):
-            ours, theirs = getattr(synced, name)[:2], getattr(masked, name)[[0, 2]]
-            np.testing.assert_array_equal(ours, theirs, err_msg=f"{name} at frame {k}")
-    assert synced.speed.max() > 0.1
+            np.testing.assert_array_equal(getattr(synced, name), getattr(general, name),
+                                          err_msg=f"{name} at frame {k}")
+    assert synced.speed[:2].max() > 0.1 and np.isnan(synced.position[2, 3]).all()
+
+
+def test_the_in_place_step_without_gaps_equals_the_masked_step() -> None:
+    rng = np.random.default_rng(6)
+    synced, general = OneEuroFilter(4, capacity=2), OneEuroFilter(4, capacity=2)
+    general._step_synced = (  # type: ignore[method-assign]
+        lambda meas, v, valid, t, dt: general._step_masked(meas, v, valid, t)
+    )
+    for k in range(40):
+        sample = rng.normal(0.0, 0.5, size=(2, 4, 3)) + k * 0.05
+        for filt in (synced, general):
+            filt.update(sample, k / 30.0)
+        assert synced.all_valid
+        np.testing.assert_array_equal(synced.position, general.position)
+        np.testing.assert_array_equal(synced.velocity, general.velocity)

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -38,6 +39,7 @@ _MIN_DT_S = 1e-4
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
+_Scalar = TypeVar("_Scalar", bound=np.generic)
 
 
 @dataclass(frozen=True, slots=True)
@@ -99,6 +101,12 @@ class OneEuroFilter:
     (:meth:`move_row`) as people come and go. A NaN measurement leaves that point's state as it
     was (the last estimate is held), so a dropped joint never poisons the estimate.
 
+    Two steps compute the same recursion. In the common frame every point measured now was
+    also measured at the previous frame, so the time step is one number and the update runs in
+    place, unmasked where every point is measured, masked by the measured points otherwise
+    (:meth:`_step_synced`). A frame where some point restarts, returns after missing frames or
+    was never seen takes the general step with a time step per point (:meth:`_step_masked`).
+
     Parameters
     ----------
     n_points
@@ -134,7 +142,8 @@ class OneEuroFilter:
         overstate the speed of a steady motion)."""
         self.all_valid = False
         """Whether every point of the last update took a valid sample."""
-        self._synced_rows = 0
+        self._synced = np.zeros((0, n_points), dtype=bool)
+        """The points whose last sample was taken at :attr:`_synced_t` (the last update)."""
         self._synced_t = -math.inf
         self._views: _Views | None = None
         self.resize(max(capacity, 1))
@@ -146,21 +155,19 @@ class OneEuroFilter:
 
     def resize(self, capacity: int) -> None:
         """Grow (or shrink) to ``capacity`` rows; new rows start empty."""
-        old = self.capacity
-        keep = min(old, capacity)
-        position = np.full((capacity, self.n_points, 3), np.nan)
-        velocity = np.zeros((capacity, self.n_points, 3))
-        last_t = np.full((capacity, self.n_points), -np.inf)
-        raw = np.zeros((capacity, self.n_points, 3))
-        speed = np.zeros((capacity, self.n_points))
-        speed[:keep] = self.speed[:keep]
-        self.speed = speed
-        position[:keep] = self.position[:keep]
-        velocity[:keep] = self.velocity[:keep]
-        last_t[:keep] = self.last_t[:keep]
-        raw[:keep] = self.raw[:keep]
-        self.position, self.velocity, self.last_t, self.raw = position, velocity, last_t, raw
-        self._synced_rows = min(self._synced_rows, keep)
+        keep = min(self.capacity, capacity)
+
+        def grown(old: npt.NDArray[_Scalar], fill: float | bool) -> npt.NDArray[_Scalar]:
+            new = np.full((capacity, *old.shape[1:]), fill, dtype=old.dtype)
+            new[:keep] = old[:keep]
+            return new
+
+        self.position = grown(self.position, np.nan)
+        self.velocity = grown(self.velocity, 0.0)
+        self.last_t = grown(self.last_t, -np.inf)
+        self.raw = grown(self.raw, 0.0)
+        self.speed = grown(self.speed, 0.0)
+        self._synced = grown(self._synced, False)
         self._views = None
 
     def reset_row(self, row: int) -> None:
@@ -170,17 +177,13 @@ class OneEuroFilter:
         self.last_t[row] = -np.inf
         self.raw[row] = 0.0
         self.speed[row] = 0.0
-        self._synced_rows = min(self._synced_rows, row)
+        self._synced[row] = False
 
     def move_row(self, src: int, dst: int) -> None:
         """Copy row ``src`` into row ``dst`` (compaction after a person leaves)."""
-        self.position[dst] = self.position[src]
-        self.velocity[dst] = self.velocity[src]
-        self.last_t[dst] = self.last_t[src]
-        self.raw[dst] = self.raw[src]
-        self.speed[dst] = self.speed[src]
-        if src >= self._synced_rows:
-            self._synced_rows = min(self._synced_rows, dst)
+        for state in (self.position, self.velocity, self.last_t, self.raw, self.speed,
+                      self._synced):
+            state[dst] = state[src]
 
     def update(self, measured: FloatArray, t: float, rows: int | None = None) -> BoolArray:
         """Filter one frame of measurements taken at time ``t``.
@@ -201,18 +204,22 @@ class OneEuroFilter:
         """
         n = measured.shape[0] if rows is None else rows
         meas = measured[:n]
-        views = self._views_of(n)
+        v = self._views_of(n)
+        finite = np.isfinite(meas, out=v.finite)
+        self.all_valid = np.count_nonzero(finite) == finite.size
+        if self.all_valid:
+            valid = np.ones((n, self.n_points), dtype=bool)
+        else:
+            valid = np.logical_and.reduce(finite, axis=-1)
         dt = t - self._synced_t
-        if (
-            self._synced_rows >= n
-            and 0.0 < dt <= self.config.reinit_after_s
-            and np.count_nonzero(np.isfinite(meas, out=views.finite)) == views.finite.size
-        ):
-            self._step_synced(meas, views, t, dt)
-            self.all_valid = True
-            return np.ones((n, self.n_points), dtype=bool)
-        valid = self._step_masked(meas, views, t)
-        self.all_valid = self._synced_rows == n
+        # Every point measured now was measured at the last update, dt ago (points not
+        # measured now are held, whenever they were last seen).
+        if 0.0 < dt <= self.config.reinit_after_s and not np.count_nonzero(valid > v.synced):
+            self._step_synced(meas, v, valid, t, dt)
+        else:
+            self._step_masked(meas, v, valid, t)
+        np.copyto(v.synced, valid)
+        self._synced_t = t
         return valid
 
     def _views_of(self, n: int) -> _Views:
@@ -220,26 +227,29 @@ class OneEuroFilter:
         views = self._views
         if views is None or views.n != n:
             views = self._views = _Views(self, n)
+            self._synced[n:] = False  # rows past n are not updated from now on
         return views
 
-    def _step_synced(self, meas: FloatArray, v: _Views, t: float, dt: float) -> None:
-        """Every point valid and last sampled at the same time, ``dt = t - last`` ago, in
-        (0, reinit_after_s].
+    def _step_synced(
+        self, meas: FloatArray, v: _Views, valid: BoolArray, t: float, dt: float
+    ) -> None:
+        """The frame where every measured point was last measured ``dt`` ago, 0 < dt <= reinit.
 
-        The common frame: the time step is one number, so the arithmetic of
-        :meth:`_step_masked` runs without masks, in place, with the same operations in the
-        same order (the results are identical).
+        The time step is one number, so :meth:`_step_masked`'s arithmetic runs in place, with
+        the same operations in the same order (the results are identical); where some points
+        are not measured, each operation is masked to the measured ones (``where=``).
         """
         dt_c = max(dt, _MIN_DT_S)
         k_d = self._two_pi_d_cutoff * dt_c
         gain_d = k_d / (1.0 + k_d)
         tmp, dx, x = v.tmp, v.dx, v.x
+        where: BoolArray | bool = True if self.all_valid else valid[..., None]
         # dx += gain_d * ((meas - raw) / dt - dx): velocity from consecutive raw samples.
-        np.subtract(meas, v.raw, out=tmp)
-        np.divide(tmp, dt_c, out=tmp)
-        np.subtract(tmp, dx, out=tmp)
-        np.multiply(tmp, gain_d, out=tmp)
-        np.add(dx, tmp, out=dx)
+        np.subtract(meas, v.raw, out=tmp, where=where)
+        np.divide(tmp, dt_c, out=tmp, where=where)
+        np.subtract(tmp, dx, out=tmp, where=where)
+        np.multiply(tmp, gain_d, out=tmp, where=where)
+        np.add(dx, tmp, out=dx, where=where)
         speed = v.speed
         np.einsum("ijk,ijk->ij", dx, dx, out=speed)
         np.sqrt(speed, out=speed)
@@ -250,18 +260,19 @@ class OneEuroFilter:
         np.multiply(gain, dt_c, out=gain)
         np.add(gain, 1.0, out=v.gain_den)
         np.divide(gain, v.gain_den, out=gain)
-        np.subtract(meas, x, out=tmp)
-        np.multiply(tmp, v.gain3, out=tmp)
-        np.add(x, tmp, out=x)
-        v.raw[...] = meas
-        v.last.fill(t)
-        self._synced_rows, self._synced_t = v.n, t
+        np.subtract(meas, x, out=tmp, where=where)
+        np.multiply(tmp, v.gain3, out=tmp, where=where)
+        np.add(x, tmp, out=x, where=where)
+        np.copyto(v.raw, meas, where=where)
+        if self.all_valid:
+            v.last.fill(t)
+        else:
+            np.copyto(v.last, t, where=valid)
 
-    def _step_masked(self, meas: FloatArray, v: _Views, t: float) -> BoolArray:
+    def _step_masked(self, meas: FloatArray, v: _Views, valid: BoolArray, t: float) -> None:
         """The general frame: points missing, restarting, or sampled at different times."""
         cfg = self.config
         x, dx, last, raw = v.x, v.dx, v.last, v.raw
-        valid = np.isfinite(meas).all(axis=-1)
         dt = t - last
         recent = dt <= cfg.reinit_after_s
         fresh = valid & ~recent
@@ -287,24 +298,19 @@ class OneEuroFilter:
         x += gain * (np.where(step3, meas, x) - x)
         np.copyto(raw, meas, where=valid[..., None])
         np.copyto(last, t, where=valid)
-        n = valid.shape[0]
-        if np.count_nonzero(valid) == valid.size:
-            self._synced_rows, self._synced_t = n, t
-        else:
-            self._synced_rows = 0
-        return valid
 
 
 class _Views:
     """Views of a filter's first ``n`` rows plus scratch arrays, for the in-place step."""
 
     __slots__ = ("dx", "finite", "gain", "gain3", "gain_den", "last", "n", "raw", "speed",
-                 "tmp", "x")
+                 "synced", "tmp", "x")
 
     def __init__(self, filt: OneEuroFilter, n: int) -> None:
         self.n = n
         self.x, self.dx = filt.position[:n], filt.velocity[:n]
         self.raw, self.last, self.speed = filt.raw[:n], filt.last_t[:n], filt.speed[:n]
+        self.synced = filt._synced[:n]
         self.tmp = np.empty((n, filt.n_points, 3))
         self.finite = np.empty((n, filt.n_points, 3), dtype=bool)
         self.gain = np.empty((n, filt.n_points))
