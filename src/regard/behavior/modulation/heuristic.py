@@ -12,10 +12,25 @@ modes), so it needs no training:
 ``deadband = 1`` keeps whenever the score is in the band; smaller values steer towards the
 midpoint G* (eq. (2)). Which dimensions move is configurable; ``bench/gcrl.py`` tunes both on the
 training population.
+
+One 3-s DGEI score is a noisy reading, and a change of levels draws a novelty response that
+fades over seconds, so a rule that answers every score oscillates. Three options make it
+patient, the way a careful operator would be (all off by default, the plain rule above):
+
+- ``smoothing = k`` compares the mean of the last ``k`` scores since the levels last changed;
+- ``wait = w`` holds the levels for ``w`` steps after each change before judging again;
+- ``stepwise = (2, 3, 1, 0)`` moves one dimension per step, the first in that order that can
+  still move the wanted way (fine steps near the band), unless the score is more than ``far``
+  points from G*, where the whole ``up``/``down`` delta applies.
+
+The rule remembers its own last scores and changes (:meth:`HeuristicPolicy.reset` forgets
+them), so it works in every observation mode; it reads the levels from the ``"rich"`` and
+``"history"`` observations to know which dimension can still move.
 """
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
@@ -23,7 +38,7 @@ from typing import Any, ClassVar
 import numpy as np
 import numpy.typing as npt
 
-from regard.behavior.modulation.actions import KEEP, delta_to_action
+from regard.behavior.modulation.actions import KEEP, LEVEL_HIGH, LEVEL_LOW, delta_to_action
 from regard.behavior.modulation.goals import Goal, GoalBands
 from regard.behavior.modulation.policy import Observation, write_policy_file
 from regard.config import from_mapping, to_mapping
@@ -44,12 +59,34 @@ class HeuristicConfig:
     """Half-width of the keep zone around G*, as a fraction of the band's half-width, 0-1."""
     bands: GoalBands = field(default_factory=GoalBands)
     """The goal bands the rule steers into."""
+    smoothing: int = 1
+    """Scores averaged (the last ones since the levels last changed, at most this many), >= 1."""
+    wait: int = 0
+    """Steps the levels are held after a change before the rule judges again, >= 0."""
+    stepwise: tuple[int, ...] = ()
+    """Dimensions (0 head, 1 navigation, 2 gesture, 3 volume) moved one per step, in order of
+    preference; empty: the whole ``up``/``down`` delta every step."""
+    far: float = 30.0
+    """With ``stepwise``: beyond this many points from G* the whole delta applies, 0-100."""
 
     def __post_init__(self) -> None:
         delta_to_action(self.up)  # raises ConfigError naming the bad delta
         delta_to_action(self.down)
         if not 0.0 <= self.deadband <= 1.0:
             raise ConfigError(f"HeuristicConfig.deadband={self.deadband} is outside 0..1")
+        if self.smoothing < 1 or self.wait < 0:
+            raise ConfigError(
+                f"HeuristicConfig.smoothing={self.smoothing} must be >= 1 and "
+                f"wait={self.wait} >= 0"
+            )
+        if len(set(self.stepwise)) != len(self.stepwise) or not all(
+            0 <= d <= 3 for d in self.stepwise
+        ):
+            raise ConfigError(
+                f"HeuristicConfig.stepwise={self.stepwise} must list distinct dimensions 0..3"
+            )
+        if not 0.0 <= self.far <= 100.0:
+            raise ConfigError(f"HeuristicConfig.far={self.far} is outside 0..100")
 
 
 class HeuristicPolicy:
@@ -61,22 +98,50 @@ class HeuristicPolicy:
         self.config = HeuristicConfig() if config is None else config
         self._up = delta_to_action(self.config.up)
         self._down = delta_to_action(self.config.down)
+        self._scores: deque[float] = deque(maxlen=self.config.smoothing)
+        self._since_change = self.config.wait  # the first step may act at once
 
     def act(self, observation: Observation) -> int:
-        """Up below the keep zone, down above it, keep inside."""
+        """Up below the keep zone, down above it, keep inside (module docstring)."""
         goal = Goal(int(np.argmax(observation["desired_goal"][: len(Goal)])))
-        score = float(observation["achieved_goal"][len(Goal) + 1]) * 100.0
-        t_min, t_max = self.config.bands.band(goal)
+        self._scores.append(float(observation["achieved_goal"][len(Goal) + 1]) * 100.0)
+        action = self._decide(goal, observation["observation"])
+        if action == KEEP:
+            self._since_change += 1
+        else:
+            self._since_change = 0
+            self._scores.clear()  # the next scores answer the new levels
+        return action
+
+    def _decide(self, goal: Goal, features: npt.NDArray[np.float32]) -> int:
+        config = self.config
+        if self._since_change < config.wait:
+            return KEEP
+        score = sum(self._scores) / len(self._scores)
+        t_min, t_max = config.bands.band(goal)
         centre = (t_min + t_max) / 2.0
-        half = self.config.deadband * (t_max - t_min) / 2.0
-        if score < centre - half:
-            return self._up
-        if score > centre + half:
-            return self._down
+        half = config.deadband * (t_max - t_min) / 2.0
+        if centre - half <= score <= centre + half:
+            return KEEP
+        sign = 1 if score < centre else -1
+        if not config.stepwise or abs(score - centre) > config.far:
+            return self._up if sign > 0 else self._down
+        levels = _levels(features)
+        for dimension in config.stepwise:
+            if levels is None or (
+                levels[dimension] < LEVEL_HIGH[dimension]
+                if sign > 0
+                else levels[dimension] > LEVEL_LOW[dimension]
+            ):
+                delta = [0, 0, 0, 0]
+                delta[dimension] = sign
+                return delta_to_action(tuple(delta))
         return KEEP
 
     def reset(self) -> None:
-        """Stateless: nothing to forget."""
+        """Forget the remembered scores and changes (a new session)."""
+        self._scores.clear()
+        self._since_change = self.config.wait
 
     def save(self, path: str | Path) -> Path:
         """Write the rules to a policy file."""
@@ -88,3 +153,15 @@ class HeuristicPolicy:
     ) -> HeuristicPolicy:
         """Rebuild from a policy file's content."""
         return cls(from_mapping(HeuristicConfig, meta["config"], source="heuristic policy"))
+
+
+def _levels(features: npt.NDArray[np.float32]) -> tuple[int, ...] | None:
+    """The levels in a ``"rich"`` or ``"history"`` observation (scaled to [0, 1] there), else
+    ``None`` (the ``"paper"`` observation does not carry them)."""
+    if len(features) < len(Goal) + 4:
+        return None
+    scaled = features[len(Goal) : len(Goal) + 4]
+    return tuple(
+        int(lo) + round(float(v) * int(hi - lo))
+        for v, lo, hi in zip(scaled, LEVEL_LOW, LEVEL_HIGH, strict=True)
+    )
