@@ -207,18 +207,25 @@ class OneEuroFilter:
         v = self._views_of(n)
         finite = np.isfinite(meas, out=v.finite)
         self.all_valid = np.count_nonzero(finite) == finite.size
+        synced = v.synced
         if self.all_valid:
             valid = np.ones((n, self.n_points), dtype=bool)
+            # Every point measured now was measured at the last update too.
+            in_step = np.count_nonzero(synced) == synced.size
         else:
             valid = np.logical_and.reduce(finite, axis=-1)
+            # Every point measured now was measured at the last update too (the points not
+            # measured now are held, whenever they were last seen).
+            in_step = not np.count_nonzero(valid > synced)
         dt = t - self._synced_t
-        # Every point measured now was measured at the last update, dt ago (points not
-        # measured now are held, whenever they were last seen).
-        if 0.0 < dt <= self.config.reinit_after_s and not np.count_nonzero(valid > v.synced):
+        if in_step and 0.0 < dt <= self.config.reinit_after_s:
             self._step_synced(meas, v, valid, t, dt)
         else:
             self._step_masked(meas, v, valid, t)
-        np.copyto(v.synced, valid)
+        if self.all_valid:
+            synced.fill(True)
+        else:
+            np.copyto(synced, valid)
         self._synced_t = t
         return valid
 
@@ -276,12 +283,14 @@ class OneEuroFilter:
         dt = t - last
         recent = dt <= cfg.reinit_after_s
         fresh = valid & ~recent
-        if fresh.any():
+        if np.count_nonzero(fresh):
             fresh3 = fresh[..., None]
             np.copyto(x, meas, where=fresh3)
             np.copyto(raw, meas, where=fresh3)
             np.copyto(dx, 0.0, where=fresh3)
-        step = valid & recent & (dt > 0.0)
+        step = valid & recent
+        if t <= self._synced_t:  # a repeated time: the points sampled then do not step
+            step &= dt > 0.0
         # Masked arithmetic instead of gathers: points that do not step get a zero gain, and
         # their inputs are replaced so that no NaN or infinity enters (alpha = k / (1 + k)
         # with k = 2 pi fc dt is eq. 4 of Casiez et al. rearranged).

@@ -178,7 +178,8 @@ class Ingest:
         measured = self._measured[:n]
         measured[...] = np.nan
         if rows:
-            tracked = np.stack(positions).take(TRACKED_INDEX, axis=1)
+            stacked = np.concatenate(positions).reshape(len(rows), len(JOINTS), 3)
+            tracked = stacked.take(TRACKED_INDEX, axis=1)
             self._clean(tracked)
             # A later duplicate of an id overwrites the earlier one: the last one wins.
             measured[rows] = tracked
