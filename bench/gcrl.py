@@ -16,7 +16,9 @@ Figures:
    (rich observation, HER, ``regard train`` default run); GCRL variants trained here on a small
    budget (paper/rich observation, with/without HER); separate tabular Q-learning per goal
    (000's prior work [11]); the rule-based heuristic, tuned here by grid search on population
-   0; random actions (the baseline of the ratios).
+   0, plain (which dimensions move, deadband) and patient (smoothing, waiting, one dimension per
+   step: :mod:`regard.behavior.modulation.heuristic`); random actions (the baseline of the
+   ratios).
 4. Personalisation: the shipped policy fine-tuned online on held-out people, steps and simulated
    minutes until 80 % mean time-in-band, against 000's 7.5 h of online training.
 
@@ -123,9 +125,14 @@ def bench_training(steps: int, config: TrainConfig) -> None:
     print(f"   on GazeModulationEnv               {ours:8.0f} steps/s  ratio {ours / theirs:.2f}")
 
 
+def _train_mean(policy: HeuristicPolicy, config: TrainConfig, sessions: int) -> float:
+    people = SampledParticipant(ParticipantPopulation(TRAIN_POPULATION), 200)
+    tib = evaluate_time_in_band(policy, people, config, sessions=sessions, seed=11)
+    return float(np.mean(list(tib.values())))
+
+
 def tune_heuristic(config: TrainConfig, sessions: int) -> tuple[HeuristicPolicy, float]:
     """Grid search on the training population: which dimensions move, and the deadband."""
-    people = SampledParticipant(ParticipantPopulation(TRAIN_POPULATION), 200)
     best: tuple[float, HeuristicPolicy] | None = None
     for mask in itertools.product((0, 1), repeat=4):
         if not any(mask):
@@ -136,10 +143,28 @@ def tune_heuristic(config: TrainConfig, sessions: int) -> tuple[HeuristicPolicy,
             policy = HeuristicPolicy(
                 HeuristicConfig(up=up, down=down, deadband=deadband)  # type: ignore[arg-type]
             )
-            tib = evaluate_time_in_band(policy, people, config, sessions=sessions, seed=11)
-            mean = float(np.mean(list(tib.values())))
+            mean = _train_mean(policy, config, sessions)
             if best is None or mean > best[0]:
                 best = (mean, policy)
+    assert best is not None
+    return best[1], best[0]
+
+
+def tune_patient_heuristic(config: TrainConfig, sessions: int) -> tuple[HeuristicPolicy, float]:
+    """Grid search of the patient options (smoothing, wait, one dimension per step, deadband)
+    on the training population, every dimension moving far from the band."""
+    best: tuple[float, HeuristicPolicy] | None = None
+    orders = ((), (2, 3, 1, 0), (3, 2, 1, 0))
+    for smoothing, wait, stepwise, deadband in itertools.product(
+        (1, 3), (0, 1), orders, (1.0, 0.6, 0.3)
+    ):
+        rules = HeuristicConfig(
+            smoothing=smoothing, wait=wait, stepwise=stepwise, deadband=deadband
+        )
+        policy = HeuristicPolicy(rules)
+        mean = _train_mean(policy, config, sessions)
+        if best is None or mean > best[0]:
+            best = (mean, policy)
     assert best is not None
     return best[1], best[0]
 
@@ -167,7 +192,8 @@ def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
         f"{meta.get('seed', '?')}"
     )
     train_people = SampledParticipant(ParticipantPopulation(TRAIN_POPULATION), 200)
-    for observation, her in (("rich", True), ("rich", False), ("paper", True), ("paper", False)):
+    variants = (("history", True), ("rich", True), ("rich", False), ("paper", True), ("paper", False))
+    for observation, her in variants:
         variant = dataclasses.replace(
             config,
             steps=args.variant_steps,
@@ -200,8 +226,16 @@ def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
         f"heuristic tuned on population 0: up {c.up} down {c.down} deadband {c.deadband} "
         f"(training-population mean {train_score:.2f})"
     )
+    patient, patient_score = tune_patient_heuristic(config, args.tune_sessions)
+    c = patient.config
+    notes.append(
+        f"patient heuristic tuned on population 0: smoothing {c.smoothing} wait {c.wait} "
+        f"stepwise {c.stepwise} deadband {c.deadband} (training-population mean "
+        f"{patient_score:.2f})"
+    )
     policies.append(("heuristic, default rules", HeuristicPolicy()))
     policies.append(("heuristic, tuned", heuristic))
+    policies.append(("heuristic, patient, tuned", patient))
     policies.append(("random (baseline)", RandomPolicy(seed=0)))
 
     results: list[tuple[str, dict[Goal, float], dict[Goal, float]]] = []
