@@ -192,7 +192,9 @@ def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
         f"{meta.get('seed', '?')}"
     )
     train_people = SampledParticipant(ParticipantPopulation(TRAIN_POPULATION), 200)
-    variants = (("history", True), ("rich", True), ("rich", False), ("paper", True), ("paper", False))
+    variants = (
+        ("history", True), ("rich", True), ("rich", False), ("paper", True), ("paper", False)
+    )
     for observation, her in variants:
         variant = dataclasses.replace(
             config,
