@@ -14,11 +14,11 @@ Figures:
    trained on population 0): 60-s episodes from random levels, the first 20 s not scored, and
    Experiment 02 (1 min inactive, 3 min of the mode, n = 30). Policies: the shipped GCRL
    (rich observation, HER, ``regard train`` default run); GCRL variants trained here on a small
-   budget (paper/rich observation, with/without HER); separate tabular Q-learning per goal
-   (000's prior work [11]); the rule-based heuristic, tuned here by grid search on population
-   0, plain (which dimensions move, deadband) and patient (smoothing, waiting, one dimension per
-   step: :mod:`regard.behavior.modulation.heuristic`); random actions (the baseline of the
-   ratios).
+   budget (history observation with HER; rich and paper, with and without HER); separate
+   tabular Q-learning per goal (000's prior work [11]); the rule-based heuristic, tuned here
+   by grid search on population 0, plain (which dimensions move, deadband) and patient
+   (smoothing, waiting, one dimension per step: :mod:`regard.behavior.modulation.heuristic`);
+   random actions (the baseline of the ratios).
 4. Personalisation: the shipped policy fine-tuned online on held-out people, steps and simulated
    minutes until 80 % mean time-in-band, against 000's 7.5 h of online training.
 
