@@ -34,7 +34,8 @@ much as a second call). The max-product update is piecewise linear in ``x`` with
 clip: ``x' = clip(x + L11 - L00, L01 - L00, L11 - L10)``. Zero probabilities are raised to
 ``EPS = 1e-100`` in those constants, which keeps ``x`` finite (within about 230 of 0) without a
 cap: a path through a raised zero is ``1e-100`` times less likely than the worst path through
-the published probabilities (at least ``1e-2`` per frame), so no decision changes. Per frame
+nonzero probabilities (at least ``1e-2`` per frame in 002's model), so no decision changes for
+any model whose nonzero ``A_ij B_j(k)`` are far above ``EPS``. Per frame
 that is one shift, one gather and six arithmetic calls for both recursions and the drop count
 together (the fast path of :meth:`BatchDecoder.step`).
 """
