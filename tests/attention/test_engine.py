@@ -302,3 +302,28 @@ def test_a_misbehaving_extra_term_cannot_break_the_bounds() -> None:
                            for p, y in (("a", 0.0), ("b", 1.0), ("c", -1.0))], 0.0)
     assert frame["a"].phi == 0.0 and frame["b"].phi == 0.0
     assert frame["c"].phi == engine.phi_max
+
+
+def test_remembered_layout_gives_what_the_general_path_gives() -> None:
+    """While the same people come in the same order, the engine reuses the last frame's row
+    layout; after a guest leaves, rows are no longer in observation order (the last row moves
+    into the hole). Every frame must equal that of an engine that always takes the general
+    path."""
+    rng = np.random.default_rng(11)
+    people = [ScriptedPerson(f"p{i}", (1.0 + 0.5 * i, 0.4 * i - 1.0), (2.0, 0.0),
+                             leave_s=0.6 if i == 1 else 1e6, wave_from_s=0.0,
+                             wave_to_s=1e6 if i % 2 else 0.0) for i in range(6)]
+    config = AttentionConfig(guestbase=GuestbaseConfig(forget_after_s=0.2))
+    fast, general = AttentionEngine(config=config), AttentionEngine(config=config)
+    general._ingest._remember = lambda *args: None  # type: ignore[method-assign]
+    for k in range(60):
+        t = k / 30.0
+        obs = observe_all(people, t, rng, noise_m=0.01, dropout=0.2 if k < 10 else 0.0)
+        a, b = fast.update(obs, t, "p3"), general.update(obs, t, "p3")
+        assert a.ids == b.ids
+        for name in ("phi", "theta", "present", "distance_m", "raised", "waving", "speeds",
+                     "face"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    assert fast.guestbase.ids != sorted(fast.guestbase.ids)  # rows were permuted
+    assert fast._ingest._layout is not None and fast._ingest._layout.order is not None
+    assert fast.stats == general.stats

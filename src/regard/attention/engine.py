@@ -100,7 +100,7 @@ class AttentionEngine:
         self.guestbase.attach(self._features.filter)
         self.guestbase.attach(self._features.waves)
         self.stats = AttentionStats()
-        self._ingest = Ingest(self.guestbase, self.config, self.stats)
+        self._ingest = Ingest(self.guestbase, self.config)
         self._t_prev: float | None = None
         self.latest: AttentionFrame | None = None
         """The frame of the last update."""
@@ -117,7 +117,7 @@ class AttentionEngine:
         self._features.reset()
         self._t_prev = None
         self.stats = AttentionStats()
-        self._ingest.reset(self.stats)
+        self._ingest.reset()
         self.latest = None
 
     def update(
@@ -147,7 +147,7 @@ class AttentionEngine:
         t, dt = self._advance_time(t)
         gb = self.guestbase
         gb.expire(t)
-        ingested = self._ingest(observations, t)
+        ingested = self._ingest(observations, t, self.stats)
         n = len(gb)
         if n == 0:  # an empty room: nothing to score, only time passes
             self._features.normaliser.observe(math.nan, math.nan, t)

@@ -78,13 +78,10 @@ class Ingest:
         Where people are registered; the measured array follows its rows and capacity.
     config
         ``max_range_m`` and ``camera`` are read.
-    stats
-        Where dropped samples are counted (the engine's; replaced by :meth:`reset`).
     """
 
-    def __init__(self, guestbase: Guestbase, config: AttentionConfig, stats: AttentionStats):
+    def __init__(self, guestbase: Guestbase, config: AttentionConfig) -> None:
         self.guestbase = guestbase
-        self.stats = stats
         self._limit = config.max_range_m
         cam = config.camera
         self._cam_r = cam.matrix.T if cam.enabled else None
@@ -92,12 +89,13 @@ class Ingest:
         self._measured = np.full((0, len(TRACKED_JOINTS), 3), np.nan)
         self._layout: _Layout | None = None
 
-    def reset(self, stats: AttentionStats) -> None:
-        """Forget the remembered layout and count into ``stats`` from now on."""
+    def reset(self) -> None:
+        """Forget the remembered layout."""
         self._layout = None
-        self.stats = stats
 
-    def __call__(self, observations: Sequence[PersonObservation], t: float) -> Ingested:
+    def __call__(
+        self, observations: Sequence[PersonObservation], t: float, stats: AttentionStats
+    ) -> Ingested:
         """Register the people of the frame at ``t`` and lay out their joints.
 
         Parameters
@@ -106,6 +104,8 @@ class Ingest:
             The people seen in this frame (possibly none).
         t
             Time of the frame, s.
+        stats
+            Where the observations and the dropped samples are counted.
 
         Returns
         -------
@@ -117,15 +117,19 @@ class Ingest:
         if layout is not None and layout.version == gb.version:
             ids = [obs.person_id for obs in observations]
             if ids == layout.ids:
-                ingested = self._known(observations, layout, t)
+                ingested = self._known(observations, layout, t, stats)
                 if ingested is not None:
                     return ingested
-        return self._general(observations, t)
+        return self._general(observations, t, stats)
 
     # -- the frame of the same people as the last one --------------------------------------
 
     def _known(
-        self, observations: Sequence[PersonObservation], layout: _Layout, t: float
+        self,
+        observations: Sequence[PersonObservation],
+        layout: _Layout,
+        t: float,
+        stats: AttentionStats,
     ) -> Ingested | None:
         """The same people in the same order as the frame that made ``layout``; ``None`` if
         somebody has no skeleton (the general path handles that)."""
@@ -138,16 +142,18 @@ class Ingest:
         gb.observation[:] = by_row
         gb.skeleton[:] = skeletons
         gb.last_seen[:n] = t
-        self.stats.observations += n
+        stats.observations += n
         measured = self._measured[:n]
         stacked = np.concatenate([s.positions for s in skeletons if s is not None])
         stacked.reshape(n, len(JOINTS), 3).take(TRACKED_INDEX, axis=1, out=measured)
-        self._clean(measured)
+        self._clean(measured, stats)
         return Ingested(measured, None, True)
 
     # -- any frame ---------------------------------------------------------------------------
 
-    def _general(self, observations: Sequence[PersonObservation], t: float) -> Ingested:
+    def _general(
+        self, observations: Sequence[PersonObservation], t: float, stats: AttentionStats
+    ) -> Ingested:
         """Any frame: newcomers, duplicates, missing skeletons, guests out of view."""
         gb = self.guestbase
         get_row = gb.get_row
@@ -166,7 +172,6 @@ class Ingest:
                 gb.skeleton[row] = skeleton
                 rows.append(row)
                 positions.append(skeleton.positions)
-        stats = self.stats
         stats.observations += len(observed)
         stats.without_skeleton += len(observed) - len(rows)
         stats.duplicate_ids += len(observed) - len(set(observed))
@@ -180,7 +185,7 @@ class Ingest:
         if rows:
             stacked = np.concatenate(positions).reshape(len(rows), len(JOINTS), 3)
             tracked = stacked.take(TRACKED_INDEX, axis=1)
-            self._clean(tracked)
+            self._clean(tracked, stats)
             # A later duplicate of an id overwrites the earlier one: the last one wins.
             measured[rows] = tracked
         self._remember(observations, observed, n)
@@ -203,14 +208,14 @@ class Ingest:
             order=None if identity else order,
         )
 
-    def _clean(self, tracked: FloatArray) -> None:
+    def _clean(self, tracked: FloatArray, stats: AttentionStats) -> None:
         """In place: drop joints beyond ``max_range_m`` (counted), then camera -> robot."""
         limit = self._limit
         if not np.abs(tracked).max() <= limit:  # also true when NaN is present
             with np.errstate(invalid="ignore"):
                 far = ~(np.abs(tracked) <= limit)
             outliers = far & ~np.isnan(tracked)
-            self.stats.outlier_joints += int(np.count_nonzero(outliers.any(axis=-1)))
+            stats.outlier_joints += int(np.count_nonzero(outliers.any(axis=-1)))
             tracked[far.any(axis=-1)] = np.nan
         if self._cam_r is not None:
             tracked[...] = tracked @ self._cam_r + self._cam_t

@@ -11,10 +11,12 @@ with a few dozen people the cost of a tick is the number of numpy calls, not the
 So every step runs once over stacked arrays (all joints of all people, both hands, the three
 speeds together), index arrays are built once at import, the views and scratch arrays of the
 persistent buffers once per crowd size, and the rare cases (a nose never seen, nobody with a
-raised hand) are detected with one cheap test and handled off the common path. Every function
-here computes what the plain per-person formulas of :mod:`regard.attention.features` compute,
-in the same floating-point operations; ``tests/attention/test_bench_baseline.py`` holds the
-engine to the per-person reference.
+raised hand) are detected with one cheap test and handled off the common path. The few raised
+hands that can wave go through the wave detector in plain Python (a microsecond each) rather
+than through twenty numpy calls over everybody. Every step computes what the plain formulas of
+:mod:`regard.attention.features` compute, in the same floating-point operations except for
+``math.hypot`` in the wave path (a last-bit difference at most);
+``tests/attention/test_bench_baseline.py`` holds the engine to the per-person reference.
 """
 
 from __future__ import annotations
