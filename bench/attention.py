@@ -9,7 +9,12 @@ with its own filter and detector state, calling the same feature functions on on
 time. ``tests/attention/test_bench_baseline.py`` checks that both give the same Φ, so the ratio
 measures vectorisation only. Times are CPU time of this process (``time.process_time``), so that
 other jobs on a shared machine do not count; the cost of one small numpy call is printed too,
-since the engine's cost is roughly a fixed number of such calls plus a little per person.
+since the engine's cost is roughly a fixed number of such calls plus a little per person: the
+"numpy calls" column is the tick's time in units of that call (Python work included).
+
+The crowd is seen whole on every frame (noise, no dropouts), which is the engine's common path:
+the same people in the same order reuse the last frame's row layout, and the One Euro filter
+steps in place. Frames where somebody appears, disappears or returns take the general paths.
 
 Run: ``.venv/bin/python -m bench.attention`` (``--quick`` for a shorter run).
 """
