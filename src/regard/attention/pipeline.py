@@ -60,8 +60,9 @@ _WRISTS = np.array([RIGHT_WRIST, LEFT_WRIST])
 _SHOULDERS = np.array([RIGHT_SHOULDER, LEFT_SHOULDER])
 
 _FEW_HANDS = 24
-"""Up to this many raised hands, the wave detector runs in plain Python over those hands (about
-a microsecond each); beyond, over everybody in numpy (a fixed cost of some 30 us)."""
+"""Up to this many raised hands, the wave detector runs in plain Python over those hands; beyond,
+over everybody in numpy. Measured on the 2-core CI machine: about 10 us + 2.5 us per raised
+hand in Python against 40 us (20 people) to 70 us (100 people) in numpy."""
 
 
 @dataclass(frozen=True, slots=True)
