@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from regard.attention.habituation import habituation_step
+from regard.attention.habituation import habituation_step, habituation_step_one
 
 
 @pytest.mark.parametrize(
@@ -50,3 +50,18 @@ def test_eq2_stays_in_unit_interval(
 ) -> None:
     value = float(habituation_step(theta, looked, m_hab, m_rest, dt))
     assert 0.0 <= value <= 1.0
+
+
+@pytest.mark.parametrize("looked", [pytest.param(None, id="nobody-looked-at"),
+                                    pytest.param(3, id="one-person-of-interest")])
+def test_crowd_step_with_one_person_of_interest_is_eq2(looked: int | None) -> None:
+    """habituation_step_one is habituation_step with Γ = 1 for at most one row, exactly."""
+    rng = np.random.default_rng(2)
+    theta = np.concatenate([[0.0, 1.0, 0.01], rng.random(7)])
+    gamma = np.zeros(10, dtype=bool)
+    if looked is not None:
+        gamma[looked] = True
+    for dt in (0.0, 0.01, 0.5, 30.0):
+        expected = habituation_step(theta, gamma, -0.2, 0.05, dt)
+        np.testing.assert_array_equal(habituation_step_one(theta, looked, -0.2, 0.05, dt),
+                                      expected)
