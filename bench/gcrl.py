@@ -21,6 +21,9 @@ Figures:
    random actions (the baseline of the ratios).
 4. Personalisation: the shipped policy fine-tuned online on held-out people, steps and simulated
    minutes until 80 % mean time-in-band, against 000's 7.5 h of online training.
+5. Ceiling: per goal, the time-in-band of each held-out person's best constant setting, chosen
+   with hindsight on other sessions and scored on fresh ones: the noise floor of a 3-s score
+   bounds what any policy can reach (see :func:`bench_ceiling`).
 
 Run: ``.venv/bin/python -m bench.gcrl`` (``--quick`` for a shorter run; ``--variant-steps N``).
 """
@@ -36,7 +39,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from regard.behavior.modulation.actions import N_ACTIONS
+from regard.behavior.modulation.actions import KEEP, N_ACTIONS
 from regard.behavior.modulation.dqn import build_dqn, require_sb3
 from regard.behavior.modulation.env import GazeModulationEnv, make_env
 from regard.behavior.modulation.goals import Goal
@@ -300,6 +303,62 @@ def bench_personalisation(args: argparse.Namespace, config: TrainConfig) -> None
         )
 
 
+def _constant_time_in_band(
+    config: TrainConfig, person: object, levels: tuple[int, ...], goal: Goal, seeds: range
+) -> float:
+    """Time-in-band of one constant setting, over fresh sessions (scored as the policies are)."""
+    env = config.make_env(person, observation="paper")  # type: ignore[arg-type]
+    hits: list[bool] = []
+    for seed in seeds:
+        env.reset(seed=seed, options={"goal": goal, "levels": BehaviorLevels(*levels)})
+        for k in range(config.episode_steps):
+            *_, info = env.step(KEEP)
+            if k >= config.eval_settle_steps:
+                hits.append(bool(info["in_band"]))
+    return float(np.mean(hits))
+
+
+def bench_ceiling(args: argparse.Namespace, config: TrainConfig) -> None:
+    """Figure 5: what the best constant setting per person achieves, chosen with hindsight.
+
+    Medium: for each held-out person, every setting of a grid (head 0-2, navigation 0-4,
+    gesture and volume 0, 2, .., 10: 540 settings) held for one session, the 10 best held for 3
+    more sessions, and the best of those scored on 5 fresh sessions. Low and high: the inactive
+    and the maximal levels on the same 5 fresh sessions. A policy that must find the setting
+    online cannot expect more, short of tracking the slow habituation drift.
+    """
+    people = ParticipantPopulation(HELD_OUT_POPULATION)
+    grid = list(itertools.product(range(3), range(5), range(0, 11, 2), range(0, 11, 2)))
+    fresh_seeds = range(400, 405)
+    print(f"5. ceiling: each person's best constant setting (hindsight), {args.ceiling} people")
+    extremes = {Goal.LOW: (0, 0, 0, 0), Goal.HIGH: (2, 4, 10, 10)}
+    for goal, levels in extremes.items():
+        fresh = [
+            _constant_time_in_band(config, people(i), levels, goal, fresh_seeds)
+            for i in range(args.ceiling)
+        ]
+        print(f"   {goal.name.lower():<6} levels {levels}: fresh sessions {np.mean(fresh):.2f}")
+    chosen: list[float] = []
+    fresh = []
+    for i in range(args.ceiling):
+        person = people(i)
+        first = [
+            _constant_time_in_band(config, person, s, Goal.MEDIUM, range(100, 101)) for s in grid
+        ]
+        top = [grid[j] for j in np.argsort(first)[-10:]]
+        again = [
+            _constant_time_in_band(config, person, s, Goal.MEDIUM, range(300, 303)) for s in top
+        ]
+        best = top[int(np.argmax(again))]
+        chosen.append(max(first))
+        fresh.append(_constant_time_in_band(config, person, best, Goal.MEDIUM, fresh_seeds))
+    print(
+        f"   medium best of {len(grid)} settings: {np.mean(chosen):.2f} on the session it was "
+        f"chosen on, {np.mean(fresh):.2f} on fresh sessions "
+        f"(per person {' '.join(f'{v:.2f}' for v in fresh)})"
+    )
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small budgets everywhere")
@@ -307,22 +366,25 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--train-steps", type=int, default=2000)
     parser.add_argument("--variant-steps", type=int, default=8000)
     parser.add_argument("--qlearning-steps", type=int, default=20000)
-    parser.add_argument("--sessions", type=int, default=10, help="evaluation episodes per goal")
+    parser.add_argument("--sessions", type=int, default=30, help="evaluation episodes per goal")
     parser.add_argument("--tune-sessions", type=int, default=8)
     parser.add_argument("--exp02", type=int, default=30, help="Experiment 02 sessions")
     parser.add_argument("--personalize", type=int, default=3, help="people to personalise on")
     parser.add_argument("--personalize-steps", type=int, default=1200)
+    parser.add_argument("--ceiling", type=int, default=6, help="people for the ceiling figure")
     args = parser.parse_args(argv)
     if args.quick:
         args.env_steps, args.train_steps, args.variant_steps = 500, 500, 1000
         args.qlearning_steps, args.sessions, args.tune_sessions = 3000, 3, 2
         args.exp02, args.personalize, args.personalize_steps = 6, 1, 300
+        args.ceiling = 1
     config = load_train_config()
     sections: list[Callable[[], None]] = [
         lambda: bench_env(args.env_steps),
         lambda: bench_training(args.train_steps, config),
         lambda: bench_policies(args, config),
         lambda: bench_personalisation(args, config),
+        lambda: bench_ceiling(args, config),
     ]
     for section in sections:
         started = time.perf_counter()
