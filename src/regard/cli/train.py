@@ -48,7 +48,7 @@ def register(app: typer.Typer) -> None:
             int | None, typer.Option("--seed", min=0, help="Override the config's seed.")
         ] = None,
         observation: Annotated[
-            str | None, typer.Option("--observation", help="Override: paper or rich.")
+            str | None, typer.Option("--observation", help="Override: paper, rich or history.")
         ] = None,
         her: Annotated[
             bool | None, typer.Option("--her/--no-her", help="Override hindsight replay.")
