@@ -40,7 +40,7 @@ class MLPQPolicy:
         ``[(W0, b0), (W1, b1), ...]`` with ``W`` of shape (out, in) as in ``torch.nn.Linear``;
         ReLU between layers, none after the last, which has 81 outputs.
     observation_mode
-        ``"paper"`` or ``"rich"``: the environment mode the network was trained on.
+        ``"paper"``, ``"rich"`` or ``"history"``: the environment mode the network was trained on.
     meta
         Anything else to keep in the file (training configuration, seed, steps).
     """
