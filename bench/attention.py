@@ -12,9 +12,14 @@ other jobs on a shared machine do not count; the cost of one small numpy call is
 since the engine's cost is roughly a fixed number of such calls plus a little per person: the
 "numpy calls" column is the tick's time in units of that call (Python work included).
 
-The crowd is seen whole on every frame (noise, no dropouts), which is the engine's common path:
-the same people in the same order reuse the last frame's row layout, and the One Euro filter
-steps in place. Frames where somebody appears, disappears or returns take the general paths.
+The first rows see the crowd whole on every frame (noise, no dropouts), the engine's common
+path: the same people in the same order reuse the last frame's row layout, and the One Euro
+filter steps in place. The dropout rows lose each person from a frame's observations with the
+given probability, independently per person and per frame (ids stable, back on the next
+frames): a tracker missing somebody now and then. With 20 people, 1 % gives a frame with
+somebody missing about every fifth frame, 10 % on almost every frame. The loop baseline
+handles dropouts the same way (``tests/attention/test_bench_baseline.py`` checks it with
+dropouts too), so those rows have their ratio as well.
 
 Run: ``.venv/bin/python -m bench.attention`` (``--quick`` for a shorter run).
 """
@@ -57,6 +62,8 @@ from regard.behavior.selection import SelectionMachine
 from regard.types import PersonObservation
 
 SIZES = (1, 20, 100)
+DROPOUTS = (0.01, 0.1)
+"""Per-person per-frame dropout probabilities of the dropout rows (20 people)."""
 TARGET_MS_AT_20 = 0.3
 
 
@@ -217,25 +224,32 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
     ticks, repeats = (60, 2) if args.quick else (150, 3)
+    # Dropouts are rare events: a longer run keeps their count (and the figure) stable.
+    dropout_ticks = 2 * ticks
     unit = numpy_call_cost()
     print("attention engine + selection machine, CPU time of one 100 Hz tick (best mean of "
-          f"{repeats} x {ticks} ticks)")
+          f"{repeats} x {ticks} ticks; {repeats} x {dropout_ticks} with dropouts)")
     print(f"one small numpy call on this machine now: {unit * 1e6:.2f} us")
-    print(f"{'people':>6}  {'vectorised':>11}  {'loop baseline':>13}  {'speed-up':>8}  "
+    print(f"{'people':>18}  {'vectorised':>11}  {'loop baseline':>13}  {'speed-up':>8}  "
           f"{'numpy calls':>11}")
     results = {}
-    for n in SIZES:
+    cases = [(n, 0.0, ticks) for n in SIZES] + [(20, p, dropout_ticks) for p in DROPOUTS]
+    for n, dropout, n_ticks in cases:
         rng = np.random.default_rng(args.seed)
         people = crowd(n, args.seed)
-        frames = [observe_all(people, k / 100.0, rng, noise_m=0.01) for k in range(ticks)]
+        frames = [observe_all(people, k / 100.0, rng, noise_m=0.01, dropout=dropout)
+                  for k in range(n_ticks)]
         fast = time_loop(AttentionEngine(), frames, repeats)
         slow = time_loop(LoopEngine(), frames, repeats)
-        results[n] = fast
-        print(f"{n:>6}  {fast * 1e3:>8.3f} ms  {slow * 1e3:>10.3f} ms  {slow / fast:>7.1f}x  "
+        results[n, dropout] = fast
+        label = f"{n}" if not dropout else f"{n}, {dropout:.0%} dropout"
+        print(f"{label:>18}  {fast * 1e3:>8.3f} ms  {slow * 1e3:>10.3f} ms  {slow / fast:>7.1f}x  "
               f"{fast / unit:>11.0f}")
-    at20 = results[20] * 1e3
-    print(f"target: <= {TARGET_MS_AT_20} ms with 20 people: {at20:.3f} ms "
-          f"({at20 / TARGET_MS_AT_20:.2f} x the target)")
+    for dropout in (0.0, *DROPOUTS):
+        at20 = results[20, dropout] * 1e3
+        case = "" if not dropout else f", {dropout:.0%} dropout"
+        print(f"target: <= {TARGET_MS_AT_20} ms with 20 people{case}: {at20:.3f} ms "
+              f"({at20 / TARGET_MS_AT_20:.2f} x the target)")
     rng = np.random.default_rng(args.seed)
     people = crowd(20, args.seed)
     engine = AttentionEngine()
@@ -243,7 +257,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         frame = engine.update(observe_all(people, k / 100.0, rng), k / 100.0)
     selection = time_selection(frame, ticks, repeats)
     camera_hz = 30.0
-    amortised = selection + (results[20] - selection) * camera_hz / 100.0
+    amortised = selection + (results[20, 0.0] - selection) * camera_hz / 100.0
     print(f"of which selection alone: {selection * 1e3:.3f} ms; with a {camera_hz:g} fps camera "
           f"the engine runs on {camera_hz / 100:.0%} of the 100 Hz ticks: "
           f"{amortised * 1e3:.3f} ms per tick on average")
