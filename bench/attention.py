@@ -152,7 +152,8 @@ class LoopEngine:
             person.theta = float(habituation_step(person.theta, looked, prof.m_hab_per_s,
                                                   prof.m_rest_per_s, dt))
             present = t - person.last_seen <= self.config.lost_after_s
-            phi = float(curiosity_score(person.theta, f, raised[0, 0], raised[0, 1], *v_hat, prof))
+            phi = float(curiosity_score(person.theta, f, raised[0, 0], raised[0, 1],
+                                        v_hat[0], v_hat[1], v_hat[2], prof))
             ids.append(pid)
             phis.append(min(phi, self.engine_defaults.phi_max) if present else 0.0)
             thetas.append(person.theta)
