@@ -159,3 +159,43 @@ def test_the_in_place_step_without_gaps_equals_the_masked_step() -> None:
         assert synced.all_valid
         np.testing.assert_array_equal(synced.position, general.position)
         np.testing.assert_array_equal(synced.velocity, general.velocity)
+
+
+def test_the_in_place_step_with_a_time_step_per_point_equals_the_masked_step() -> None:
+    """A person missing from a frame comes back with samples two frames old, an occluded joint
+    with samples a few frames old: the in-place step then runs with a time step per point, and
+    must give exactly what the general step gives. Frames come with jitter, so the time steps
+    differ. Only first samples (frame 0, and frame 1 for the person missing from frame 0), a
+    restart after a gap past ``reinit_after_s`` (frame 60, and 61 for the person missing from
+    60) and a repeated time (70) take the general step. ``general`` is forced onto the general
+    step throughout."""
+    rng = np.random.default_rng(7)
+    fast, general = OneEuroFilter(4, capacity=3), OneEuroFilter(4, capacity=3)
+    general._step_synced = (  # type: ignore[method-assign]
+        lambda meas, v, valid, t, dt: general._step_masked(meas, v, valid, t)
+    )
+    masked_frames: list[int] = []
+    masked_step = fast._step_masked
+
+    def counted(meas: np.ndarray, v: object, valid: np.ndarray, t: float) -> None:
+        masked_frames.append(k)
+        masked_step(meas, v, valid, t)  # type: ignore[arg-type]
+
+    fast._step_masked = counted  # type: ignore[method-assign]
+    t = 0.0
+    for k in range(90):
+        sample = rng.normal(0.0, 0.5, size=(3, 4, 3)) + k * 0.02
+        sample[2, 3] = np.nan  # a joint never seen
+        if k % 5 == 0:
+            sample[k % 3] = np.nan  # a person missing a frame, back on the next
+        if 20 <= k < 26:
+            sample[0, 1] = np.nan  # a joint occluded for 0.2 s, then back
+        if k != 70:  # frame 70 repeats the time of frame 69
+            t = k / 30.0 + (0.6 if k >= 60 else 0.0) + float(rng.uniform(0.0, 0.01))
+        for filt in (fast, general):
+            filt.update(sample, t)
+        for name in ("position", "velocity", "speed", "raw", "last_t"):
+            np.testing.assert_array_equal(getattr(fast, name), getattr(general, name),
+                                          err_msg=f"{name} at frame {k}")
+    assert masked_frames == [0, 1, 60, 61, 70]
+    assert fast.speed[:2].max() > 0.1 and np.isnan(fast.position[2, 3]).all()

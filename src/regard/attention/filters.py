@@ -104,8 +104,11 @@ class OneEuroFilter:
     Two steps compute the same recursion. In the common frame every point measured now was
     also measured at the previous frame, so the time step is one number and the update runs in
     place, unmasked where every point is measured, masked by the measured points otherwise
-    (:meth:`_step_synced`). A frame where some point restarts, returns after missing frames or
-    was never seen takes the general step with a time step per point (:meth:`_step_masked`).
+    (:meth:`_step_synced`). When some point returns after missing frames (a person missing
+    from the last frame, a joint occluded for a moment), the in-place step runs with a time
+    step per point. Only a frame where some point restarts (unseen for longer than
+    ``reinit_after_s``), is seen for the first time or repeats a time takes the general step
+    (:meth:`_step_masked`).
 
     Parameters
     ----------
@@ -218,10 +221,15 @@ class OneEuroFilter:
             # measured now are held, whenever they were last seen).
             in_step = not np.count_nonzero(valid > synced)
         dt = t - self._synced_t
-        if in_step and 0.0 < dt <= self.config.reinit_after_s:
-            self._step_synced(meas, v, valid, t, dt)
+        reinit = self.config.reinit_after_s
+        if in_step and 0.0 < dt <= reinit:
+            self._step_synced(meas, v, valid, t, max(dt, _MIN_DT_S))
         else:
-            self._step_masked(meas, v, valid, t)
+            dt_points = self._recent_steps(v, valid, t)
+            if dt_points is not None:
+                self._step_synced(meas, v, valid, t, dt_points)
+            else:
+                self._step_masked(meas, v, valid, t)
         if self.all_valid:
             synced.fill(True)
         else:
@@ -237,23 +245,52 @@ class OneEuroFilter:
             self._synced[n:] = False  # rows past n are not updated from now on
         return views
 
-    def _step_synced(
-        self, meas: FloatArray, v: _Views, valid: BoolArray, t: float, dt: float
-    ) -> None:
-        """The frame where every measured point was last measured ``dt`` ago, 0 < dt <= reinit.
+    def _recent_steps(self, v: _Views, valid: BoolArray, t: float) -> FloatArray | None:
+        """Each point's clamped time step if every measured point steps normally, else ``None``.
 
-        The time step is one number, so :meth:`_step_masked`'s arithmetic runs in place, with
-        the same operations in the same order (the results are identical); where some points
-        are not measured, each operation is masked to the measured ones (``where=``).
+        The frame after a person was missing from a frame (or a joint occluded for a few
+        frames): the points measured now were not all measured at the last update, but each was
+        measured within ``reinit_after_s`` and before ``t``, so none restarts and none repeats
+        a time. Then the in-place step runs with a time step per point, clamped as
+        :meth:`_step_masked` clamps it.
         """
-        dt_c = max(dt, _MIN_DT_S)
-        k_d = self._two_pi_d_cutoff * dt_c
-        gain_d = k_d / (1.0 + k_d)
+        dt = np.subtract(t, v.last, out=v.dt)
+        if not (np.min(dt, where=valid, initial=math.inf) > 0.0
+                and np.max(dt, where=valid, initial=-math.inf) <= self.config.reinit_after_s):
+            return None
+        # Points not measured now may be older (or never seen): clamp them as well, so that
+        # their (unused, masked) gains stay finite.
+        np.maximum(dt, _MIN_DT_S, out=dt)
+        return np.minimum(dt, self.config.reinit_after_s, out=dt)
+
+    def _step_synced(
+        self, meas: FloatArray, v: _Views, valid: BoolArray, t: float, dt: float | FloatArray
+    ) -> None:
+        """The frame where every measured point steps normally (no restart, no repeated time).
+
+        ``dt`` is the clamped time step: one number when every measured point was last
+        measured at the previous update, else one per point (rows, points). Either way
+        :meth:`_step_masked`'s arithmetic runs in place, with the same operations in the same
+        order (the results are identical); where some points are not measured, each operation
+        is masked to the measured ones (``where=``).
+        """
+        dt_c = dt
+        gain_d: float | FloatArray
+        dt3: float | FloatArray
+        if isinstance(dt_c, float):
+            k_d = self._two_pi_d_cutoff * dt_c
+            gain_d = k_d / (1.0 + k_d)
+            dt3 = dt_c
+        else:
+            k_d_points = np.multiply(dt_c, self._two_pi_d_cutoff, out=v.gain)
+            np.add(k_d_points, 1.0, out=v.gain_den)
+            gain_d = np.divide(k_d_points, v.gain_den, out=v.gain_d)[..., None]
+            dt3 = dt_c[..., None]
         tmp, dx, x = v.tmp, v.dx, v.x
         where: BoolArray | bool = True if self.all_valid else valid[..., None]
         # dx += gain_d * ((meas - raw) / dt - dx): velocity from consecutive raw samples.
         np.subtract(meas, v.raw, out=tmp, where=where)
-        np.divide(tmp, dt_c, out=tmp, where=where)
+        np.divide(tmp, dt3, out=tmp, where=where)
         np.subtract(tmp, dx, out=tmp, where=where)
         np.multiply(tmp, gain_d, out=tmp, where=where)
         np.add(dx, tmp, out=dx, where=where)
@@ -312,8 +349,8 @@ class OneEuroFilter:
 class _Views:
     """Views of a filter's first ``n`` rows plus scratch arrays, for the in-place step."""
 
-    __slots__ = ("dx", "finite", "gain", "gain3", "gain_den", "last", "n", "raw", "speed",
-                 "synced", "tmp", "x")
+    __slots__ = ("dt", "dx", "finite", "gain", "gain3", "gain_d", "gain_den", "last", "n", "raw",
+                 "speed", "synced", "tmp", "x")
 
     def __init__(self, filt: OneEuroFilter, n: int) -> None:
         self.n = n
@@ -325,3 +362,5 @@ class _Views:
         self.gain = np.empty((n, filt.n_points))
         self.gain_den = np.empty((n, filt.n_points))
         self.gain3 = self.gain[..., None]
+        self.dt = np.empty((n, filt.n_points))
+        self.gain_d = np.empty((n, filt.n_points))
