@@ -255,13 +255,18 @@ class OneEuroFilter:
         :meth:`_step_masked` clamps it.
         """
         dt = np.subtract(t, v.last, out=v.dt)
-        if not (np.min(dt, where=valid, initial=math.inf) > 0.0
-                and np.max(dt, where=valid, initial=-math.inf) <= self.config.reinit_after_s):
+        reinit = self.config.reinit_after_s
+        if self.all_valid:
+            if not (np.minimum.reduce(dt, axis=None) > 0.0
+                    and np.maximum.reduce(dt, axis=None) <= reinit):
+                return None
+        elif not (np.min(dt, where=valid, initial=math.inf) > 0.0
+                  and np.max(dt, where=valid, initial=-math.inf) <= reinit):
             return None
         # Points not measured now may be older (or never seen): clamp them as well, so that
-        # their (unused, masked) gains stay finite.
+        # their (unused, zero-weighted) gains stay finite.
         np.maximum(dt, _MIN_DT_S, out=dt)
-        return np.minimum(dt, self.config.reinit_after_s, out=dt)
+        return np.minimum(dt, reinit, out=dt)
 
     def _step_synced(
         self, meas: FloatArray, v: _Views, valid: BoolArray, t: float, dt: float | FloatArray
@@ -269,31 +274,37 @@ class OneEuroFilter:
         """The frame where every measured point steps normally (no restart, no repeated time).
 
         ``dt`` is the clamped time step: one number when every measured point was last
-        measured at the previous update, else one per point (rows, points). Either way
-        :meth:`_step_masked`'s arithmetic runs in place, with the same operations in the same
-        order (the results are identical); where some points are not measured, each operation
-        is masked to the measured ones (``where=``).
+        measured at the previous update, else one per point (rows, points). Either way this is
+        :meth:`_step_masked`'s arithmetic in place, with the same operations in the same order
+        (the results are identical): where some points are not measured, their gains are
+        zeroed and their inputs replaced by their state, as there (a ``where=`` mask on every
+        operation would cost twice as much).
         """
         dt_c = dt
         gain_d: float | FloatArray
-        dt3: float | FloatArray
         if isinstance(dt_c, float):
             k_d = self._two_pi_d_cutoff * dt_c
             gain_d = k_d / (1.0 + k_d)
-            dt3 = dt_c
+            dt3: float | FloatArray = dt_c
         else:
             k_d_points = np.multiply(dt_c, self._two_pi_d_cutoff, out=v.gain)
             np.add(k_d_points, 1.0, out=v.gain_den)
-            gain_d = np.divide(k_d_points, v.gain_den, out=v.gain_d)[..., None]
+            gain_d = np.divide(k_d_points, v.gain_den, out=v.gain_d)
             dt3 = dt_c[..., None]
-        tmp, dx, x = v.tmp, v.dx, v.x
-        where: BoolArray | bool = True if self.all_valid else valid[..., None]
+        tmp, dx, x, raw = v.tmp, v.dx, v.x, v.raw
+        if self.all_valid:
+            meas_v = meas_x = meas
+        else:
+            valid3 = valid[..., None]
+            meas_v, meas_x = np.where(valid3, meas, raw), np.where(valid3, meas, x)
+            gain_d = np.multiply(gain_d, valid, out=v.gain_d)
+        gain_d3 = gain_d if isinstance(gain_d, float) else gain_d[..., None]
         # dx += gain_d * ((meas - raw) / dt - dx): velocity from consecutive raw samples.
-        np.subtract(meas, v.raw, out=tmp, where=where)
-        np.divide(tmp, dt3, out=tmp, where=where)
-        np.subtract(tmp, dx, out=tmp, where=where)
-        np.multiply(tmp, gain_d, out=tmp, where=where)
-        np.add(dx, tmp, out=dx, where=where)
+        np.subtract(meas_v, raw, out=tmp)
+        np.divide(tmp, dt3, out=tmp)
+        np.subtract(tmp, dx, out=tmp)
+        np.multiply(tmp, gain_d3, out=tmp)
+        np.add(dx, tmp, out=dx)
         speed = v.speed
         np.einsum("ijk,ijk->ij", dx, dx, out=speed)
         np.sqrt(speed, out=speed)
@@ -304,10 +315,12 @@ class OneEuroFilter:
         np.multiply(gain, dt_c, out=gain)
         np.add(gain, 1.0, out=v.gain_den)
         np.divide(gain, v.gain_den, out=gain)
-        np.subtract(meas, x, out=tmp, where=where)
-        np.multiply(tmp, v.gain3, out=tmp, where=where)
-        np.add(x, tmp, out=x, where=where)
-        np.copyto(v.raw, meas, where=where)
+        if not self.all_valid:
+            np.multiply(gain, valid, out=gain)
+        np.subtract(meas_x, x, out=tmp)
+        np.multiply(tmp, v.gain3, out=tmp)
+        np.add(x, tmp, out=x)
+        np.copyto(raw, meas_v)
         if self.all_valid:
             v.last.fill(t)
         else:
