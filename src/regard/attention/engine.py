@@ -203,9 +203,15 @@ class AttentionEngine:
         if fresh_rows is None:
             self.stats.empty_skeletons += valid.shape[0] - int(np.count_nonzero(valid.any(1)))
         elif fresh_rows:
-            self.stats.empty_skeletons += len(fresh_rows) - int(
-                np.count_nonzero(valid[fresh_rows].any(1))
-            )
+            with_joints = int(np.count_nonzero(valid.any(1)))
+            if len(set(fresh_rows)) == len(fresh_rows):
+                # A row without a skeleton this frame has no valid joint, so the rows with one
+                # are fresh rows: the others are the empty skeletons.
+                self.stats.empty_skeletons += len(fresh_rows) - with_joints
+            else:  # a duplicate id: count each skeleton received
+                self.stats.empty_skeletons += len(fresh_rows) - int(
+                    np.count_nonzero(valid[fresh_rows].any(1))
+                )
 
     def _score(
         self, t: float, theta: FloatArray, features: Features, present: BoolArray,

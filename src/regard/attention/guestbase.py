@@ -16,7 +16,7 @@ so a whole crowd is processed with slices and no per-person Python objects.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
@@ -220,6 +220,10 @@ class Guestbase:
     def get_row(self, person_id: str) -> int | None:
         """The row of ``person_id``, or ``None``."""
         return self._row.get(person_id)
+
+    def rows_of(self, person_ids: Iterable[str]) -> list[int | None]:
+        """The row of each of ``person_ids`` (``None`` for an id not in memory), in order."""
+        return list(map(self._row.get, person_ids))
 
     # -- changes ---------------------------------------------------------------------------
 

@@ -10,8 +10,11 @@ Which observation goes to which row only changes when somebody comes or goes, wh
 reports the same people frame after frame. So the mapping is remembered: while the ids come in
 the same order and the guestbase has not changed (:attr:`Guestbase.version`), the frame skips
 every per-person dictionary look-up and writes all skeletons in a few whole-array operations.
-Any other frame takes the general path, which handles newcomers, duplicates (the last one
-wins), people missing a skeleton and people in memory but not in view.
+A tracker also misses somebody for a frame now and then: a frame of some of the guests in
+memory, each once and with a skeleton, takes a lean path without the general path's
+per-person branches, and leaves the remembered layout in place for the frame where everybody
+is back. Any other frame takes the general path, which handles newcomers, duplicates (the last
+one wins), people missing a skeleton and people in memory but not in view.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import numpy.typing as npt
@@ -114,12 +118,15 @@ class Ingest:
         """
         gb = self.guestbase
         layout = self._layout
-        if layout is not None and layout.version == gb.version:
-            ids = [obs.person_id for obs in observations]
-            if ids == layout.ids:
-                ingested = self._known(observations, layout, t, stats)
-                if ingested is not None:
-                    return ingested
+        ids = [obs.person_id for obs in observations]
+        if layout is not None and layout.version == gb.version and ids == layout.ids:
+            ingested = self._known(observations, layout, t, stats)
+            if ingested is not None:
+                return ingested
+        elif 0 < len(ids) < len(gb):
+            ingested = self._subset(observations, ids, t, stats)
+            if ingested is not None:
+                return ingested
         return self._general(observations, t, stats)
 
     # -- the frame of the same people as the last one --------------------------------------
@@ -148,6 +155,42 @@ class Ingest:
         stacked.reshape(n, len(JOINTS), 3).take(TRACKED_INDEX, axis=1, out=measured)
         self._clean(measured, stats)
         return Ingested(measured, None, True)
+
+    # -- a frame of some of the people in memory --------------------------------------------
+
+    def _subset(
+        self,
+        observations: Sequence[PersonObservation],
+        ids: list[str],
+        t: float,
+        stats: AttentionStats,
+    ) -> Ingested | None:
+        """Some of the guests in memory, each once and with a skeleton, the others not in view
+        (a tracker missing somebody for a frame); ``None`` otherwise (the general path handles
+        it). What :meth:`_general` does for such a frame, without its per-person branches; the
+        remembered layout is kept for when everybody is back."""
+        gb = self.guestbase
+        found = gb.rows_of(ids)
+        if None in found or len(set(found)) != len(found):
+            return None
+        rows = cast("list[int]", found)
+        skeletons = [obs.skeleton for obs in observations]
+        if None in skeletons:
+            return None
+        by_row_observation, by_row_skeleton = gb.observation, gb.skeleton
+        for row, obs, skeleton in zip(rows, observations, skeletons, strict=True):
+            by_row_observation[row] = obs
+            by_row_skeleton[row] = skeleton
+        index = np.array(rows)
+        gb.last_seen[index] = t
+        stats.observations += len(rows)
+        measured = self._measured[: len(gb)]
+        measured[...] = np.nan
+        stacked = np.concatenate([s.positions for s in skeletons if s is not None])
+        tracked = stacked.reshape(len(rows), len(JOINTS), 3).take(TRACKED_INDEX, axis=1)
+        self._clean(tracked, stats)
+        measured[index] = tracked
+        return Ingested(measured, rows, False)
 
     # -- any frame ---------------------------------------------------------------------------
 
@@ -194,8 +237,12 @@ class Ingest:
     def _remember(
         self, observations: Sequence[PersonObservation], observed: list[int], n: int
     ) -> None:
-        """Keep this frame's layout if it covers every row exactly once."""
-        self._layout = None
+        """Keep this frame's layout if it covers every row exactly once.
+
+        A frame that does not (somebody out of view, a duplicate, a missing skeleton) leaves
+        the last layout: it stays valid while :attr:`Guestbase.version` does, for the frame
+        where everybody is back.
+        """
         if n == 0 or len(observed) != n or len(set(observed)) != n:
             return
         order = [0] * n
