@@ -103,10 +103,13 @@ def batch_cost(model: DiscreteHMM, people: int, frames: int, rng: np.random.Gene
     batch = model.batch(people)
     batch.step(symbols[0])
     step = batch.step
+    # One array per frame, made before timing (as the singles' rows below are): iterating the
+    # 2-D array would make a view per frame and charge its cost (~0.2 us) to the decoder.
+    frame_arrays = list(symbols)
     best = float("inf")
     for _ in range(3):
         start = time.perf_counter()
-        for row in symbols:
+        for row in frame_arrays:
             step(row)
         best = min(best, time.perf_counter() - start)
     singles = [model.online() for _ in range(people)]

@@ -464,7 +464,7 @@ class BatchDecoder:
         BatchDecoded
             Views of the current states and posteriors (overwritten by the next step).
         """
-        if self._fast_ready and getattr(symbols, "shape", None) == self._shape:
+        if self._fast_ready and type(symbols) is np.ndarray and symbols.shape == self._shape:
             (add, twos, shifted, take, g, multiply, divide, clip, greater, multipliers, addends,
              low, high, q, products, numerators, denominators, posterior, p1, x, zeros,
              above) = self._plan
