@@ -211,21 +211,24 @@ class OneEuroFilter:
         finite = np.isfinite(meas, out=v.finite)
         self.all_valid = np.count_nonzero(finite) == finite.size
         synced = v.synced
+        # The points measured now that were not measured at the last update (the points not
+        # measured now are held, whenever they were last seen): None when there are none.
+        returning: BoolArray | None
         if self.all_valid:
             valid = np.ones((n, self.n_points), dtype=bool)
-            # Every point measured now was measured at the last update too.
-            in_step = np.count_nonzero(synced) == synced.size
+            returning = None if np.count_nonzero(synced) == synced.size else ~synced
         else:
             valid = np.logical_and.reduce(finite, axis=-1)
-            # Every point measured now was measured at the last update too (the points not
-            # measured now are held, whenever they were last seen).
-            in_step = not np.count_nonzero(valid > synced)
+            returning = np.greater(valid, synced)
+            if not np.count_nonzero(returning):
+                returning = None
         dt = t - self._synced_t
-        reinit = self.config.reinit_after_s
-        if in_step and 0.0 < dt <= reinit:
+        if not 0.0 < dt <= self.config.reinit_after_s:
+            self._step_masked(meas, v, valid, t)
+        elif returning is None:
             self._step_synced(meas, v, valid, t, max(dt, _MIN_DT_S))
         else:
-            dt_points = self._recent_steps(v, valid, t)
+            dt_points = self._returning_steps(v, returning, t)
             if dt_points is not None:
                 self._step_synced(meas, v, valid, t, dt_points)
             else:
@@ -245,23 +248,21 @@ class OneEuroFilter:
             self._synced[n:] = False  # rows past n are not updated from now on
         return views
 
-    def _recent_steps(self, v: _Views, valid: BoolArray, t: float) -> FloatArray | None:
-        """Each point's clamped time step if every measured point steps normally, else ``None``.
+    def _returning_steps(
+        self, v: _Views, returning: BoolArray, t: float
+    ) -> FloatArray | None:
+        """Each point's clamped time step if no returning point restarts, else ``None``.
 
         The frame after a person was missing from a frame (or a joint occluded for a few
-        frames): the points measured now were not all measured at the last update, but each was
-        measured within ``reinit_after_s`` and before ``t``, so none restarts and none repeats
-        a time. Then the in-place step runs with a time step per point, clamped as
+        frames), at a time after the last update's (and within ``reinit_after_s`` of it): the
+        points measured now that were not measured at the last update were measured within
+        ``reinit_after_s``, so none restarts and :meth:`_step_masked` would step every measured
+        point. Then the in-place step runs with a time step per point, clamped as
         :meth:`_step_masked` clamps it.
         """
         dt = np.subtract(t, v.last, out=v.dt)
         reinit = self.config.reinit_after_s
-        if self.all_valid:
-            if not (np.minimum.reduce(dt, axis=None) > 0.0
-                    and np.maximum.reduce(dt, axis=None) <= reinit):
-                return None
-        elif not (np.min(dt, where=valid, initial=math.inf) > 0.0
-                  and np.max(dt, where=valid, initial=-math.inf) <= reinit):
+        if np.maximum.reduce(dt, axis=None, where=returning, initial=-math.inf) > reinit:
             return None
         # Points not measured now may be older (or never seen): clamp them as well, so that
         # their (unused, zero-weighted) gains stay finite.
