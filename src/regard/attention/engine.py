@@ -203,10 +203,13 @@ class AttentionEngine:
         if fresh_rows is None:
             self.stats.empty_skeletons += valid.shape[0] - int(np.count_nonzero(valid.any(1)))
         elif fresh_rows:
-            with_joints = int(np.count_nonzero(valid.any(1)))
             if len(set(fresh_rows)) == len(fresh_rows):
                 # A row without a skeleton this frame has no valid joint, so the rows with one
-                # are fresh rows: the others are the empty skeletons.
+                # are fresh rows, and every fresh row is whole when the count says so (a
+                # person missing from the frame, the others seen whole).
+                if np.count_nonzero(valid) == len(fresh_rows) * valid.shape[1]:
+                    return
+                with_joints = int(np.count_nonzero(np.logical_or.reduce(valid, axis=1)))
                 self.stats.empty_skeletons += len(fresh_rows) - with_joints
             else:  # a duplicate id: count each skeleton received
                 self.stats.empty_skeletons += len(fresh_rows) - int(
