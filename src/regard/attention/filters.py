@@ -203,7 +203,8 @@ class OneEuroFilter:
         Returns
         -------
         numpy.ndarray
-            Boolean (rows, points): which points took a valid sample this frame.
+            Boolean (rows, points): which points took a valid sample this frame (read-only
+            when every point did).
         """
         n = measured.shape[0] if rows is None else rows
         meas = measured[:n]
@@ -215,10 +216,12 @@ class OneEuroFilter:
         # measured now are held, whenever they were last seen): None when there are none.
         returning: BoolArray | None
         if self.all_valid:
-            valid = np.ones((n, self.n_points), dtype=bool)
+            valid = v.all_true
             returning = None if np.count_nonzero(synced) == synced.size else ~synced
         else:
-            valid = np.logical_and.reduce(finite, axis=-1)
+            # logical_and.reduce over the last axis of 3 costs twice these two calls.
+            valid = np.logical_and(finite[..., 0], finite[..., 1])
+            np.logical_and(valid, finite[..., 2], out=valid)
             returning = np.greater(valid, synced)
             if not np.count_nonzero(returning):
                 returning = None
@@ -363,8 +366,8 @@ class OneEuroFilter:
 class _Views:
     """Views of a filter's first ``n`` rows plus scratch arrays, for the in-place step."""
 
-    __slots__ = ("dt", "dx", "finite", "gain", "gain3", "gain_d", "gain_den", "last", "n", "raw",
-                 "speed", "synced", "tmp", "x")
+    __slots__ = ("all_true", "dt", "dx", "finite", "gain", "gain3", "gain_d", "gain_den", "last",
+                 "n", "raw", "speed", "synced", "tmp", "x")
 
     def __init__(self, filt: OneEuroFilter, n: int) -> None:
         self.n = n
@@ -377,4 +380,6 @@ class _Views:
         self.gain_den = np.empty((n, filt.n_points))
         self.gain3 = self.gain[..., None]
         self.dt = np.empty((n, filt.n_points))
+        self.all_true = np.ones((n, filt.n_points), dtype=bool)
+        self.all_true.setflags(write=False)
         self.gain_d = np.empty((n, filt.n_points))
