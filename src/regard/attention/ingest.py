@@ -91,6 +91,7 @@ class Ingest:
         self._cam_r = cam.matrix.T if cam.enabled else None
         self._cam_t = np.asarray(cam.translation_m, dtype=np.float64)
         self._measured = np.full((0, len(TRACKED_JOINTS), 3), np.nan)
+        self._stand_in = np.zeros((len(JOINTS), 3))
         self._layout: _Layout | None = None
 
     def reset(self) -> None:
@@ -171,25 +172,30 @@ class Ingest:
         remembered layout is kept for when everybody is back."""
         gb = self.guestbase
         found = gb.rows_of(ids)
-        if None in found or len(set(found)) != len(found):
+        distinct = set(found)
+        if None in distinct or len(distinct) != len(found):
             return None
         rows = cast("list[int]", found)
         skeletons = [obs.skeleton for obs in observations]
         if None in skeletons:
             return None
-        by_row_observation, by_row_skeleton = gb.observation, gb.skeleton
+        n = len(gb)
+        # Everybody's row in one array as on the remembered layout's frames, a finite stand-in
+        # for the rows not in view (set to NaN after the cleaning, which treats each row alone).
+        positions = [self._stand_in] * n
+        by_row_observation, by_row_skeleton, last_seen = gb.observation, gb.skeleton, gb.last_seen
         for row, obs, skeleton in zip(rows, observations, skeletons, strict=True):
             by_row_observation[row] = obs
             by_row_skeleton[row] = skeleton
-        index = np.array(rows)
-        gb.last_seen[index] = t
+            positions[row] = skeleton.positions  # type: ignore[union-attr]
+            last_seen[row] = t  # cheaper than an index array for a few dozen rows
         stats.observations += len(rows)
-        measured = self._measured[: len(gb)]
-        measured[...] = np.nan
-        stacked = np.concatenate([s.positions for s in skeletons if s is not None])
-        tracked = stacked.reshape(len(rows), len(JOINTS), 3).take(TRACKED_INDEX, axis=1)
-        self._clean(tracked, stats)
-        measured[index] = tracked
+        measured = self._measured[:n]
+        stacked = np.concatenate(positions)
+        stacked.reshape(n, len(JOINTS), 3).take(TRACKED_INDEX, axis=1, out=measured)
+        self._clean(measured, stats)
+        for row in set(range(n)).difference(distinct):
+            measured[row] = np.nan
         return Ingested(measured, rows, False)
 
     # -- any frame ---------------------------------------------------------------------------
