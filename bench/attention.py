@@ -17,9 +17,12 @@ path: the same people in the same order reuse the last frame's row layout, and t
 filter steps in place. The dropout rows lose each person from a frame's observations with the
 given probability, independently per person and per frame (ids stable, back on the next
 frames): a tracker missing somebody now and then. With 20 people, 1 % gives a frame with
-somebody missing about every fifth frame, 10 % on almost every frame. The loop baseline
-handles dropouts the same way (``tests/attention/test_bench_baseline.py`` checks it with
-dropouts too), so those rows have their ratio as well.
+somebody missing about every fifth frame, 10 % on almost every frame. Such a frame takes the
+lean ingest for a subset of the guests and the in-place filter step with the absent rows'
+gains zeroed; the frame where they are back reuses the row layout and steps in place with a
+time step per joint (``tests/attention/test_ingest.py`` pins these paths to the general ones).
+The loop baseline handles dropouts the same way (``tests/attention/test_bench_baseline.py``
+checks it with dropouts too), so those rows have their ratio as well.
 
 Run: ``.venv/bin/python -m bench.attention`` (``--quick`` for a shorter run).
 """
