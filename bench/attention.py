@@ -228,23 +228,24 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
     ticks, repeats = (60, 2) if args.quick else (150, 3)
-    # Dropouts are rare events: a longer run keeps their count (and the figure) stable.
-    dropout_ticks = 2 * ticks
+    # Dropouts are random events: a longer run and more passes keep the figure stable.
+    dropout_ticks, dropout_repeats = 2 * ticks, repeats + 2
     unit = numpy_call_cost()
     print("attention engine + selection machine, CPU time of one 100 Hz tick (best mean of "
-          f"{repeats} x {ticks} ticks; {repeats} x {dropout_ticks} with dropouts)")
+          f"{repeats} x {ticks} ticks; {dropout_repeats} x {dropout_ticks} with dropouts)")
     print(f"one small numpy call on this machine now: {unit * 1e6:.2f} us")
     print(f"{'people':>18}  {'vectorised':>11}  {'loop baseline':>13}  {'speed-up':>8}  "
           f"{'numpy calls':>11}")
     results = {}
-    cases = [(n, 0.0, ticks) for n in SIZES] + [(20, p, dropout_ticks) for p in DROPOUTS]
-    for n, dropout, n_ticks in cases:
+    cases = ([(n, 0.0, ticks, repeats) for n in SIZES]
+             + [(20, p, dropout_ticks, dropout_repeats) for p in DROPOUTS])
+    for n, dropout, n_ticks, n_repeats in cases:
         rng = np.random.default_rng(args.seed)
         people = crowd(n, args.seed)
         frames = [observe_all(people, k / 100.0, rng, noise_m=0.01, dropout=dropout)
                   for k in range(n_ticks)]
-        fast = time_loop(AttentionEngine(), frames, repeats)
-        slow = time_loop(LoopEngine(), frames, repeats)
+        fast = time_loop(AttentionEngine(), frames, n_repeats)
+        slow = time_loop(LoopEngine(), frames, n_repeats)
         results[n, dropout] = fast
         label = f"{n}" if not dropout else f"{n}, {dropout:.0%} dropout"
         print(f"{label:>18}  {fast * 1e3:>8.3f} ms  {slow * 1e3:>10.3f} ms  {slow / fast:>7.1f}x  "
