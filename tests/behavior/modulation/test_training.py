@@ -171,7 +171,7 @@ def test_numpy_policy_matches_the_torch_q_network() -> None:
     from regard.behavior.modulation.dqn import build_dqn, export_policy, import_policy
     from regard.behavior.modulation.env import make_env
 
-    for mode in ("paper", "rich"):
+    for mode in ("paper", "rich", "history"):
         env = make_env(_person(), max_episode_steps=10, observation=mode)
         model = build_dqn(env, DQNConfig(net_arch=(16, 8)), seed=1)
         policy = export_policy(model, mode)
