@@ -18,7 +18,8 @@ Figures:
    tabular Q-learning per goal (000's prior work [11]); the rule-based heuristic, tuned here
    by grid search on population 0, plain (which dimensions move, deadband) and patient
    (smoothing, waiting, one dimension per step: :mod:`regard.behavior.modulation.heuristic`);
-   random actions (the baseline of the ratios).
+   random actions (the baseline of the ratios). With each: how restless it is, the share of
+   steps that change the levels and the share that undo part of the previous change.
 4. Personalisation: the shipped policy fine-tuned online on held-out people, steps and simulated
    minutes until 80 % mean time-in-band, against 000's 7.5 h of online training.
 5. Ceiling: per goal, the time-in-band of each held-out person's best constant setting, chosen
@@ -172,11 +173,46 @@ def tune_patient_heuristic(config: TrainConfig, sessions: int) -> tuple[Heuristi
     return best[1], best[0]
 
 
-def _row(name: str, tib: dict[Goal, float], exp02: dict[Goal, float], random_mean: float) -> None:
+def restlessness(
+    policy: Policy, participant: SampledParticipant, config: TrainConfig, sessions: int, seed: int
+) -> tuple[float, float]:
+    """(share of steps that change the levels, share that undo part of the previous change).
+
+    Over the same held-out episodes as the time-in-band: a robot that reverses its head or
+    voice every 3 s is restless to watch, whatever its score (eq. (4) puts no price on it).
+    """
+    env = config.make_env(participant, observation=str(getattr(policy, "observation_mode", "rich")))
+    changes = reversals = steps = 0
+    for goal in Goal:
+        for session in range(sessions):
+            policy.reset()
+            obs, info = env.reset(seed=seed + session, options={"goal": goal})
+            previous = np.zeros(4, dtype=int)
+            for _ in range(config.episode_steps):
+                before = np.array(info["levels"].as_tuple())
+                obs, _, _, _, info = env.step(policy.act(obs))
+                delta = np.array(info["levels"].as_tuple()) - before
+                changes += bool(delta.any())
+                reversals += bool((delta * previous < 0).any())
+                previous = delta if delta.any() else previous
+                steps += 1
+    return changes / steps, reversals / steps
+
+
+def _row(
+    name: str,
+    tib: dict[Goal, float],
+    exp02: dict[Goal, float],
+    random_mean: float,
+    restless: tuple[float, float],
+) -> None:
     mean = float(np.mean(list(tib.values())))
     cells = " ".join(f"{tib[g]:6.2f}" for g in Goal)
     cells02 = " ".join(f"{exp02[g]:6.2f}" for g in Goal) if exp02 else " " * 20
-    print(f"   {name:<28} {cells} {mean:6.2f} {mean / random_mean:6.2f}x | {cells02}")
+    print(
+        f"   {name:<28} {cells} {mean:6.2f} {mean / random_mean:6.2f}x | {cells02} | "
+        f"{restless[0]:5.2f} {restless[1]:5.2f}"
+    )
 
 
 def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
@@ -243,9 +279,10 @@ def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
     policies.append(("heuristic, patient, tuned", patient))
     policies.append(("random (baseline)", RandomPolicy(seed=0)))
 
-    results: list[tuple[str, dict[Goal, float], dict[Goal, float]]] = []
+    results: list[tuple[str, dict[Goal, float], dict[Goal, float], tuple[float, float]]] = []
     for name, policy in policies:
         tib = evaluate_time_in_band(policy, held_out, config, sessions=args.sessions, seed=1234)
+        restless = restlessness(policy, held_out, config, args.sessions, seed=1234)
         exp02: dict[Goal, float] = {}
         if args.exp02 > 0:
             ex = evaluate(policy, held_out_people, EXPERIMENT_02, args.exp02, seed=5)
@@ -254,7 +291,7 @@ def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
                     exp02[Goal[{"LGM": "LOW", "MGM": "MEDIUM", "HGM": "HIGH"}[row.goal]]] = (
                         row.time_in_band
                     )
-        results.append((name, tib, exp02))
+        results.append((name, tib, exp02, restless))
     random_mean = float(np.mean(list(results[-1][1].values())))
     print(
         f"3. time in band on held-out population {HELD_OUT_POPULATION} "
@@ -262,10 +299,14 @@ def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
     )
     print(
         f"   {'policy':<28} {'low':>6} {'medium':>6} {'high':>6} {'mean':>6} {'vs rnd':>7} |"
-        f"  Exp 02 low/medium/high"
+        f"  Exp 02 low/medium/high | change  undo"
     )
-    for name, tib, exp02 in results:
-        _row(name, tib, exp02, random_mean)
+    for name, tib, exp02, restless in results:
+        _row(name, tib, exp02, random_mean, restless)
+    print(
+        "   change: share of steps that change the levels; undo: share that reverse part of "
+        "the previous change"
+    )
     for note in notes:
         print(f"   - {note}")
 
