@@ -58,6 +58,9 @@ StateArray = npt.NDArray[np.integer[Any]]
 EPS = 1e-100
 """Zero probabilities in the batched two-state max-product update (see the module docstring)."""
 
+_new_tuple = tuple.__new__
+"""Builds a NamedTuple from its fields' tuple directly (what its generated ``__new__`` calls)."""
+
 _IMPOSSIBLE = 1e-300
 """A forward normaliser at or below this means the observation had probability 0."""
 
@@ -179,10 +182,12 @@ class OnlineDecoder:
         "_A",
         "_B",
         "_delta",
+        "_fast",
         "_first",
         "_log_A",
         "_log_B",
         "_log_pi",
+        "_m",
         "_p",
         "_pi",
         "_posterior",
@@ -227,6 +232,7 @@ class OnlineDecoder:
     def reset(self) -> None:
         """Forget everything: the next step is the first of a new sequence."""
         self._first = True
+        self._fast = False  # two states and started: the scalar recursion
         self._state: int | None = None
         self._p = float(self._pi[1]) if self._two else 0.0
         self._x = 0.0
@@ -261,15 +267,16 @@ class OnlineDecoder:
             The current Viterbi state and the filtered posterior.
         """
         self.n_steps += 1
+        m = self._m
         if symbol is None:
             self.n_missing += 1
-            k = self.n_symbols
-        elif 0 <= symbol < self.n_symbols:
+            k = m
+        elif 0 <= symbol < m:
             k = symbol
         else:
             self.n_dropped += 1
-            k = self.n_symbols
-        if self._two and not self._first:
+            k = m
+        if self._fast:
             return self._step_two(k)
         return self._step_general(k)
 
@@ -280,6 +287,7 @@ class OnlineDecoder:
         self._A = np.asarray(A, dtype=np.float64)
         # A last column of ones is the emission of "no observation".
         self._B = np.asarray(B, dtype=np.float64)
+        self._m = int(self._B.shape[1])
         B1 = np.concatenate([self._B, np.ones((self._B.shape[0], 1))], axis=1)
         self._log_pi = _log(self._pi)
         self._log_A = _log(self._A)
@@ -309,7 +317,9 @@ class OnlineDecoder:
         self._p = p
         state = 1 if x > 0.0 else 0
         self._state = state
-        return Decoded(state, (1.0 - p, p))
+        # Decoded(state, ...) without the NamedTuple's Python-level __new__: 0.3 us of a
+        # 1.5-us frame.
+        return _new_tuple(Decoded, (state, (1.0 - p, p)))
 
     def _step_general(self, k: int) -> Decoded:
         emission = self._B[:, k] if k < self.n_symbols else 1.0
@@ -333,6 +343,7 @@ class OnlineDecoder:
             self._p = posterior[1]
             self._x = min(float(self._delta[1] - self._delta[0]), self._x_cap)
         self._first = False
+        self._fast = self._two
         self._state = state
         return Decoded(state, posterior)
 
