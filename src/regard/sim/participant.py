@@ -46,7 +46,11 @@ about 90; most individuals of a population reach all three bands, at different l
 
 What it does not model: the video's content (its own salient moments), fatigue over a long
 session, the participant's speech or facial expression, any memory of the robot across
-sessions, and head movements as such (only where the gaze lands).
+sessions, and head movements as such (only where the gaze lands). Nor does the novelty surge
+wear off when the robot keeps undoing its last change: a head turned back and forth every 3 s
+surges every time, where a person would likely learn to ignore the back-and-forth. A policy
+can ride this (``bench/gcrl.py`` measures how often each policy reverses itself), so a policy
+that does should be checked against real people before it is trusted.
 """
 
 from __future__ import annotations
