@@ -52,7 +52,6 @@ from regard.errors import ConfigError
 __all__ = ["BatchDecoded", "BatchDecoder", "Decoded", "OnlineDecoder"]
 
 FloatArray = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.int64]
 StateArray = npt.NDArray[np.integer[Any]]
 
 EPS = 1e-100
