@@ -36,7 +36,7 @@ import dataclasses
 import itertools
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 
 import numpy as np
 
@@ -129,48 +129,48 @@ def bench_training(steps: int, config: TrainConfig) -> None:
     print(f"   on GazeModulationEnv               {ours:8.0f} steps/s  ratio {ours / theirs:.2f}")
 
 
-def _train_mean(policy: HeuristicPolicy, config: TrainConfig, sessions: int) -> float:
+def _best_rules(
+    candidates: Iterable[HeuristicConfig], config: TrainConfig, sessions: int
+) -> tuple[HeuristicPolicy, float]:
+    """The candidate with the best mean time-in-band on the training population, and that mean."""
     people = SampledParticipant(ParticipantPopulation(TRAIN_POPULATION), 200)
-    tib = evaluate_time_in_band(policy, people, config, sessions=sessions, seed=11)
-    return float(np.mean(list(tib.values())))
+    best: tuple[float, HeuristicPolicy] | None = None
+    for rules in candidates:
+        policy = HeuristicPolicy(rules)
+        tib = evaluate_time_in_band(policy, people, config, sessions=sessions, seed=11)
+        mean = float(np.mean(list(tib.values())))
+        if best is None or mean > best[0]:
+            best = (mean, policy)
+    assert best is not None
+    return best[1], best[0]
 
 
 def tune_heuristic(config: TrainConfig, sessions: int) -> tuple[HeuristicPolicy, float]:
     """Grid search on the training population: which dimensions move, and the deadband."""
-    best: tuple[float, HeuristicPolicy] | None = None
-    for mask in itertools.product((0, 1), repeat=4):
-        if not any(mask):
-            continue
-        for deadband in (1.0, 0.6):
-            up = tuple(int(m) for m in mask)
-            down = tuple(-int(m) for m in mask)
-            policy = HeuristicPolicy(
-                HeuristicConfig(up=up, down=down, deadband=deadband)  # type: ignore[arg-type]
-            )
-            mean = _train_mean(policy, config, sessions)
-            if best is None or mean > best[0]:
-                best = (mean, policy)
-    assert best is not None
-    return best[1], best[0]
+    masks = [m for m in itertools.product((0, 1), repeat=4) if any(m)]
+    candidates = (
+        HeuristicConfig(
+            up=tuple(m),  # type: ignore[arg-type]
+            down=tuple(-d for d in m),  # type: ignore[arg-type]
+            deadband=deadband,
+        )
+        for m in masks
+        for deadband in (1.0, 0.6)
+    )
+    return _best_rules(candidates, config, sessions)
 
 
 def tune_patient_heuristic(config: TrainConfig, sessions: int) -> tuple[HeuristicPolicy, float]:
     """Grid search of the patient options (smoothing, wait, one dimension per step, deadband)
     on the training population, every dimension moving far from the band."""
-    best: tuple[float, HeuristicPolicy] | None = None
-    orders = ((), (2, 3, 1, 0), (3, 2, 1, 0))
-    for smoothing, wait, stepwise, deadband in itertools.product(
-        (1, 3), (0, 1), orders, (1.0, 0.6, 0.3)
-    ):
-        rules = HeuristicConfig(
-            smoothing=smoothing, wait=wait, stepwise=stepwise, deadband=deadband
+    orders: tuple[tuple[int, ...], ...] = ((), (2, 3, 1, 0), (3, 2, 1, 0))
+    candidates = (
+        HeuristicConfig(smoothing=smoothing, wait=wait, stepwise=stepwise, deadband=deadband)
+        for smoothing, wait, stepwise, deadband in itertools.product(
+            (1, 3), (0, 1), orders, (1.0, 0.6, 0.3)
         )
-        policy = HeuristicPolicy(rules)
-        mean = _train_mean(policy, config, sessions)
-        if best is None or mean > best[0]:
-            best = (mean, policy)
-    assert best is not None
-    return best[1], best[0]
+    )
+    return _best_rules(candidates, config, sessions)
 
 
 def restlessness(
