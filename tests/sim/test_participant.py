@@ -149,6 +149,36 @@ def test_novelty_surge_shows_in_the_samples_over_a_population(seed: int) -> None
     assert np.mean(early) > np.mean(late) + 0.1
 
 
+def test_the_surge_of_a_fidgeting_robot_habituates_and_recovers_after_calm(
+    rng: np.random.Generator,
+) -> None:
+    """A head turned back and forth every 3 s surges less each time; a minute's calm restores
+    the full surge (the orienting habituation of :func:`surge_and_familiarity`)."""
+    params = SeatedParticipantParams(habituation_max=0.0)
+    p = SeatedParticipant(params, rng=rng)
+    a, b = BehaviorLevels(0, 1, 2, 2), BehaviorLevels(1, 1, 2, 2)
+    run(p, a, 60.0)
+    surges = []
+    for k in range(10):
+        t = 60.0 + 3.0 * k
+        before = p._novelty * math.exp(-(t - p._t_ref) / params.novelty_tau_s)
+        p.respond(b if k % 2 == 0 else a, t, 3.0)
+        surges.append(p._novelty - before)
+    assert surges == sorted(surges, reverse=True)
+    assert surges[-1] < 0.6 * surges[0]
+    run(p, a, 60.0, t0=90.0)  # calm
+    before = p._novelty * math.exp(-(150.0 - p._t_ref) / params.novelty_tau_s)
+    p.respond(b, 150.0, 3.0)
+    assert p._novelty - before > 0.9 * surges[0]
+    # Turned off, every toggle surges in full.
+    flat = SeatedParticipant(dataclasses.replace(params, orienting_habituation=0.0), rng=rng)
+    run(flat, a, 60.0)
+    flat.respond(b, 60.0, 3.0)
+    first = flat._novelty
+    flat.respond(a, 63.0, 3.0)
+    assert flat._novelty - first * math.exp(-3.0 / params.novelty_tau_s) == pytest.approx(first)
+
+
 def test_habituation_lowers_attention_under_unchanging_levels(rng: np.random.Generator) -> None:
     params = SeatedParticipantParams(habituation_max=0.3, habituation_tau_s=60.0)
     p = SeatedParticipant(params, rng=rng)

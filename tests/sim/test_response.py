@@ -18,6 +18,7 @@ from regard.sim.response import (
     logistic,
     normalized_levels,
     stimulus_drive,
+    surge_and_familiarity,
 )
 from regard.types import BehaviorLevels
 
@@ -83,3 +84,23 @@ def test_parameters_load_from_toml(tmp_path: Path) -> None:
     path.write_text("[participant]\nthreshold = 5.0\n", encoding="utf-8")
     with pytest.raises(ConfigError, match=r"threshold=5.0 is outside its allowed range"):
         load_toml_section(SeatedParticipantParams, path, "participant")
+
+
+def test_surge_and_familiarity_by_hand() -> None:
+    """The orienting response habituates (Sokolov 1963; Rankin et al. 2009)."""
+    params = SeatedParticipantParams()  # novelty_gain 0.6, orienting 2.0, max 0.9
+    surge, familiarity = surge_and_familiarity(0.25, 0.0, params)
+    assert surge == pytest.approx(0.6 * 0.25)
+    assert familiarity == pytest.approx(0.9 * min(1.0, 2.0 * 0.25))  # 0.45
+    # 3 s later the familiarity has faded by exp(-3 / 20); the next surge is smaller.
+    faded = 0.45 * math.exp(-3.0 / 20.0)
+    surge, familiarity = surge_and_familiarity(0.25, faded, params)
+    assert surge == pytest.approx(0.6 * 0.25 * (1.0 - faded))
+    assert familiarity == pytest.approx(faded + (0.9 - faded) * 0.5)
+    # A whole-range change saturates the familiarity at its bound, never past it.
+    assert surge_and_familiarity(1.0, 0.89, params)[1] == pytest.approx(0.9)
+
+
+def test_surge_does_not_habituate_when_turned_off() -> None:
+    params = SeatedParticipantParams(orienting_habituation=0.0)
+    assert surge_and_familiarity(0.25, 0.0, params) == (pytest.approx(0.15), 0.0)

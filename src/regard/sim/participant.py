@@ -20,7 +20,11 @@ The response model, each mechanism a documented parameter of :class:`SeatedParti
 3. **Novelty surge.** A change of levels adds ``novelty_gain x`` the weighted size of the change
    to the drive, decaying with time constant ``novelty_tau_s`` (6 s: the surge is mostly gone in
    10-20 s, the "initial spike in gaze engagement during the first 10-20 seconds of each
-   transition" of 000 §IV-A).
+   transition" of 000 §IV-A). The surge habituates as an orienting response does: each change
+   makes changes more familiar, a familiar change surges less, and the familiarity fades while
+   the levels hold (``orienting_*``; :func:`~regard.sim.response.surge_and_familiarity`), so
+   a robot that fidgets every 3 s soon draws a third to a half of its first surge, and a mode
+   shift after a minute's calm surges nearly in full.
 4. **Habituation.** Unchanging stimulation loses its pull: the drive is scaled by ``1 - H`` with
    H rising towards ``habituation_max`` with time constant ``habituation_tau_s``; a change
    dishabituates in proportion to its size.
@@ -46,11 +50,10 @@ about 90; most individuals of a population reach all three bands, at different l
 
 What it does not model: the video's content (its own salient moments), fatigue over a long
 session, the participant's speech or facial expression, any memory of the robot across
-sessions, and head movements as such (only where the gaze lands). Nor does the novelty surge
-wear off when the robot keeps undoing its last change: a head turned back and forth every 3 s
-surges every time, where a person would likely learn to ignore the back-and-forth. A policy
-can ride this (``bench/gcrl.py`` measures how often each policy reverses itself), so a policy
-that does should be checked against real people before it is trusted.
+sessions, and head movements as such (only where the gaze lands). The orienting habituation
+is one familiarity for all changes: it does not tell a back-and-forth from a steady ramp, nor
+one dimension from another. ``bench/gcrl.py`` still measures how often each policy reverses
+itself, since a fidgeting robot should be checked against real people before it is trusted.
 """
 
 from __future__ import annotations
@@ -72,6 +75,7 @@ from regard.sim.response import (
     logistic,
     normalized_levels,
     stimulus_drive,
+    surge_and_familiarity,
 )
 from regard.types import BehaviorLevels, GazeSample, is_robot_aoi
 
@@ -206,7 +210,8 @@ class SeatedParticipant:
         self._drive = 0.0
         self._novelty = 0.0
         self._habituation = 0.0
-        self._t_ref = 0.0  # the time at which _novelty and _habituation were last set
+        self._familiarity = 0.0  # F of the orienting response, at _t_ref
+        self._t_ref = 0.0  # the time at which _novelty, _habituation and _familiarity were set
         self._k_next: int | None = None  # index of the next sample on the rate grid
         self._t_end: float | None = None
         # The fixation sequence: (onset, saccade duration, aoi, yaw, pitch), previous and current.
@@ -331,7 +336,11 @@ class SeatedParticipant:
             p = self.params
             change = change_magnitude(self._x, x, self._weights)
             novelty, habituation = self._state_at(t)
-            self._novelty = min(p.novelty_max, novelty + p.novelty_gain * change)
+            familiarity = self._familiarity * math.exp(
+                -max(0.0, t - self._t_ref) / p.orienting_recovery_s
+            )
+            surge, self._familiarity = surge_and_familiarity(change, familiarity, p)
+            self._novelty = min(p.novelty_max, novelty + surge)
             self._habituation = habituation * (1.0 - min(1.0, p.dishabituation * change))
             self._t_ref = t
         self._levels = levels

@@ -23,6 +23,7 @@ __all__ = [
     "logistic",
     "normalized_levels",
     "stimulus_drive",
+    "surge_and_familiarity",
 ]
 
 DIMENSIONS: tuple[str, ...] = ("head", "navigation", "gesture", "volume")
@@ -73,6 +74,17 @@ class SeatedParticipantParams:
     """Time constant with which habituation builds up under unchanged levels, s."""
     dishabituation: float = 2.0
     """A change of weighted size c removes a fraction min(1, dishabituation x c) of habituation."""
+    orienting_habituation: float = 2.0
+    """How fast the novelty surge itself habituates: a change of weighted size c raises the
+    familiarity F of changes by ``(orienting_max - F) min(1, orienting_habituation x c)``, and
+    each surge is scaled by ``1 - F``. 0 turns it off (every change surges in full)."""
+    orienting_max: float = 0.9
+    """Upper bound of the familiarity F: even a robot that never stops changing keeps a tenth
+    of its surge (a strong or sudden change is never quite ignored)."""
+    orienting_recovery_s: float = 20.0
+    """Time constant with which F falls back to 0 while the levels hold, s: after a minute
+    without change the next change surges nearly in full (000 §IV-A: each 60-s mode shift
+    "produced the expected change in gaze")."""
     balanced_cycle_s: float = 2.0
     """Mean time for one look at the robot plus one at the video when the two pull equally, s:
     about a second on each, so a 3-s DGEI window sees sustained *partial* robot-directed gaze
@@ -123,6 +135,9 @@ class SeatedParticipantParams:
         _check("habituation_max", self.habituation_max, 0.0, 1.0)
         _check("habituation_tau_s", self.habituation_tau_s, 0.01, 1e5)
         _check("dishabituation", self.dishabituation, 0.0, 100.0)
+        _check("orienting_habituation", self.orienting_habituation, 0.0, 100.0)
+        _check("orienting_max", self.orienting_max, 0.0, 1.0)
+        _check("orienting_recovery_s", self.orienting_recovery_s, 0.01, 1e5)
         _check("balanced_cycle_s", self.balanced_cycle_s, 0.2, 60.0)
         _check("max_cycle_s", self.max_cycle_s, self.balanced_cycle_s, 600.0)
         _check("cycle_exponent", self.cycle_exponent, 0.1, 10.0)
@@ -165,6 +180,25 @@ def change_magnitude(
     """Weighted size of a change of levels, ``sum w_d |x'_d - x_d| / sum w_d`` in [0, 1]."""
     total = sum(w * abs(b - a) for w, a, b in zip(sensitivity, before, after, strict=True))
     return total / sum(sensitivity)
+
+
+def surge_and_familiarity(
+    change: float, familiarity: float, params: SeatedParticipantParams
+) -> tuple[float, float]:
+    """The novelty a change of weighted size ``change`` adds, and the familiarity after it.
+
+    The orienting response habituates: repeated changes draw less and less, more so the more
+    often they come, and it recovers while nothing changes (Sokolov 1963; the habituation
+    properties of Rankin et al. 2009, Neurobiol. Learn. Mem. 92:135). The surge is
+    ``novelty_gain x change x (1 - F)``, then ``F += (orienting_max - F) min(1,
+    orienting_habituation x change)``; ``familiarity`` is F already decayed to the time of the
+    change. A head turned back and forth every 3 s therefore soon draws only a third to a half
+    of the first turn's surge (the more it weighs with the person, the less), where without
+    this it would surge in full every time.
+    """
+    surge = params.novelty_gain * change * (1.0 - familiarity)
+    gain = min(1.0, params.orienting_habituation * change)
+    return surge, familiarity + (params.orienting_max - familiarity) * gain
 
 
 def logistic(z: float) -> float:
