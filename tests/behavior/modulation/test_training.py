@@ -188,3 +188,38 @@ def test_numpy_policy_matches_the_torch_q_network() -> None:
         np.testing.assert_allclose(
             export_policy(other, mode).q_values(obs), policy.q_values(obs), rtol=1e-6
         )
+
+
+@pytest.mark.parametrize("double", [False, True])
+def test_double_dqn_target_is_the_target_value_of_the_online_choice(double: bool) -> None:
+    """van Hasselt et al. 2016: y = r + gamma Q_target(s', argmax_a Q_online(s', a)); plain DQN
+    takes max_a Q_target(s', a). One gradient step on a fixed batch, its loss checked by hand."""
+    import torch
+    from torch.nn import functional
+
+    from regard.behavior.modulation.dqn import build_dqn
+    from regard.behavior.modulation.env import make_env
+
+    env = make_env(_person(), max_episode_steps=10)
+    config = DQNConfig(net_arch=(8,), learning_starts=0, double=double, her=False, gamma=0.9)
+    model = build_dqn(env, config, seed=3)
+    model.learn(40)  # fills the buffer and sets the logger up
+    # Untie the target from the online network, so the two targets differ.
+    with torch.no_grad():
+        for p in model.q_net_target.parameters():
+            p.add_(torch.randn_like(p))
+    batch = model.replay_buffer.sample(16)
+    model.replay_buffer.sample = lambda *args, **kwargs: batch
+    with torch.no_grad():
+        online_next = model.q_net(batch.next_observations)
+        target_next = model.q_net_target(batch.next_observations)
+        current = torch.gather(model.q_net(batch.observations), 1, batch.actions.long())
+    plain = target_next.max(dim=1, keepdim=True).values
+    chosen = torch.gather(target_next, 1, online_next.argmax(dim=1, keepdim=True))
+    assert not torch.allclose(plain, chosen)
+    next_q = chosen if double else plain
+    expected = functional.smooth_l1_loss(
+        current, batch.rewards + (1 - batch.dones) * 0.9 * next_q
+    ).item()
+    model.train(gradient_steps=1, batch_size=16)
+    assert model.logger.name_to_value["train/loss"] == pytest.approx(expected, rel=1e-6)

@@ -14,6 +14,7 @@ reproducible on the same software stack.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -29,6 +30,7 @@ __all__ = [
     "DQNConfig",
     "LinearSchedule",
     "build_dqn",
+    "dqn_class",
     "export_policy",
     "import_policy",
     "require_sb3",
@@ -78,6 +80,10 @@ class DQNConfig:
     """HER: relabelled goals per real transition (>= 1)."""
     goal_selection_strategy: str = "future"
     """HER: ``"future"``, ``"final"`` or ``"episode"``."""
+    double: bool = False
+    """Double DQN targets (van Hasselt et al. 2016): the online network picks the next action,
+    the target network values it, which removes the max operator's upward bias under noisy
+    rewards (one 3-s DGEI score is a noisy reading)."""
 
     def __post_init__(self) -> None:
         for name in (
@@ -132,6 +138,48 @@ class LinearSchedule:
         return self.end + (self.start - self.end) * progress_remaining
 
 
+def dqn_class(double: bool = False) -> Any:
+    """SB3's ``DQN``, or with ``double`` its Double-DQN variant (:func:`_double_dqn_class`)."""
+    sb3 = require_sb3()
+    return _double_dqn_class() if double else sb3.DQN
+
+
+@functools.cache
+def _double_dqn_class() -> Any:
+    """``DQN`` with Double-DQN targets. SB3 and sb3-contrib ship none, so this overrides
+    ``DQN.train``: SB3 2.x's update with ``max_a Q_target(s', a)`` replaced by
+    ``Q_target(s', argmax_a Q_online(s', a))``; everything else (Huber loss, clipping, n-step
+    discounts, the counters it logs) as SB3 does it."""
+    sb3 = require_sb3()
+    import torch
+    from torch.nn import functional
+
+    class DoubleDQN(sb3.DQN):  # type: ignore[name-defined]
+        def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+            self.policy.set_training_mode(True)
+            self._update_learning_rate(self.policy.optimizer)
+            losses = []
+            for _ in range(gradient_steps):
+                data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+                discounts = data.discounts if data.discounts is not None else self.gamma
+                with torch.no_grad():
+                    best = self.q_net(data.next_observations).argmax(dim=1, keepdim=True)
+                    next_q = torch.gather(self.q_net_target(data.next_observations), 1, best)
+                    target = data.rewards + (1 - data.dones) * discounts * next_q
+                current = torch.gather(self.q_net(data.observations), 1, data.actions.long())
+                loss = functional.smooth_l1_loss(current, target)
+                losses.append(loss.item())
+                self.policy.optimizer.zero_grad()
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
+                self.policy.optimizer.step()
+            self._n_updates += gradient_steps
+            self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+            self.logger.record("train/loss", np.mean(losses))
+
+    return DoubleDQN
+
+
 def require_sb3(feature: str = "training the goal-conditioned DQN") -> Any:
     """Import Stable-Baselines3 or raise a clear error; set torch up for reproducible training.
 
@@ -164,7 +212,7 @@ def build_dqn(
         Untrained, seeded with ``seed``.
     """
     config = DQNConfig() if config is None else config
-    sb3 = require_sb3()
+    require_sb3()
     from stable_baselines3 import HerReplayBuffer
 
     kwargs: dict[str, Any] = {}
@@ -174,7 +222,7 @@ def build_dqn(
             "n_sampled_goal": config.n_sampled_goal,
             "goal_selection_strategy": config.goal_selection_strategy,
         }
-    return sb3.DQN(
+    return dqn_class(config.double)(
         "MultiInputPolicy",
         env,
         learning_rate=(

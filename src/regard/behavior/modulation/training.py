@@ -41,7 +41,13 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from regard.behavior.modulation.dqn import DQNConfig, build_dqn, export_policy, require_sb3
+from regard.behavior.modulation.dqn import (
+    DQNConfig,
+    build_dqn,
+    dqn_class,
+    export_policy,
+    require_sb3,
+)
 from regard.behavior.modulation.env import OBSERVATION_MODES, make_env
 from regard.behavior.modulation.goals import Goal, GoalBands
 from regard.behavior.modulation.policy import Policy
@@ -317,9 +323,8 @@ class Trainer:
 
     def load_checkpoint(self) -> int:
         """Resume from ``out_dir/checkpoint``; return the step count reached there."""
-        sb3 = require_sb3()
         state = json.loads((self.checkpoint_dir / "state.json").read_text())
-        model = sb3.DQN.load(
+        model = dqn_class(self.config.dqn.double).load(
             self.checkpoint_dir / "model.zip", env=self.model.get_env(), device="cpu"
         )
         with warnings.catch_warnings():
