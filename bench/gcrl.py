@@ -16,8 +16,9 @@ Figures:
    (rich observation, HER, ``regard train`` default run); GCRL variants trained here on a small
    budget (history observation with HER; rich and paper, with and without HER); separate
    tabular Q-learning per goal (000's prior work [11]); the rule-based heuristic, tuned here
-   by grid search on population 0, plain (which dimensions move, deadband) and patient
-   (smoothing, waiting, one dimension per step: :mod:`regard.behavior.modulation.heuristic`);
+   by grid search on population 0, plain (which dimensions move, deadband), patient
+   (smoothing, waiting, one dimension per step: :mod:`regard.behavior.modulation.heuristic`),
+   and per goal (for each goal the grid's best rules at that goal, from both grids);
    random actions (the baseline of the ratios). With each: how restless it is, the share of
    steps that change the levels and the share that undo part of the previous change.
 4. Personalisation: the shipped policy fine-tuned online on held-out people, steps and simulated
@@ -129,26 +130,41 @@ def bench_training(steps: int, config: TrainConfig) -> None:
     print(f"   on GazeModulationEnv               {ours:8.0f} steps/s  ratio {ours / theirs:.2f}")
 
 
-def _best_rules(
+Scored = list[tuple[HeuristicConfig, dict[Goal, float]]]
+"""Candidate rule sets with their time-in-band per goal on the training population."""
+
+
+def score_rules(
     candidates: Iterable[HeuristicConfig], config: TrainConfig, sessions: int
-) -> tuple[HeuristicPolicy, float]:
-    """The candidate with the best mean time-in-band on the training population, and that mean."""
+) -> Scored:
+    """Each candidate's time-in-band per goal on the training population (population 0)."""
     people = SampledParticipant(ParticipantPopulation(TRAIN_POPULATION), 200)
-    best: tuple[float, HeuristicPolicy] | None = None
-    for rules in candidates:
-        policy = HeuristicPolicy(rules)
-        tib = evaluate_time_in_band(policy, people, config, sessions=sessions, seed=11)
-        mean = float(np.mean(list(tib.values())))
-        if best is None or mean > best[0]:
-            best = (mean, policy)
-    assert best is not None
-    return best[1], best[0]
+    return [
+        (rules, evaluate_time_in_band(HeuristicPolicy(rules), people, config, sessions=sessions,
+                                      seed=11))
+        for rules in candidates
+    ]
 
 
-def tune_heuristic(config: TrainConfig, sessions: int) -> tuple[HeuristicPolicy, float]:
-    """Grid search on the training population: which dimensions move, and the deadband."""
+def best_rules(scored: Scored) -> tuple[HeuristicPolicy, float]:
+    """The candidate with the best mean time-in-band over the goals, and that mean."""
+    means = [float(np.mean(list(tib.values()))) for _, tib in scored]
+    best = int(np.argmax(means))
+    return HeuristicPolicy(scored[best][0]), means[best]
+
+
+def best_rules_per_goal(scored: Scored) -> tuple[HeuristicPolicy, dict[Goal, float]]:
+    """For each goal the candidate best at that goal, and those scores: the strongest
+    heuristic the grid holds, since the extremes want speed and the medium goal patience."""
+    chosen = {goal: max(scored, key=lambda item: item[1][goal]) for goal in Goal}
+    policy = HeuristicPolicy(per_goal={goal: rules for goal, (rules, _) in chosen.items()})
+    return policy, {goal: tib[goal] for goal, (_, tib) in chosen.items()}
+
+
+def plain_rules() -> list[HeuristicConfig]:
+    """The plain grid: which dimensions move (any non-empty set), and the deadband."""
     masks = [m for m in itertools.product((0, 1), repeat=4) if any(m)]
-    candidates = (
+    return [
         HeuristicConfig(
             up=tuple(m),  # type: ignore[arg-type]
             down=tuple(-d for d in m),  # type: ignore[arg-type]
@@ -156,21 +172,21 @@ def tune_heuristic(config: TrainConfig, sessions: int) -> tuple[HeuristicPolicy,
         )
         for m in masks
         for deadband in (1.0, 0.6)
-    )
-    return _best_rules(candidates, config, sessions)
+    ]
 
 
-def tune_patient_heuristic(config: TrainConfig, sessions: int) -> tuple[HeuristicPolicy, float]:
-    """Grid search of the patient options (smoothing, wait, one dimension per step, deadband)
-    on the training population, every dimension moving far from the band."""
+def patient_rules() -> list[HeuristicConfig]:
+    """The patient grid: smoothing, waiting, one dimension per step near the band (and how
+    near), deadband; every dimension moves far from the band."""
     orders: tuple[tuple[int, ...], ...] = ((), (2, 3, 1, 0), (3, 2, 1, 0))
-    candidates = (
-        HeuristicConfig(smoothing=smoothing, wait=wait, stepwise=stepwise, deadband=deadband)
-        for smoothing, wait, stepwise, deadband in itertools.product(
-            (1, 3), (0, 1), orders, (1.0, 0.6, 0.3)
+    return [
+        HeuristicConfig(smoothing=smoothing, wait=wait, stepwise=stepwise, deadband=deadband,
+                        far=far)
+        for smoothing, wait, stepwise, deadband, far in itertools.product(
+            (1, 3), (0, 1), orders, (1.0, 0.6, 0.3), (20.0, 35.0)
         )
-    )
-    return _best_rules(candidates, config, sessions)
+        if stepwise or far == 20.0
+    ]
 
 
 def restlessness(
@@ -261,22 +277,36 @@ def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
     wall = time.perf_counter() - started
     notes.append(f"Q-learning per goal: {args.qlearning_steps} steps in {wall:.0f} s")
     policies.append((f"Q-learning per goal ({args.qlearning_steps} st)", qtable))
-    heuristic, train_score = tune_heuristic(config, args.tune_sessions)
+    plain_scored = score_rules(plain_rules(), config, args.tune_sessions)
+    patient_scored = score_rules(patient_rules(), config, args.tune_sessions)
+    heuristic, train_score = best_rules(plain_scored)
     c = heuristic.config
     notes.append(
         f"heuristic tuned on population 0: up {c.up} down {c.down} deadband {c.deadband} "
         f"(training-population mean {train_score:.2f})"
     )
-    patient, patient_score = tune_patient_heuristic(config, args.tune_sessions)
+    patient, patient_score = best_rules(patient_scored)
     c = patient.config
     notes.append(
         f"patient heuristic tuned on population 0: smoothing {c.smoothing} wait {c.wait} "
-        f"stepwise {c.stepwise} deadband {c.deadband} (training-population mean "
+        f"stepwise {c.stepwise} deadband {c.deadband} far {c.far} (training-population mean "
         f"{patient_score:.2f})"
+    )
+    per_goal, per_goal_scores = best_rules_per_goal(plain_scored + patient_scored)
+    notes.append(
+        "heuristic tuned per goal on population 0 (training-population "
+        + " / ".join(f"{per_goal_scores[g]:.2f}" for g in Goal)
+        + "): "
+        + "; ".join(
+            f"{g.name.lower()} smoothing {r.smoothing} wait {r.wait} stepwise {r.stepwise} "
+            f"deadband {r.deadband} far {r.far} up {r.up}"
+            for g, r in per_goal.per_goal.items()
+        )
     )
     policies.append(("heuristic, default rules", HeuristicPolicy()))
     policies.append(("heuristic, tuned", heuristic))
     policies.append(("heuristic, patient, tuned", patient))
+    policies.append(("heuristic, tuned per goal", per_goal))
     policies.append(("random (baseline)", RandomPolicy(seed=0)))
 
     results: list[tuple[str, dict[Goal, float], dict[Goal, float], tuple[float, float]]] = []

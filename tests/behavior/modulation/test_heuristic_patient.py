@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -88,3 +90,26 @@ def test_patient_rules_round_trip_through_a_policy_file(tmp_path) -> None:  # ty
 def test_patient_config_checks(kwargs: dict[str, object], message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         HeuristicConfig(**kwargs)  # type: ignore[arg-type]
+
+
+def test_per_goal_rules_replace_the_common_ones_for_their_goal(tmp_path: Path) -> None:
+    patient = HeuristicConfig(smoothing=3, stepwise=(2, 3, 1, 0), far=35.0)
+    policy = HeuristicPolicy(per_goal={"medium": patient})
+    # Low keeps the plain rule: the whole delta at once.
+    assert policy.act(_obs(50.0, Goal.LOW)) == DOWN
+    policy.reset()
+    # Medium: the mean of 50, 20 is 35 (in band), then of 50, 20, 20 is 30: gesture up only.
+    assert policy.act(_obs(50.0)) == KEEP
+    assert policy.act(_obs(20.0)) == KEEP
+    assert policy.act(_obs(20.0)) == delta_to_action((0, 0, 1, 0))
+    again = load_policy(policy.save(tmp_path / "rules"))
+    assert isinstance(again, HeuristicPolicy)
+    assert again.per_goal == {Goal.MEDIUM: patient} and again.config == HeuristicConfig()
+    assert [again.act(_obs(s)) for s in (50.0, 20.0, 20.0)] == [
+        KEEP, KEEP, delta_to_action((0, 0, 1, 0))
+    ]
+
+
+def test_per_goal_rules_need_a_goal_name() -> None:
+    with pytest.raises(ConfigError, match="goal"):
+        HeuristicPolicy(per_goal={"loud": HeuristicConfig()})

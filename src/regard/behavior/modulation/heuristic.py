@@ -23,6 +23,10 @@ patient, the way a careful operator would be (all off by default, the plain rule
   still move the wanted way (fine steps near the band), unless the score is more than ``far``
   points from G*, where the whole ``up``/``down`` delta applies.
 
+Each goal may have rules of its own (``per_goal``): the extremes want the fastest approach
+(the whole delta every step, towards the inactive or the maximal levels), the medium goal a
+patient one; ``bench/gcrl.py`` tunes each goal's rules separately as well as one set for all.
+
 The rule remembers its own last scores and changes (:meth:`HeuristicPolicy.reset` forgets
 them), so it works in every observation mode; it reads the levels from the ``"rich"`` and
 ``"history"`` observations to know which dimension can still move.
@@ -31,6 +35,7 @@ them), so it works in every observation mode; it reads the levels from the ``"ri
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
@@ -39,7 +44,7 @@ import numpy as np
 import numpy.typing as npt
 
 from regard.behavior.modulation.actions import KEEP, LEVEL_HIGH, LEVEL_LOW, delta_to_action
-from regard.behavior.modulation.goals import Goal, GoalBands
+from regard.behavior.modulation.goals import Goal, GoalBands, parse_goal
 from regard.behavior.modulation.policy import Observation, write_policy_file
 from regard.config import from_mapping, to_mapping
 from regard.errors import ConfigError
@@ -94,12 +99,26 @@ class HeuristicPolicy:
 
     kind: ClassVar[str] = "heuristic"
 
-    def __init__(self, config: HeuristicConfig | None = None) -> None:
+    def __init__(
+        self,
+        config: HeuristicConfig | None = None,
+        *,
+        per_goal: Mapping[Goal | str | int, HeuristicConfig] | None = None,
+    ) -> None:
         self.config = HeuristicConfig() if config is None else config
-        self._up = delta_to_action(self.config.up)
-        self._down = delta_to_action(self.config.down)
-        self._scores: deque[float] = deque(maxlen=self.config.smoothing)
-        self._since_change = self.config.wait  # the first step may act at once
+        self.per_goal: dict[Goal, HeuristicConfig] = {
+            parse_goal(goal): rules for goal, rules in (per_goal or {}).items()
+        }
+        """Rules that replace ``config`` for their goal."""
+        self._rules = {goal: self.per_goal.get(goal, self.config) for goal in Goal}
+        self._moves = {
+            goal: (delta_to_action(rules.up), delta_to_action(rules.down))
+            for goal, rules in self._rules.items()
+        }
+        self._scores: deque[float] = deque(
+            maxlen=max(rules.smoothing for rules in self._rules.values())
+        )
+        self._since_change = self._longest_wait()  # the first step may act at once
 
     def act(self, observation: Observation) -> int:
         """Up below the keep zone, down above it, keep inside (module docstring)."""
@@ -114,10 +133,11 @@ class HeuristicPolicy:
         return action
 
     def _decide(self, goal: Goal, features: npt.NDArray[np.float32]) -> int:
-        config = self.config
+        config = self._rules[goal]
         if self._since_change < config.wait:
             return KEEP
-        score = sum(self._scores) / len(self._scores)
+        recent = list(self._scores)[-config.smoothing :]
+        score = sum(recent) / len(recent)
         t_min, t_max = config.bands.band(goal)
         centre = (t_min + t_max) / 2.0
         half = config.deadband * (t_max - t_min) / 2.0
@@ -125,7 +145,7 @@ class HeuristicPolicy:
             return KEEP
         sign = 1 if score < centre else -1
         if not config.stepwise or abs(score - centre) > config.far:
-            return self._up if sign > 0 else self._down
+            return self._moves[goal][0 if sign > 0 else 1]
         levels = _levels(features)
         for dimension in config.stepwise:
             if levels is None or (
@@ -141,18 +161,31 @@ class HeuristicPolicy:
     def reset(self) -> None:
         """Forget the remembered scores and changes (a new session)."""
         self._scores.clear()
-        self._since_change = self.config.wait
+        self._since_change = self._longest_wait()
 
     def save(self, path: str | Path) -> Path:
-        """Write the rules to a policy file."""
-        return write_policy_file(path, {"kind": self.kind, "config": to_mapping(self.config)})
+        """Write the rules (and any per-goal rules) to a policy file."""
+        meta: dict[str, Any] = {"kind": self.kind, "config": to_mapping(self.config)}
+        if self.per_goal:
+            meta["per_goal"] = {
+                goal.name.lower(): to_mapping(rules) for goal, rules in self.per_goal.items()
+            }
+        return write_policy_file(path, meta)
 
     @classmethod
     def from_file_content(
         cls, meta: dict[str, Any], arrays: dict[str, npt.NDArray[Any]]
     ) -> HeuristicPolicy:
         """Rebuild from a policy file's content."""
-        return cls(from_mapping(HeuristicConfig, meta["config"], source="heuristic policy"))
+        per_goal = {
+            goal: from_mapping(HeuristicConfig, rules, source=f"heuristic policy per_goal.{goal}")
+            for goal, rules in meta.get("per_goal", {}).items()
+        }
+        config = from_mapping(HeuristicConfig, meta["config"], source="heuristic policy")
+        return cls(config, per_goal=per_goal)
+
+    def _longest_wait(self) -> int:
+        return max(rules.wait for rules in self._rules.values())
 
 
 def _levels(features: npt.NDArray[np.float32]) -> tuple[int, ...] | None:
