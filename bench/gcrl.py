@@ -438,7 +438,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--variant-steps", type=int, default=8000)
     parser.add_argument("--qlearning-steps", type=int, default=20000)
     parser.add_argument("--sessions", type=int, default=30, help="evaluation episodes per goal")
-    parser.add_argument("--tune-sessions", type=int, default=8)
+    parser.add_argument("--tune-sessions", type=int, default=24, help="tuning episodes per goal")
     parser.add_argument("--exp02", type=int, default=30, help="Experiment 02 sessions")
     parser.add_argument("--personalize", type=int, default=3, help="people to personalise on")
     parser.add_argument("--personalize-steps", type=int, default=1200)
