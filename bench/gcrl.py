@@ -13,7 +13,7 @@ Figures:
 3. Time-in-band per goal on a held-out population (population seed 1; the shipped policy
    trained on population 0): 60-s episodes from random levels, the first 20 s not scored, and
    Experiment 02 (1 min inactive, 3 min of the mode, n = 30). Policies: the shipped GCRL
-   (rich observation, HER, ``regard train`` default run); GCRL variants trained here on a small
+   (history observation, HER, ``regard train`` default run); GCRL variants trained here on a small
    budget (history observation with HER; rich and paper, with and without HER); separate
    tabular Q-learning per goal (000's prior work [11]); the rule-based heuristic, tuned here
    by grid search on population 0, plain (which dimensions move, deadband), patient

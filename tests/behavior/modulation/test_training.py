@@ -51,7 +51,7 @@ def _person() -> ScriptedParticipant:
 
 def test_shipped_config_loads() -> None:
     config = load_train_config()
-    assert config.observation == "rich"
+    assert config.observation == "history"
     assert config.dqn.her
 
 
