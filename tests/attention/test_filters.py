@@ -121,15 +121,21 @@ def test_repeated_timestamp_is_not_a_step() -> None:
     assert filt.velocity[0, 0, 0] == 0.0 and filt.position[0, 0, 0] == 0.0
 
 
+def _masked_only(n_joints: int, capacity: int) -> OneEuroFilter:
+    """A filter forced onto the general (masked) step for every frame."""
+    filt = OneEuroFilter(n_joints, capacity=capacity)
+    filt._step_synced = (  # type: ignore[method-assign]
+        lambda meas, v, valid, t, dt: filt._step_masked(meas, v, valid, t)
+    )
+    return filt
+
+
 def test_the_in_place_step_equals_the_masked_step() -> None:
     """Frames where every measured joint was measured at the previous frame take the in-place
     step; it must give exactly what the general (masked) step gives, with and without
-    joints missing. ``general`` is forced onto the general step throughout."""
+    joints missing. ``general`` takes the general step throughout."""
     rng = np.random.default_rng(5)
-    synced, general = OneEuroFilter(4, capacity=3), OneEuroFilter(4, capacity=3)
-    general._step_synced = (  # type: ignore[method-assign]
-        lambda meas, v, valid, t, dt: general._step_masked(meas, v, valid, t)
-    )
+    synced, general = OneEuroFilter(4, capacity=3), _masked_only(4, capacity=3)
     for k in range(90):
         sample = rng.normal(0.0, 0.5, size=(3, 4, 3)) + k * 0.02
         sample[2, 3] = np.nan  # a joint never seen
@@ -148,10 +154,7 @@ def test_the_in_place_step_equals_the_masked_step() -> None:
 
 def test_the_in_place_step_without_gaps_equals_the_masked_step() -> None:
     rng = np.random.default_rng(6)
-    synced, general = OneEuroFilter(4, capacity=2), OneEuroFilter(4, capacity=2)
-    general._step_synced = (  # type: ignore[method-assign]
-        lambda meas, v, valid, t, dt: general._step_masked(meas, v, valid, t)
-    )
+    synced, general = OneEuroFilter(4, capacity=2), _masked_only(4, capacity=2)
     for k in range(40):
         sample = rng.normal(0.0, 0.5, size=(2, 4, 3)) + k * 0.05
         for filt in (synced, general):

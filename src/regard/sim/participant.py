@@ -314,18 +314,19 @@ class SeatedParticipant:
         (cy, cp), (hy, hp) = self._centre[aoi], self._half[aoi]
         return cy + hy * (2.0 * pool.uniform() - 1.0), cp + hp * (2.0 * pool.uniform() - 1.0)
 
-    def _state_at(self, t: float) -> tuple[float, float]:
-        """(novelty, habituation) at time t >= the last reference time."""
+    def _state_at(self, t: float) -> tuple[float, float, float]:
+        """(novelty, habituation, familiarity) at time t >= the last reference time."""
         p = self.params
         elapsed = max(0.0, t - self._t_ref)
         novelty = self._novelty * math.exp(-elapsed / p.novelty_tau_s)
         habituation = p.habituation_max + (self._habituation - p.habituation_max) * math.exp(
             -elapsed / p.habituation_tau_s
         )
-        return novelty, habituation
+        familiarity = self._familiarity * math.exp(-elapsed / p.orienting_recovery_s)
+        return novelty, habituation, familiarity
 
     def _effective_drive(self, t: float) -> float:
-        novelty, habituation = self._state_at(t)
+        novelty, habituation, _ = self._state_at(t)
         return self._drive * (1.0 - habituation) + novelty
 
     def _set_levels(self, levels: BehaviorLevels, t: float) -> None:
@@ -335,10 +336,7 @@ class SeatedParticipant:
         if self._levels is not None:
             p = self.params
             change = change_magnitude(self._x, x, self._weights)
-            novelty, habituation = self._state_at(t)
-            familiarity = self._familiarity * math.exp(
-                -max(0.0, t - self._t_ref) / p.orienting_recovery_s
-            )
+            novelty, habituation, familiarity = self._state_at(t)
             surge, self._familiarity = surge_and_familiarity(change, familiarity, p)
             self._novelty = min(p.novelty_max, novelty + surge)
             self._habituation = habituation * (1.0 - min(1.0, p.dishabituation * change))
