@@ -113,6 +113,42 @@ def test_random_goals_drawn_per_episode_and_reset_option() -> None:
     assert info["levels"] == BehaviorLevels(2, 2, 2, 2)
 
 
+def test_weighted_goals_draw_in_proportion_and_uniform_weights_draw_as_before() -> None:
+    counts = {g: 0 for g in Goal}
+    schedule = RandomGoals(weights=(1.0, 2.0, 1.0))
+    schedule.reset(np.random.default_rng(3))
+    weighted = RandomGoals(segment_steps=1, weights=(1.0, 2.0, 1.0))
+    weighted.reset(np.random.default_rng(3))
+    for step in range(4_000):
+        counts[weighted.goal(step)] += 1
+    # Expected 1,000 / 2,000 / 1,000; binomial sd ~ 27-32.
+    assert abs(counts[Goal.LOW] - 1_000) < 130 and abs(counts[Goal.MEDIUM] - 2_000) < 130
+    assert schedule.probabilities == pytest.approx((0.25, 0.5, 0.25))
+    only_medium = RandomGoals(segment_steps=1, weights=(0, 5, 0))
+    only_medium.reset(np.random.default_rng(0))
+    assert {only_medium.goal(s) for s in range(50)} == {Goal.MEDIUM}
+    # Equal weights keep the unweighted draw, so runs without weights are unchanged.
+    plain, equal = RandomGoals(segment_steps=1), RandomGoals(segment_steps=1, weights=(2, 2, 2))
+    plain.reset(np.random.default_rng(9))
+    equal.reset(np.random.default_rng(9))
+    assert equal.probabilities is None
+    assert [plain.goal(s) for s in range(30)] == [equal.goal(s) for s in range(30)]
+
+
+@pytest.mark.parametrize(
+    ("weights", "message"),
+    [
+        pytest.param((1.0, 1.0), "three numbers", id="two"),
+        pytest.param((1.0, -1.0, 1.0), "three numbers >= 0", id="negative"),
+        pytest.param((1.0, float("nan"), 1.0), "three numbers >= 0", id="nan"),
+        pytest.param((0.0, 0.0, 0.0), "must not all be 0", id="zero"),
+    ],
+)
+def test_bad_goal_weights_raise(weights: tuple[float, ...], message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        RandomGoals(weights=weights)
+
+
 def test_time_limit_wrapper_truncates() -> None:
     env = make_env(ScriptedParticipant(), max_episode_steps=3, estimator=FractionEstimator())
     env.reset(seed=0)

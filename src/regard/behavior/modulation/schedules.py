@@ -15,7 +15,14 @@ import numpy as np
 from regard.behavior.modulation.goals import Goal, parse_goal
 from regard.errors import ConfigError
 
-__all__ = ["FixedGoal", "GoalSchedule", "GoalSequence", "RandomGoals", "as_schedule"]
+__all__ = [
+    "FixedGoal",
+    "GoalSchedule",
+    "GoalSequence",
+    "RandomGoals",
+    "as_schedule",
+    "goal_probabilities",
+]
 
 
 @runtime_checkable
@@ -46,19 +53,27 @@ class FixedGoal:
 
 
 class RandomGoals:
-    """A uniformly drawn goal for every segment of ``segment_steps`` steps.
+    """A drawn goal for every segment of ``segment_steps`` steps.
 
     Parameters
     ----------
     segment_steps
         Steps per goal (20 steps of 3 s is Experiment 01's 60 s per mode); ``None``, the
         default, draws one goal per episode.
+    weights
+        Relative frequency of low, medium and high (>= 0, not all 0); ``None``, the default,
+        draws them uniformly (000 §III-B-3 trains on all three alike). Weighting a hard goal
+        gives the learner more of its episodes.
     """
 
-    def __init__(self, segment_steps: int | None = None) -> None:
+    def __init__(
+        self, segment_steps: int | None = None, weights: Sequence[float] | None = None
+    ) -> None:
         if segment_steps is not None and segment_steps < 1:
             raise ConfigError(f"RandomGoals.segment_steps must be >= 1, got {segment_steps}")
         self.segment_steps = segment_steps
+        self.probabilities = goal_probabilities(weights)
+        """Probability of low, medium and high; ``None`` when uniform."""
         self._rng = np.random.default_rng(0)
         self._goals: list[Goal] = []
 
@@ -71,7 +86,13 @@ class RandomGoals:
         """The goal of the segment that holds ``step``."""
         segment = 0 if self.segment_steps is None else max(step, 0) // self.segment_steps
         while len(self._goals) <= segment:
-            self._goals.append(Goal(int(self._rng.integers(len(Goal)))))
+            # The uniform draw stays rng.integers, so unweighted runs draw what they always did.
+            index = (
+                self._rng.integers(len(Goal))
+                if self.probabilities is None
+                else self._rng.choice(len(Goal), p=self.probabilities)
+            )
+            self._goals.append(Goal(int(index)))
         return self._goals[segment]
 
 
@@ -92,6 +113,30 @@ class GoalSequence:
     def goal(self, step: int) -> Goal:
         """The goal of the block that holds ``step``."""
         return self.goals[(max(step, 0) // self.steps_each) % len(self.goals)]
+
+
+def goal_probabilities(weights: Sequence[float] | None) -> tuple[float, float, float] | None:
+    """Normalised goal weights (low, medium, high), or ``None`` for uniform ones.
+
+    Raises
+    ------
+    ConfigError
+        Unless there are three finite weights >= 0 with a positive sum.
+    """
+    if weights is None:
+        return None
+    values = tuple(float(w) for w in weights)
+    if len(values) != len(Goal) or not all(np.isfinite(w) and w >= 0 for w in values):
+        raise ConfigError(
+            f"goal weights must be three numbers >= 0 (low, medium, high), got {weights}"
+        )
+    total = sum(values)
+    if total <= 0:
+        raise ConfigError(f"goal weights must not all be 0, got {weights}")
+    if len(set(values)) == 1:
+        return None
+    low, medium, high = (w / total for w in values)
+    return (low, medium, high)
 
 
 def as_schedule(value: GoalSchedule | Goal | str | int | None) -> GoalSchedule:
