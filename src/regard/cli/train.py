@@ -4,10 +4,11 @@
 shipped configuration (``regard/data/gcrl/default.toml``) on participants 0..199 of simulated
 population 0, evaluates the greedy policy on held-out participants every ``eval_every`` steps,
 writes checkpoints (model and replay buffer) that a second call with the same ``--out``
-resumes, a metrics CSV, the final policy ``policy.npz`` and the best evaluated one
-``best_policy.npz`` (load either with ``--policy runs/default/best_policy.npz`` or
+resumes, a metrics CSV, snapshots of the greedy policy, the final policy ``policy.npz``, the
+best evaluated one ``best_policy.npz`` and the snapshot ensemble of the run's second half
+``ensemble_policy.npz`` (load any with ``--policy runs/default/ensemble_policy.npz`` or
 ``load_policy``). Training is deterministic for a config, seed and population: the shipped
-``regard/data/policies/default.npz`` is that command's ``best_policy.npz``, unchanged.
+``regard/data/policies/default.npz`` is that command's ``ensemble_policy.npz``, unchanged.
 """
 
 from __future__ import annotations
@@ -127,3 +128,10 @@ def register(app: typer.Typer) -> None:
                 f"best evaluated policy ({result.best_score:.2f} mean time in band): "
                 f"{result.best_policy_path}"
             )
+        if result.ensemble_policy_path is not None:
+            scored = (
+                ""
+                if result.ensemble_score is None
+                else f" ({result.ensemble_score:.2f} mean time in band)"
+            )
+            console.print(f"snapshot ensemble{scored}: {result.ensemble_policy_path}")

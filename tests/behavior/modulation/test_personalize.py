@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from regard.behavior.modulation.dqn import DQNConfig
+from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.mlp import MLPQPolicy
 from regard.behavior.modulation.personalize import PAPER_ONLINE_MINUTES, personalize
 from regard.behavior.modulation.training import TrainConfig
@@ -47,6 +48,17 @@ def test_budget_and_curve(rng: np.random.Generator) -> None:
         assert result.minutes_to_target == pytest.approx(result.steps_to_target * 3.0 / 60.0)
         assert result.paper_ratio == pytest.approx(result.minutes_to_target / PAPER_ONLINE_MINUTES)
     assert result.policy.layers[0][0].shape == (8, 19)
+
+
+def test_an_ensemble_is_fine_tuned_from_its_weight_average(rng: np.random.Generator) -> None:
+    members = [_policy(rng), _policy(rng)]
+    ensemble = QEnsemblePolicy(members)
+    result = personalize(ensemble, ScriptedParticipant(), CONFIG, target=1e-9, max_steps=50)
+    assert result.steps_to_target == 0
+    for i in range(2):
+        np.testing.assert_allclose(
+            result.policy.layers[i][0], (members[0].layers[i][0] + members[1].layers[i][0]) / 2
+        )
 
 
 def test_bad_arguments(rng: np.random.Generator) -> None:

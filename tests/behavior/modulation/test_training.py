@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from regard.behavior.modulation.dqn import DQNConfig
+from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.goals import Goal
 from regard.behavior.modulation.policy import load_policy
 from regard.behavior.modulation.random_policy import RandomPolicy
@@ -33,6 +34,7 @@ TINY = TrainConfig(
     eval_participants=2,
     eval_settle_steps=3,
     checkpoint_every=1_500,
+    snapshot_every=1_000,
     dqn=DQNConfig(
         learning_starts=200,
         buffer_size=5_000,
@@ -60,6 +62,10 @@ def test_bad_config_raises() -> None:
         TrainConfig(observation="full")
     with pytest.raises(ConfigError, match=r"eval_settle_steps=20 must be below episode_steps=20"):
         TrainConfig(eval_settle_steps=20)
+    with pytest.raises(ConfigError, match=r"TrainConfig.goal_weights: goal weights must not"):
+        TrainConfig(goal_weights=(0.0, 0.0, 0.0))
+    with pytest.raises(ConfigError, match=r"TrainConfig.ensemble_from=1.5 is outside 0..1"):
+        TrainConfig(ensemble_from=1.5)
     with pytest.raises(ConfigError, match=r"DQNConfig.gamma=1.5 is outside 0..1"):
         DQNConfig(gamma=1.5)
     with pytest.raises(ConfigError, match=r"DQNConfig.learning_rate_final=0.0 must be > 0"):
@@ -102,6 +108,23 @@ def test_short_training_beats_random_and_writes_its_files(tmp_path: Path) -> Non
     print("trained", trained, "random", rand)
     assert np.mean(list(trained.values())) > np.mean(list(rand.values())) + 0.3
     assert all(trained[g] > rand[g] for g in Goal)
+    # Snapshots at 1,000, 2,000 and 3,000; the ensemble takes the second half (>= 1,500).
+    snapshots = sorted(p.name for p in (tmp_path / "snapshots").iterdir())
+    assert snapshots == ["step_0001000.npz", "step_0002000.npz", "step_0003000.npz"]
+    assert result.ensemble_policy_path == tmp_path / "ensemble_policy.npz"
+    ensemble = load_policy(result.ensemble_policy_path)
+    assert isinstance(ensemble, QEnsemblePolicy)
+    assert ensemble.size == 2 and ensemble.meta["member_steps"] == [2_000, 3_000]
+    members = [load_policy(tmp_path / "snapshots" / name) for name in snapshots[1:]]
+    obs = TINY.make_env(_person()).reset(seed=5)[0]
+    np.testing.assert_allclose(
+        ensemble.q_values(obs),
+        np.mean([m.q_values(obs) for m in members], axis=0),  # type: ignore[attr-defined]
+        rtol=1e-6,
+    )
+    # Scored on the same episodes as every evaluation row.
+    tib = trainer.evaluate(ensemble)
+    assert result.ensemble_score == pytest.approx(np.mean(list(tib.values())), abs=1e-4)
 
 
 def test_pause_checkpoints_and_resume_keeps_the_replay_buffer(tmp_path: Path) -> None:
@@ -115,6 +138,7 @@ def test_pause_checkpoints_and_resume_keeps_the_replay_buffer(tmp_path: Path) ->
     trainer.progress = pause_at_300
     first = trainer.train()
     assert first.paused and first.steps == 300
+    assert first.ensemble_policy_path is None  # only a finished run has its ensemble
     # SB3 stops before storing the step at which the pause takes effect: 299 transitions.
     buffered = trainer.model.replay_buffer.size()
     assert buffered == 299

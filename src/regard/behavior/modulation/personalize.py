@@ -5,6 +5,11 @@ policy is first trained on a simulated population; :func:`personalize` then cont
 on one new participant only, with a small constant exploration rate (each exploratory step is
 still a -1/0/+1 delta per dimension), and measures after how many steps, and simulated minutes,
 the policy reaches the target time-in-band on that person.
+
+A snapshot ensemble (the shipped default) is fine-tuned as one network, the members' weight
+average (:meth:`~regard.behavior.modulation.ensemble.QEnsemblePolicy.averaged`): fine-tuning
+every member online would multiply the updates of each real step by the ensemble's size. Its
+starting score on the person is measured, like any policy's.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from regard.behavior.modulation.dqn import build_dqn, export_policy, import_policy
+from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.goals import Goal
 from regard.behavior.modulation.mlp import MLPQPolicy
 from regard.behavior.modulation.training import TrainConfig, evaluate_time_in_band
@@ -59,7 +65,7 @@ class PersonalizationResult:
 
 
 def personalize(
-    policy: MLPQPolicy,
+    policy: MLPQPolicy | QEnsemblePolicy,
     participant: Participant,
     config: TrainConfig,
     *,
@@ -77,7 +83,8 @@ def personalize(
     Parameters
     ----------
     policy
-        The population policy (for example ``load_policy("default")``).
+        The population policy (for example ``load_policy("default")``); an ensemble starts
+        from its weight average.
     participant
         The new person; training and evaluation sessions are all theirs.
     config
@@ -119,6 +126,8 @@ def personalize(
                 "personalize could not copy the participant for evaluation; pass "
                 "eval_participant (the same person as a separate object)"
             ) from exc
+    if isinstance(policy, QEnsemblePolicy):
+        policy = policy.averaged()
     if policy.observation_mode != config.observation:
         config = dataclasses.replace(config, observation=policy.observation_mode)
     dqn_config = dataclasses.replace(

@@ -120,6 +120,7 @@ def default_policy_path() -> Path:
 
 
 def _loaders() -> dict[str, Callable[[dict[str, Any], dict[str, npt.NDArray[Any]]], Policy]]:
+    from regard.behavior.modulation.ensemble import QEnsemblePolicy
     from regard.behavior.modulation.heuristic import HeuristicPolicy
     from regard.behavior.modulation.mlp import MLPQPolicy
     from regard.behavior.modulation.qlearning import QTablePolicy
@@ -130,6 +131,7 @@ def _loaders() -> dict[str, Callable[[dict[str, Any], dict[str, npt.NDArray[Any]
         HeuristicPolicy.kind: HeuristicPolicy.from_file_content,
         QTablePolicy.kind: QTablePolicy.from_file_content,
         MLPQPolicy.kind: MLPQPolicy.from_file_content,
+        QEnsemblePolicy.kind: QEnsemblePolicy.from_file_content,
     }
 
 

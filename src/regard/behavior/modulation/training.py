@@ -21,6 +21,13 @@ Files written under ``out_dir``:
 ``best_policy.npz``
     The greedy policy of the evaluation with the highest mean time-in-band on the evaluation
     participants (model selection on people held out of training).
+``snapshots/step_NNNNNNN.npz``
+    The greedy policy every ``snapshot_every`` steps.
+``ensemble_policy.npz``
+    At the end of the run, the snapshot ensemble
+    (:class:`~regard.behavior.modulation.ensemble.QEnsemblePolicy`) of the snapshots from
+    ``ensemble_from`` of the steps on; it needs no model selection, and is steadier than any one
+    snapshot (see :mod:`~regard.behavior.modulation.ensemble`).
 ``tensorboard/``
     SB3's TensorBoard log, when ``tensorboard`` is installed.
 """
@@ -48,11 +55,14 @@ from regard.behavior.modulation.dqn import (
     export_policy,
     require_sb3,
 )
+from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.env import OBSERVATION_MODES, make_env
 from regard.behavior.modulation.goals import Goal, GoalBands
-from regard.behavior.modulation.policy import Policy
+from regard.behavior.modulation.mlp import MLPQPolicy
+from regard.behavior.modulation.policy import Policy, load_policy
+from regard.behavior.modulation.schedules import RandomGoals, goal_probabilities
 from regard.config import from_mapping, load_toml, to_mapping
-from regard.errors import ConfigError
+from regard.errors import ConfigError, DataFormatError
 from regard.types import Clock, Participant, Robot
 
 __all__ = [
@@ -107,6 +117,14 @@ class TrainConfig:
     """Steps of each evaluation episode not scored (20 s settling at 3 s per step)."""
     checkpoint_every: int = 20_000
     """Steps between checkpoints (>= 1)."""
+    snapshot_every: int = 2_500
+    """Steps between the snapshots of the greedy policy that the ensemble averages (>= 1)."""
+    ensemble_from: float | None = 0.5
+    """The ensemble averages the snapshots from this fraction of the steps on (0-1: 0.5, the
+    second half of the run, after exploration has decayed); ``None`` writes no ensemble."""
+    goal_weights: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    """Relative frequency of the low, medium and high goals in training episodes (each >= 0);
+    equal weights draw them uniformly."""
     reward_scale: float = 0.02
     """Factor on eq. (4) during training (> 0): 1/50 keeps the in-band reward at 1, so the
     Q-values stay near 1 where the DQN's Huber loss learns quickly; it does not change the
@@ -134,9 +152,21 @@ class TrainConfig:
         for name in ("steps", "eval_offset", "eval_settle_steps"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"TrainConfig.{name}={getattr(self, name)} must be >= 0")
-        for name in ("population_size", "eval_participants", "eval_every", "checkpoint_every"):
+        if self.ensemble_from is not None and not 0.0 <= self.ensemble_from <= 1.0:
+            raise ConfigError(f"TrainConfig.ensemble_from={self.ensemble_from} is outside 0..1")
+        for name in (
+            "population_size",
+            "eval_participants",
+            "eval_every",
+            "checkpoint_every",
+            "snapshot_every",
+        ):
             if getattr(self, name) < 1:
                 raise ConfigError(f"TrainConfig.{name}={getattr(self, name)} must be >= 1")
+        try:
+            goal_probabilities(self.goal_weights)
+        except ConfigError as exc:
+            raise ConfigError(f"TrainConfig.goal_weights: {exc}") from None
         if self.eval_settle_steps >= self.episode_steps:
             raise ConfigError(
                 f"TrainConfig.eval_settle_steps={self.eval_settle_steps} must be below "
@@ -161,6 +191,7 @@ class TrainConfig:
             bands=self.bands,
             initial_levels="random" if self.initial_levels == "random" else None,
             reward_scale=self.reward_scale,
+            goal_schedule=RandomGoals(weights=self.goal_weights),
             clock=clock,
             robot=robot,
         )
@@ -234,6 +265,12 @@ class TrainResult:
     """The best evaluated policy so far (``None`` without evaluations)."""
     best_score: float | None
     """Its mean time-in-band on the evaluation participants."""
+    ensemble_policy_path: Path | None
+    """The snapshot ensemble of a finished run (``None``: paused, no snapshots in its window,
+    or ``ensemble_from`` unset)."""
+    ensemble_score: float | None
+    """Its mean time-in-band on the evaluation participants, on the same episodes as every
+    evaluation (``None`` without evaluation participants or ensemble)."""
     metrics: list[dict[str, float]]
     """The evaluation rows of this call."""
 
@@ -296,6 +333,11 @@ class Trainer:
     def checkpoint_dir(self) -> Path:
         """``out_dir/checkpoint``."""
         return self.out_dir / "checkpoint"
+
+    @property
+    def snapshot_dir(self) -> Path:
+        """``out_dir/snapshots``."""
+        return self.out_dir / "snapshots"
 
     @property
     def steps_done(self) -> int:
@@ -363,17 +405,22 @@ class Trainer:
         """
         self._pause_requested = True
 
-    def evaluate(self) -> dict[Goal, float]:
-        """Time-in-band per goal of the current greedy policy on the evaluation participants."""
+    def evaluate(self, policy: Policy | None = None) -> dict[Goal, float]:
+        """Time-in-band per goal of ``policy`` (default: the current greedy policy) on the
+        evaluation participants; every call plays the same episodes."""
         if self.eval_participant is None:
             return {}
         return evaluate_time_in_band(
-            self.policy(),
+            self.policy() if policy is None else policy,
             self.eval_participant,
             self.config,
             sessions=self.config.eval_participants,
             seed=self.config.seed + 1_000_003,
         )
+
+    def _score(self, policy: Policy) -> float | None:
+        tib = self.evaluate(policy)
+        return round(float(np.mean(list(tib.values()))), 4) if tib else None
 
     def train(self, steps: int | None = None, *, resume: bool = True) -> TrainResult:
         """Train until ``steps`` in total (default ``config.steps``) or a pause.
@@ -412,6 +459,8 @@ class Trainer:
                     rows.append(row)
                     trainer._keep_best(row)
                     trainer._append_metrics(metrics_path, row)
+                if step % trainer.config.snapshot_every == 0:
+                    trainer.policy().save(trainer.snapshot_dir / f"step_{step:07d}.npz")
                 if step % trainer.config.checkpoint_every == 0:
                     trainer.save_checkpoint()
                 if trainer.progress is not None:
@@ -437,6 +486,13 @@ class Trainer:
         self.save_checkpoint()
         policy_path = self.policy().save(self.out_dir / "policy.npz")
         best = self.out_dir / "best_policy.npz"
+        ensemble_path, ensemble_score = None, None
+        if not paused and self.steps_done >= total:
+            ensemble = self.ensemble(total)
+            if ensemble is not None:
+                ensemble_path = ensemble.save(self.out_dir / "ensemble_policy.npz")
+                ensemble_score = self._score(ensemble)
+                logger.info("snapshot ensemble of %d: %s", ensemble.size, ensemble_score)
         return TrainResult(
             self.steps_done,
             time.perf_counter() - started,
@@ -444,7 +500,36 @@ class Trainer:
             policy_path,
             best if best.is_file() else None,
             self.best_score,
+            ensemble_path,
+            ensemble_score,
             rows,
+        )
+
+    def ensemble(self, total: int | None = None) -> QEnsemblePolicy | None:
+        """The snapshot ensemble of a run of ``total`` steps (default ``config.steps``): the
+        snapshots in ``out_dir/snapshots`` from ``ensemble_from * total`` to ``total`` steps;
+        ``None`` if there are none or ``ensemble_from`` is unset."""
+        total = self.config.steps if total is None else total
+        start = self.config.ensemble_from
+        if start is None:
+            return None
+        chosen = sorted(
+            (step, path)
+            for step, path in _snapshots(self.snapshot_dir)
+            if start * total <= step <= total
+        )
+        if not chosen:
+            return None
+        members = [_load_mlp(path) for _, path in chosen]
+        return QEnsemblePolicy(
+            members,
+            {
+                "steps": total,
+                "member_steps": [step for step, _ in chosen],
+                "train_wall_s": round(self.wall_s, 1),
+                "seed": self.config.seed,
+                "train_config": to_mapping(self.config),
+            },
         )
 
     # -- internals ---------------------------------------------------------------------------
@@ -492,6 +577,23 @@ class Trainer:
         (self.out_dir / "config.toml").write_text(
             tomli_w.dumps(_without_none(to_mapping(self.config)))
         )
+
+
+def _snapshots(directory: Path) -> list[tuple[int, Path]]:
+    """(step, path) of the snapshot files ``step_NNNNNNN.npz`` in ``directory``."""
+    found = []
+    for path in directory.glob("step_*.npz"):
+        digits = path.stem.removeprefix("step_")
+        if digits.isdigit():
+            found.append((int(digits), path))
+    return found
+
+
+def _load_mlp(path: Path) -> MLPQPolicy:
+    policy = load_policy(path)
+    if not isinstance(policy, MLPQPolicy):
+        raise DataFormatError(f"a snapshot must be a DQN policy, not {policy.kind!r}", path=path)
+    return policy
 
 
 def _without_none(mapping: dict[str, Any]) -> dict[str, Any]:
