@@ -12,8 +12,8 @@ Given the directory of a finished ``regard train`` run, this scores on fresh epi
 each on the selection people (population 0, participants 10000.., ``--selection`` episodes
 per goal on seeds no evaluation of the run used) and on held-out population 1 with
 ``bench/gcrl.py``'s protocol (30 one-minute episodes per goal, Experiment 02 with n = 30, and
-how restless the policy is). Last, the cost of acting: microseconds per ``act`` of the
-ensemble against one of its networks.
+how restless the policy is), in one-minute episodes whatever the run trained on. Last, the
+cost of acting: microseconds per ``act`` of the ensemble against one of its networks.
 
 Run: ``.venv/bin/python -m bench.ensemble runs/default`` (after ``regard train --population 0
 --out runs/default``).
@@ -27,7 +27,12 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.gcrl import HELD_OUT_POPULATION, TRAIN_POPULATION, restlessness
+from bench.gcrl import (
+    HELD_OUT_POPULATION,
+    TRAIN_POPULATION,
+    evaluation_protocol,
+    restlessness,
+)
 from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.goals import Goal
 from regard.behavior.modulation.participants import SampledParticipant
@@ -69,7 +74,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--sessions", type=int, default=30, help="population-1 episodes per goal")
     parser.add_argument("--exp02", type=int, default=30, help="Experiment 02 sessions")
     args = parser.parse_args(argv)
-    config: TrainConfig = load_train_config(args.run / "config.toml")
+    config: TrainConfig = evaluation_protocol(load_train_config(args.run / "config.toml"))
     ensemble = load_policy(args.run / "ensemble_policy.npz")
     if not isinstance(ensemble, QEnsemblePolicy):
         raise SystemExit(f"{args.run / 'ensemble_policy.npz'} is not a snapshot ensemble")

@@ -11,10 +11,12 @@ Figures:
    environment, against the same DQN on SB3's ``BitFlippingEnv`` (an environment that costs
    nothing): the ratio is the share of training time the environment leaves to learning.
 3. Time-in-band per goal on a held-out population (population seed 1; the shipped policy
-   trained on population 0): 60-s episodes from random levels, the first 20 s not scored, and
+   trained on population 0): 60-s episodes from random levels, the first 20 s not scored
+   (:func:`evaluation_protocol`, whatever episodes the shipped policy trained on), and
    Experiment 02 (1 min inactive, 3 min of the mode, n = 30). Policies: the shipped GCRL
-   (history observation, HER, ``regard train`` default run); GCRL variants trained here on a small
-   budget (history observation with HER; rich and paper, with and without HER); separate
+   (the snapshot ensemble of the ``regard train`` default run); GCRL variants trained here on
+   a small budget of one-minute episodes, final network (history observation with HER; rich
+   and paper, with and without HER); separate
    tabular Q-learning per goal (000's prior work [11]); the rule-based heuristic, tuned here
    by grid search on population 0, plain (which dimensions move, deadband), patient
    (smoothing, waiting, one dimension per step: :mod:`regard.behavior.modulation.heuristic`),
@@ -65,6 +67,18 @@ from regard.types import BehaviorLevels
 
 TRAIN_POPULATION = 0
 HELD_OUT_POPULATION = 1
+PROTOCOL_EPISODE_STEPS = 20
+"""Steps of an evaluation episode here (60 s, Experiment 01's time per goal), whatever episode
+length the shipped policy trained on, so figures stay comparable across configs."""
+PROTOCOL_SETTLE_STEPS = 7
+"""Steps of each evaluation episode not scored (20 s)."""
+
+
+def evaluation_protocol(config: TrainConfig) -> TrainConfig:
+    """``config`` with this benchmark's episodes: 60 s from random levels, 20 s not scored."""
+    return dataclasses.replace(
+        config, episode_steps=PROTOCOL_EPISODE_STEPS, eval_settle_steps=PROTOCOL_SETTLE_STEPS
+    )
 
 
 def _cpu() -> float:
@@ -257,6 +271,7 @@ def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
             observation=observation,
             eval_every=10 * args.variant_steps,
             checkpoint_every=10 * args.variant_steps,
+            ensemble_from=None,  # a small budget's final network, as before the ensembles
             dqn=dataclasses.replace(
                 config.dqn,
                 her=her,
@@ -342,17 +357,22 @@ def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
 
 
 def bench_personalisation(args: argparse.Namespace, config: TrainConfig) -> None:
-    """Figure 4: steps to 80 % on new people, starting from the shipped policy."""
+    """Figure 4: steps to the target (80 %) on new people, starting from the shipped policy."""
     shipped = load_policy("default")
     people = ParticipantPopulation(HELD_OUT_POPULATION)
-    print("4. personalisation of the shipped policy on held-out people (target 0.80 mean)")
+    print(
+        "4. personalisation of the shipped policy on held-out people (target "
+        f"{args.personalize_target:.2f} mean, {args.personalize_sessions} episodes per goal)"
+    )
     minutes: list[float] = []
     for i in range(args.personalize):
         result = personalize(
             shipped,  # type: ignore[arg-type]
             people(100 + i),
             config,
+            target=args.personalize_target,
             eval_participant=ParticipantPopulation(HELD_OUT_POPULATION)(100 + i),
+            eval_sessions=args.personalize_sessions,
             max_steps=args.personalize_steps,
             eval_every=max(100, args.personalize_steps // 6),
             seed=i,
@@ -442,6 +462,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--exp02", type=int, default=30, help="Experiment 02 sessions")
     parser.add_argument("--personalize", type=int, default=3, help="people to personalise on")
     parser.add_argument("--personalize-steps", type=int, default=1200)
+    parser.add_argument("--personalize-target", type=float, default=0.8)
+    parser.add_argument("--personalize-sessions", type=int, default=6, help="per goal")
     parser.add_argument("--ceiling", type=int, default=6, help="people for the ceiling figure")
     args = parser.parse_args(argv)
     if args.quick:
@@ -450,12 +472,13 @@ def main(argv: list[str] | None = None) -> None:
         args.exp02, args.personalize, args.personalize_steps = 6, 1, 300
         args.ceiling = 1
     config = load_train_config()
+    protocol = evaluation_protocol(config)
     sections: list[Callable[[], None]] = [
         lambda: bench_env(args.env_steps),
         lambda: bench_training(args.train_steps, config),
-        lambda: bench_policies(args, config),
-        lambda: bench_personalisation(args, config),
-        lambda: bench_ceiling(args, config),
+        lambda: bench_policies(args, protocol),
+        lambda: bench_personalisation(args, protocol),
+        lambda: bench_ceiling(args, protocol),
     ]
     for section in sections:
         started = time.perf_counter()

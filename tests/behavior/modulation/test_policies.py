@@ -170,9 +170,12 @@ def test_builtin_names() -> None:
 
 def test_shipped_default_policy_loads_and_acts() -> None:
     assert default_policy_path().is_file()
-    assert default_policy_path().stat().st_size < 1_000_000
+    # 31 networks of 64x64 in float32, compressed: about 1.2 MB.
+    assert default_policy_path().stat().st_size < 2_000_000
     policy = load_policy("default")
-    assert policy.kind == "dqn"
+    assert policy.kind == "dqn-ensemble"
+    # What default.toml and the policies README say: the snapshots of steps 75,000-150,000.
+    assert policy.meta["member_steps"] == list(range(75_000, 150_001, 2_500))  # type: ignore[attr-defined]
     env = GazeModulationEnv(
         ScriptedParticipant(),
         observation=getattr(policy, "observation_mode", "rich"),

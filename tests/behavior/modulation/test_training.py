@@ -115,6 +115,7 @@ def test_short_training_beats_random_and_writes_its_files(tmp_path: Path) -> Non
     ensemble = load_policy(result.ensemble_policy_path)
     assert isinstance(ensemble, QEnsemblePolicy)
     assert ensemble.size == 2 and ensemble.meta["member_steps"] == [2_000, 3_000]
+    assert set(ensemble.meta["eval_time_in_band"]) == {"low", "medium", "high"}
     members = [load_policy(tmp_path / "snapshots" / name) for name in snapshots[1:]]
     obs = TINY.make_env(_person()).reset(seed=5)[0]
     np.testing.assert_allclose(

@@ -97,7 +97,9 @@ def personalize(
     eval_every
         Steps between evaluations.
     eval_sessions
-        Evaluation episodes per goal.
+        Evaluation episodes per goal. Every evaluation plays the same episodes (common random
+        numbers), so the curve shows what fine-tuning changed, not which episodes were drawn:
+        on one person a 6-episode score swings by up to 0.05 between episode draws alone.
     epsilon
         Constant exploration rate while fine-tuning, 0-1.
     seed
@@ -146,7 +148,7 @@ def personalize(
 
     def score(current: MLPQPolicy, step: int) -> dict[Goal, float]:
         return evaluate_time_in_band(
-            current, evaluated, config, sessions=eval_sessions, seed=seed + 7_919 * (step + 1)
+            current, evaluated, config, sessions=eval_sessions, seed=seed + 7_919
         )
 
     initial = score(policy, 0)

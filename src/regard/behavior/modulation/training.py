@@ -418,10 +418,6 @@ class Trainer:
             seed=self.config.seed + 1_000_003,
         )
 
-    def _score(self, policy: Policy) -> float | None:
-        tib = self.evaluate(policy)
-        return round(float(np.mean(list(tib.values()))), 4) if tib else None
-
     def train(self, steps: int | None = None, *, resume: bool = True) -> TrainResult:
         """Train until ``steps`` in total (default ``config.steps``) or a pause.
 
@@ -490,8 +486,13 @@ class Trainer:
         if not paused and self.steps_done >= total:
             ensemble = self.ensemble(total)
             if ensemble is not None:
+                tib = self.evaluate(ensemble)
+                if tib:
+                    ensemble_score = round(float(np.mean(list(tib.values()))), 4)
+                    ensemble.meta["eval_time_in_band"] = {
+                        goal.name.lower(): round(value, 4) for goal, value in tib.items()
+                    }
                 ensemble_path = ensemble.save(self.out_dir / "ensemble_policy.npz")
-                ensemble_score = self._score(ensemble)
                 logger.info("snapshot ensemble of %d: %s", ensemble.size, ensemble_score)
         return TrainResult(
             self.steps_done,
