@@ -57,7 +57,9 @@ def _exp02(policy: Policy, n: int) -> dict[Goal, float]:
 
 
 def _cells(values: dict[Goal, float]) -> str:
-    return " ".join(f"{values[g]:5.2f}" for g in Goal) + f" {np.mean(list(values.values())):5.3f}"
+    """Low, medium, high and their mean; a goal without sessions prints as nan."""
+    row = [values.get(g, float("nan")) for g in Goal]
+    return " ".join(f"{v:5.2f}" for v in row) + f" {np.mean(row):5.3f}"
 
 
 def _act_us(policy: Policy, observation: dict[str, np.ndarray], repeats: int) -> float:
