@@ -23,6 +23,9 @@ Figures:
    and per goal (for each goal the grid's best rules at that goal, from both grids);
    random actions (the baseline of the ratios). With each: how restless it is, the share of
    steps that change the levels and the share that undo part of the previous change.
+3b. The shipped GCRL against the rules tuned per goal on the same episodes (``--paired`` per
+   goal, the difference with its 95 % interval), and Experiment 02 with ``--paired`` sessions
+   per condition: whether the gaps of figure 3 are more than the draw of episodes.
 4. Personalisation: the shipped policy fine-tuned online on held-out people, steps and simulated
    minutes until 80 % mean time-in-band, against 000's 7.5 h of online training.
 5. Ceiling: per goal, the time-in-band of each held-out person's best constant setting, chosen
@@ -42,6 +45,7 @@ import warnings
 from collections.abc import Callable, Iterable
 
 import numpy as np
+import numpy.typing as npt
 
 from regard.behavior.modulation.actions import KEEP, N_ACTIONS
 from regard.behavior.modulation.dqn import build_dqn, require_sb3
@@ -354,6 +358,58 @@ def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
     )
     for note in notes:
         print(f"   - {note}")
+    if args.paired > 0:
+        bench_paired(args, config, shipped, per_goal)
+
+
+def _episode_time_in_band(
+    policy: Policy, participant: SampledParticipant, config: TrainConfig, goal: Goal, seeds: range
+) -> npt.NDArray[np.float64]:
+    """Time-in-band of each episode (seed), scored as :func:`evaluate_time_in_band` does."""
+    env = config.make_env(participant, observation=str(getattr(policy, "observation_mode", "rich")))
+    scores = []
+    for seed in seeds:
+        policy.reset()
+        obs, _ = env.reset(seed=seed, options={"goal": goal})
+        hits = []
+        for k in range(config.episode_steps):
+            obs, _, _, _, info = env.step(policy.act(obs))
+            if k >= config.eval_settle_steps:
+                hits.append(bool(info["in_band"]))
+        scores.append(float(np.mean(hits)))
+    return np.asarray(scores)
+
+
+def bench_paired(
+    args: argparse.Namespace, config: TrainConfig, gcrl: Policy, rules: Policy
+) -> None:
+    """Figure 3b: the shipped GCRL against the rules tuned per goal on the same episodes.
+
+    Each of ``--paired`` episodes per goal is played by both (same person, same session seed),
+    so the per-episode differences cancel who was drawn; the 95 % interval is 1.96 standard
+    errors of their mean. Experiment 02 with ``--paired`` sessions per condition follows.
+    """
+    held_out = SampledParticipant(ParticipantPopulation(HELD_OUT_POPULATION), 100)
+    seeds = range(5_000, 5_000 + args.paired)
+    print(f"3b. shipped GCRL - heuristic tuned per goal, {args.paired} paired episodes per goal")
+    for goal in Goal:
+        ours = _episode_time_in_band(gcrl, held_out, config, goal, seeds)
+        theirs = _episode_time_in_band(rules, held_out, config, goal, seeds)
+        diff = ours - theirs
+        half = 1.96 * float(np.std(diff, ddof=1)) / np.sqrt(len(diff))
+        print(
+            f"   {goal.name.lower():<6} GCRL {ours.mean():.3f}  rules {theirs.mean():.3f}  "
+            f"difference {diff.mean():+.3f} +- {half:.3f}"
+        )
+    people = ParticipantPopulation(HELD_OUT_POPULATION)
+    for name, policy in (("GCRL", gcrl), ("rules", rules)):
+        ex = evaluate(policy, people, EXPERIMENT_02, 3 * args.paired, seed=17)
+        cells = "  ".join(
+            f"{row.goal} {row.time_in_band:.3f}"
+            for row in ex.summaries()
+            if row.phase.endswith("/active")
+        )
+        print(f"   Experiment 02, {args.paired} sessions per condition, {name:<5} {cells}")
 
 
 def bench_personalisation(args: argparse.Namespace, config: TrainConfig) -> None:
@@ -460,6 +516,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--sessions", type=int, default=30, help="evaluation episodes per goal")
     parser.add_argument("--tune-sessions", type=int, default=24, help="tuning episodes per goal")
     parser.add_argument("--exp02", type=int, default=30, help="Experiment 02 sessions")
+    parser.add_argument("--paired", type=int, default=100, help="paired episodes per goal")
     parser.add_argument("--personalize", type=int, default=3, help="people to personalise on")
     parser.add_argument("--personalize-steps", type=int, default=1200)
     parser.add_argument("--personalize-target", type=float, default=0.8)
@@ -470,6 +527,7 @@ def main(argv: list[str] | None = None) -> None:
         args.env_steps, args.train_steps, args.variant_steps = 500, 500, 1000
         args.qlearning_steps, args.sessions, args.tune_sessions = 3000, 3, 2
         args.exp02, args.personalize, args.personalize_steps = 6, 1, 300
+        args.paired = 4
         args.ceiling = 1
     config = load_train_config()
     protocol = evaluation_protocol(config)
