@@ -27,8 +27,14 @@ from typing import Any, ClassVar
 import numpy as np
 import numpy.typing as npt
 
-from regard.behavior.modulation.mlp import OBSERVATION_KEYS, MLPQPolicy
-from regard.behavior.modulation.policy import Observation, write_policy_file
+from regard.behavior.modulation.mlp import (
+    OBSERVATION_KEYS,
+    MLPQPolicy,
+    check_network_meta,
+    extra_meta,
+    write_network_file,
+)
+from regard.behavior.modulation.policy import Observation
 from regard.errors import ConfigError
 
 __all__ = ["QEnsemblePolicy"]
@@ -144,20 +150,10 @@ class QEnsemblePolicy:
 
     def save(self, path: str | Path) -> Path:
         """Write the stacked networks to a policy file."""
-        arrays: dict[str, npt.ArrayLike] = {}
-        for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
-            arrays[f"w{i}"] = w.astype(np.float32)
-            arrays[f"b{i}"] = b.astype(np.float32)
-        meta = {
-            **self.meta,
-            "kind": self.kind,
-            "observation_mode": self.observation_mode,
-            "n_layers": len(self.weights),
-            "n_members": self.size,
-            "activation": "relu",
-            "input_keys": list(OBSERVATION_KEYS),
-        }
-        return write_policy_file(path, meta, arrays)
+        layers = list(zip(self.weights, self.biases, strict=True))
+        return write_network_file(
+            path, self.kind, self.observation_mode, layers, self.meta, n_members=self.size
+        )
 
     @classmethod
     def from_file_content(
@@ -172,29 +168,10 @@ class QEnsemblePolicy:
                     f"layer {i}: weights {w.shape} and biases {b.shape} do not stack "
                     f"{n_members} members"
                 )
-        layer_meta: dict[str, Any] = {k: meta[k] for k in ("activation", "input_keys") if k in meta}
+        check_network_meta(meta)
+        mode = str(meta["observation_mode"])
         members = [
-            MLPQPolicy.from_file_content(
-                {**layer_meta, "n_layers": n_layers, "observation_mode": meta["observation_mode"]},
-                {
-                    **{f"w{i}": arrays[f"w{i}"][k] for i in range(n_layers)},
-                    **{f"b{i}": arrays[f"b{i}"][k] for i in range(n_layers)},
-                },
-            )
+            MLPQPolicy([(arrays[f"w{i}"][k], arrays[f"b{i}"][k]) for i in range(n_layers)], mode)
             for k in range(n_members)
         ]
-        extra = {
-            k: v
-            for k, v in meta.items()
-            if k
-            not in (
-                "kind",
-                "format",
-                "observation_mode",
-                "n_layers",
-                "n_members",
-                "activation",
-                "input_keys",
-            )
-        }
-        return cls(members, extra)
+        return cls(members, extra_meta(meta, "n_members"))

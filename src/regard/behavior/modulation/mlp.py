@@ -22,7 +22,14 @@ from regard.behavior.modulation.policy import Observation, write_policy_file
 from regard.behavior.modulation.reward import GOAL_DIM
 from regard.errors import ConfigError
 
-__all__ = ["OBSERVATION_KEYS", "MLPQPolicy"]
+__all__ = [
+    "NETWORK_META_KEYS",
+    "OBSERVATION_KEYS",
+    "MLPQPolicy",
+    "check_network_meta",
+    "extra_meta",
+    "write_network_file",
+]
 
 OBSERVATION_KEYS: tuple[str, ...] = ("achieved_goal", "desired_goal", "observation")
 """Order in which SB3's ``CombinedExtractor`` concatenates the Dict entries (Gymnasium sorts a
@@ -98,35 +105,63 @@ class MLPQPolicy:
 
     def save(self, path: str | Path) -> Path:
         """Write the network to a policy file."""
-        arrays: dict[str, npt.ArrayLike] = {}
-        for i, (w, b) in enumerate(self.layers):
-            arrays[f"w{i}"] = w.astype(np.float32)
-            arrays[f"b{i}"] = b.astype(np.float32)
-        meta = {
-            **self.meta,
-            "kind": self.kind,
-            "observation_mode": self.observation_mode,
-            "n_layers": len(self.layers),
-            "activation": "relu",
-            "input_keys": list(OBSERVATION_KEYS),
-        }
-        return write_policy_file(path, meta, arrays)
+        return write_network_file(path, self.kind, self.observation_mode, self.layers, self.meta)
 
     @classmethod
     def from_file_content(
         cls, meta: dict[str, Any], arrays: dict[str, npt.NDArray[Any]]
     ) -> MLPQPolicy:
         """Rebuild from a policy file's content."""
-        if list(meta.get("input_keys", OBSERVATION_KEYS)) != list(OBSERVATION_KEYS):
-            raise ConfigError(f"unsupported input order {meta['input_keys']!r}")
-        if meta.get("activation", "relu") != "relu":
-            raise ConfigError(f"unsupported activation {meta['activation']!r}")
+        check_network_meta(meta)
         n = int(meta["n_layers"])
         weights = [(arrays[f"w{i}"], arrays[f"b{i}"]) for i in range(n)]
-        extra = {
-            k: v
-            for k, v in meta.items()
-            if k
-            not in ("kind", "format", "observation_mode", "n_layers", "activation", "input_keys")
-        }
-        return cls(weights, str(meta["observation_mode"]), extra)
+        return cls(weights, str(meta["observation_mode"]), extra_meta(meta))
+
+
+NETWORK_META_KEYS: tuple[str, ...] = (
+    "kind",
+    "format",
+    "observation_mode",
+    "n_layers",
+    "activation",
+    "input_keys",
+)
+"""Meta entries a network policy file writes itself; the rest is the caller's meta."""
+
+
+def write_network_file(
+    path: str | Path,
+    kind: str,
+    observation_mode: str,
+    layers: Sequence[tuple[npt.NDArray[Any], npt.NDArray[Any]]],
+    meta: Mapping[str, Any],
+    **fields: Any,
+) -> Path:
+    """A policy file of ReLU layers ``w{i}``, ``b{i}`` (float32) with their meta and ``fields``."""
+    arrays: dict[str, npt.ArrayLike] = {}
+    for i, (w, b) in enumerate(layers):
+        arrays[f"w{i}"] = w.astype(np.float32)
+        arrays[f"b{i}"] = b.astype(np.float32)
+    content = {
+        **meta,
+        "kind": kind,
+        "observation_mode": observation_mode,
+        "n_layers": len(layers),
+        "activation": "relu",
+        "input_keys": list(OBSERVATION_KEYS),
+        **fields,
+    }
+    return write_policy_file(path, content, arrays)
+
+
+def check_network_meta(meta: Mapping[str, Any]) -> None:
+    """Refuse a network file this code cannot evaluate (input order, activation)."""
+    if list(meta.get("input_keys", OBSERVATION_KEYS)) != list(OBSERVATION_KEYS):
+        raise ConfigError(f"unsupported input order {meta['input_keys']!r}")
+    if meta.get("activation", "relu") != "relu":
+        raise ConfigError(f"unsupported activation {meta['activation']!r}")
+
+
+def extra_meta(meta: Mapping[str, Any], *written: str) -> dict[str, Any]:
+    """``meta`` without what the file format wrote (:data:`NETWORK_META_KEYS`, ``written``)."""
+    return {k: v for k, v in meta.items() if k not in NETWORK_META_KEYS + written}
