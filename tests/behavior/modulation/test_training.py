@@ -128,6 +128,22 @@ def test_short_training_beats_random_and_writes_its_files(tmp_path: Path) -> Non
     assert result.ensemble_score == pytest.approx(np.mean(list(tib.values())), abs=1e-4)
 
 
+def test_a_fresh_run_drops_an_earlier_runs_snapshots(tmp_path: Path) -> None:
+    """Snapshots of another run in the same directory must not join this run's ensemble; a
+    resumed run keeps its own."""
+    config = replace(TINY, steps=400, eval_every=10_000, snapshot_every=100)
+    stale = tmp_path / "snapshots" / "step_0000350.npz"
+    stale.parent.mkdir()
+    stale.write_bytes(b"not this run's")
+    result = Trainer(config, _person(), tmp_path).train(resume=False)
+    assert not stale.exists()
+    ensemble = load_policy(result.ensemble_policy_path)  # type: ignore[arg-type]
+    assert ensemble.meta["member_steps"] == [200, 300, 400]  # type: ignore[attr-defined]
+    longer = Trainer(replace(config, steps=600), _person(), tmp_path).train()
+    resumed = load_policy(longer.ensemble_policy_path)  # type: ignore[arg-type]
+    assert resumed.meta["member_steps"] == [300, 400, 500, 600]  # type: ignore[attr-defined]
+
+
 def test_pause_checkpoints_and_resume_keeps_the_replay_buffer(tmp_path: Path) -> None:
     config = replace(TINY, steps=600, eval_every=10_000)
     trainer = Trainer(config, _person(), tmp_path)

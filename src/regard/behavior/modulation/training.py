@@ -431,6 +431,8 @@ class Trainer:
             raise ConfigError(f"steps must be >= 0, got {total}")
         if resume and self.has_checkpoint():
             self.load_checkpoint()
+        if self.steps_done == 0:
+            self._forget_snapshots()
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self._write_config()
         metrics_path = self.out_dir / "metrics.csv"
@@ -542,6 +544,15 @@ class Trainer:
         self.best_score = float(score)
         self.policy().save(self.out_dir / "best_policy.npz")
         logger.info("new best policy at step %d: %.3f", row["step"], score)
+
+    def _forget_snapshots(self) -> None:
+        """A run starting from step 0 drops the snapshots another run left in ``out_dir``, so
+        that its ensemble holds its own networks only (its checkpoint is overwritten too)."""
+        stale = _snapshots(self.snapshot_dir)
+        for _, path in stale:
+            path.unlink()
+        if stale:
+            logger.warning("removed %d snapshots of an earlier run in %s", len(stale), self.out_dir)
 
     def _running_s(self) -> float:
         started = self._session_started
