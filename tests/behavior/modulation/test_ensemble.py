@@ -86,9 +86,9 @@ def test_matches_the_mean_of_random_members_and_round_trips(
 
 def test_averaged_is_the_mean_weights() -> None:
     a, b = _one_unit(3.0, 10), _one_unit(1.0, 10)
-    averaged = QEnsemblePolicy([a, b]).averaged()
+    averaged = QEnsemblePolicy([a, b], {"seed": 4, "eval_time_in_band": {"low": 1.0}}).averaged()
     assert averaged.layers[1][0][10, 0] == pytest.approx(2.0)
-    assert averaged.meta["averaged_from"] == 2
+    assert averaged.meta == {"seed": 4, "averaged_from": 2}
 
 
 def test_refuses_mixed_members_and_malformed_files(tmp_path: Path) -> None:

@@ -138,14 +138,18 @@ class QEnsemblePolicy:
 
     def averaged(self) -> MLPQPolicy:
         """One network with the members' mean weights (stochastic weight averaging), for
-        what needs a single network, such as fine-tuning it on one person."""
+        what needs a single network, such as fine-tuning it on one person. Its meta keeps the
+        ensemble's, less the ensemble's own evaluation."""
         return MLPQPolicy(
             [
                 (w.mean(axis=0), b.mean(axis=0))
                 for w, b in zip(self.weights, self.biases, strict=True)
             ],
             self.observation_mode,
-            {**self.meta, "averaged_from": self.size},
+            {
+                **{k: v for k, v in self.meta.items() if k != "eval_time_in_band"},
+                "averaged_from": self.size,
+            },
         )
 
     def save(self, path: str | Path) -> Path:
