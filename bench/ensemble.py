@@ -31,6 +31,7 @@ from bench.gcrl import (
     HELD_OUT_POPULATION,
     TRAIN_POPULATION,
     evaluation_protocol,
+    exp02_time_in_band,
     restlessness,
 )
 from regard.behavior.modulation.ensemble import QEnsemblePolicy
@@ -43,17 +44,9 @@ from regard.behavior.modulation.training import (
     load_train_config,
 )
 from regard.sim import ParticipantPopulation
-from regard.study.evaluation import evaluate
-from regard.study.protocols import EXPERIMENT_02
 
 SELECTION_SEED = 777
 """Episode seeds of the selection re-score (the run's own evaluations use seed + 1,000,003)."""
-
-
-def _exp02(policy: Policy, n: int) -> dict[Goal, float]:
-    ex = evaluate(policy, ParticipantPopulation(HELD_OUT_POPULATION), EXPERIMENT_02, n, seed=5)
-    names = {"LGM": Goal.LOW, "MGM": Goal.MEDIUM, "HGM": Goal.HIGH}
-    return {names[r.goal]: r.time_in_band for r in ex.summaries() if r.phase.endswith("/active")}
 
 
 def _cells(values: dict[Goal, float]) -> str:
@@ -105,7 +98,7 @@ def main(argv: list[str] | None = None) -> None:
             policy, selection, config, sessions=args.selection, seed=SELECTION_SEED
         )
         held = evaluate_time_in_band(policy, held_out, config, sessions=args.sessions, seed=1234)
-        exp02 = _exp02(policy, args.exp02)
+        exp02 = exp02_time_in_band(policy, args.exp02, seed=5)
         change, undo = restlessness(policy, held_out, config, args.sessions, seed=1234)
         print(
             f"   {name:<26} | {_cells(chosen):>37} | {_cells(held):>33} | {_cells(exp02):>24} | "

@@ -45,7 +45,6 @@ import warnings
 from collections.abc import Callable, Iterable
 
 import numpy as np
-import numpy.typing as npt
 
 from regard.behavior.modulation.actions import KEEP, N_ACTIONS
 from regard.behavior.modulation.dqn import build_dqn, require_sb3
@@ -60,8 +59,10 @@ from regard.behavior.modulation.random_policy import RandomPolicy
 from regard.behavior.modulation.training import (
     TrainConfig,
     Trainer,
+    episode_hits,
     evaluate_time_in_band,
     load_train_config,
+    scored_steps,
 )
 from regard.engagement.dgei import DGEI
 from regard.sim import ParticipantPopulation
@@ -332,14 +333,7 @@ def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
     for name, policy in policies:
         tib = evaluate_time_in_band(policy, held_out, config, sessions=args.sessions, seed=1234)
         restless = restlessness(policy, held_out, config, args.sessions, seed=1234)
-        exp02: dict[Goal, float] = {}
-        if args.exp02 > 0:
-            ex = evaluate(policy, held_out_people, EXPERIMENT_02, args.exp02, seed=5)
-            for row in ex.summaries():
-                if row.phase.endswith("/active"):
-                    exp02[Goal[{"LGM": "LOW", "MGM": "MEDIUM", "HGM": "HIGH"}[row.goal]]] = (
-                        row.time_in_band
-                    )
+        exp02 = exp02_time_in_band(policy, args.exp02, seed=5) if args.exp02 > 0 else {}
         results.append((name, tib, exp02, restless))
     random_mean = float(np.mean(list(results[-1][1].values())))
     print(
@@ -362,22 +356,20 @@ def bench_policies(args: argparse.Namespace, config: TrainConfig) -> None:
         bench_paired(args, config, shipped, per_goal)
 
 
-def _episode_time_in_band(
-    policy: Policy, participant: SampledParticipant, config: TrainConfig, goal: Goal, seeds: range
-) -> npt.NDArray[np.float64]:
-    """Time-in-band of each episode (seed), scored as :func:`evaluate_time_in_band` does."""
-    env = config.make_env(participant, observation=str(getattr(policy, "observation_mode", "rich")))
-    scores = []
-    for seed in seeds:
-        policy.reset()
-        obs, _ = env.reset(seed=seed, options={"goal": goal})
-        hits = []
-        for k in range(config.episode_steps):
-            obs, _, _, _, info = env.step(policy.act(obs))
-            if k >= config.eval_settle_steps:
-                hits.append(bool(info["in_band"]))
-        scores.append(float(np.mean(hits)))
-    return np.asarray(scores)
+EXP02_GOALS: dict[str, Goal] = {"LGM": Goal.LOW, "MGM": Goal.MEDIUM, "HGM": Goal.HIGH}
+"""000's mode names for the goals."""
+
+
+def exp02_time_in_band(policy: Policy, sessions: int, *, seed: int) -> dict[Goal, float]:
+    """Time-in-band of each mode's active phase in Experiment 02 on the held-out population;
+    a mode without sessions (fewer than three in all) is left out."""
+    people = ParticipantPopulation(HELD_OUT_POPULATION)
+    results = evaluate(policy, people, EXPERIMENT_02, sessions, seed=seed)
+    return {
+        EXP02_GOALS[row.goal]: row.time_in_band
+        for row in results.summaries()
+        if row.phase.endswith("/active")
+    }
 
 
 def bench_paired(
@@ -391,24 +383,22 @@ def bench_paired(
     """
     held_out = SampledParticipant(ParticipantPopulation(HELD_OUT_POPULATION), 100)
     seeds = range(5_000, 5_000 + args.paired)
+    scored = scored_steps(config)
+    gcrl_hits = episode_hits(gcrl, held_out, config, seeds=seeds)
+    rules_hits = episode_hits(rules, held_out, config, seeds=seeds)
     print(f"3b. shipped GCRL - heuristic tuned per goal, {args.paired} paired episodes per goal")
     for goal in Goal:
-        ours = _episode_time_in_band(gcrl, held_out, config, goal, seeds)
-        theirs = _episode_time_in_band(rules, held_out, config, goal, seeds)
+        ours, theirs = gcrl_hits[goal] / scored, rules_hits[goal] / scored
         diff = ours - theirs
         half = 1.96 * float(np.std(diff, ddof=1)) / np.sqrt(len(diff))
         print(
             f"   {goal.name.lower():<6} GCRL {ours.mean():.3f}  rules {theirs.mean():.3f}  "
             f"difference {diff.mean():+.3f} +- {half:.3f}"
         )
-    people = ParticipantPopulation(HELD_OUT_POPULATION)
+    modes = {goal: mode for mode, goal in EXP02_GOALS.items()}
     for name, policy in (("GCRL", gcrl), ("rules", rules)):
-        ex = evaluate(policy, people, EXPERIMENT_02, 3 * args.paired, seed=17)
-        cells = "  ".join(
-            f"{row.goal} {row.time_in_band:.3f}"
-            for row in ex.summaries()
-            if row.phase.endswith("/active")
-        )
+        exp02 = exp02_time_in_band(policy, 3 * args.paired, seed=17)
+        cells = "  ".join(f"{modes[goal]} {value:.3f}" for goal, value in exp02.items())
         print(f"   Experiment 02, {args.paired} sessions per condition, {name:<5} {cells}")
 
 

@@ -144,6 +144,13 @@ def test_a_fresh_run_drops_an_earlier_runs_snapshots(tmp_path: Path) -> None:
     assert resumed.meta["member_steps"] == [300, 400, 500, 600]  # type: ignore[attr-defined]
 
 
+def test_without_an_ensemble_no_snapshots_are_written(tmp_path: Path) -> None:
+    config = replace(TINY, steps=300, eval_every=10_000, snapshot_every=100, ensemble_from=None)
+    result = Trainer(config, _person(), tmp_path).train()
+    assert result.ensemble_policy_path is None
+    assert not list(tmp_path.glob("snapshots/*.npz"))
+
+
 def test_pause_checkpoints_and_resume_keeps_the_replay_buffer(tmp_path: Path) -> None:
     config = replace(TINY, steps=600, eval_every=10_000)
     trainer = Trainer(config, _person(), tmp_path)

@@ -83,8 +83,7 @@ class QEnsemblePolicy:
         """Per layer, the members' biases stacked: (K, out)."""
         # Acting evaluates all members in one product per layer: the first layers side by side
         # as one (K * out, in) matrix, the middle ones batched, and the mean over members of
-        # the last (linear) layer folded into one (81, K * in) matrix scaled by 1/K. Linear
-        # networks (one layer) average to one matrix.
+        # the last (linear) layer folded into one (81, K * in) matrix scaled by 1/K.
         k = self.size
         self._first = (
             self.weights[0].reshape(-1, self.weights[0].shape[2]),
@@ -98,15 +97,14 @@ class QEnsemblePolicy:
             np.concatenate(list(last_w), axis=1) / k,
             self.biases[-1].mean(axis=0),
         )
-        self._linear = (self.weights[0].mean(axis=0), self.biases[0].mean(axis=0))
 
     def q_values(self, observation: Observation) -> F64:
         """Mean over the members of Q(s, g, a) for the 81 actions, shape (81,)."""
         x = np.concatenate(
             [np.asarray(observation[k], dtype=np.float64).ravel() for k in OBSERVATION_KEYS]
         )
-        if len(self.weights) == 1:
-            return np.asarray(self._linear[0] @ x + self._linear[1], dtype=np.float64)
+        if len(self.weights) == 1:  # linear members: the last layer is the first
+            return np.asarray(self._last[0] @ np.tile(x, self.size) + self._last[1])
         w0, b0 = self._first
         h = w0 @ x + b0
         np.maximum(h, 0.0, out=h)

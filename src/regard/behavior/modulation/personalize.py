@@ -146,12 +146,12 @@ def personalize(
     model = build_dqn(env, dqn_config, seed=seed)
     import_policy(model, policy)
 
-    def score(current: MLPQPolicy, step: int) -> dict[Goal, float]:
+    def score(current: MLPQPolicy) -> dict[Goal, float]:
         return evaluate_time_in_band(
             current, evaluated, config, sessions=eval_sessions, seed=seed + 7_919
         )
 
-    initial = score(policy, 0)
+    initial = score(policy)
     curve = [(0, float(np.mean(list(initial.values()))))]
     current, final, reached = policy, initial, None
     if curve[0][1] >= target:
@@ -162,7 +162,7 @@ def personalize(
         model.learn(total_timesteps=chunk, reset_num_timesteps=False)
         steps += chunk
         current = export_policy(model, config.observation, {"personalized_steps": steps})
-        final = score(current, steps)
+        final = score(current)
         curve.append((steps, float(np.mean(list(final.values())))))
         logger.info("personalisation step %d: mean time in band %.2f", steps, curve[-1][1])
         if curve[-1][1] >= target:

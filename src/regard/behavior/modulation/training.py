@@ -22,7 +22,7 @@ Files written under ``out_dir``:
     The greedy policy of the evaluation with the highest mean time-in-band on the evaluation
     participants (model selection on people held out of training).
 ``snapshots/step_NNNNNNN.npz``
-    The greedy policy every ``snapshot_every`` steps.
+    The greedy policy every ``snapshot_every`` steps (unless ``ensemble_from`` is unset).
 ``ensemble_policy.npz``
     At the end of the run, the snapshot ensemble
     (:class:`~regard.behavior.modulation.ensemble.QEnsemblePolicy`) of the snapshots from
@@ -40,13 +40,14 @@ import json
 import logging
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import numpy.typing as npt
 
 from regard.behavior.modulation.dqn import (
     DQNConfig,
@@ -70,8 +71,10 @@ __all__ = [
     "TrainProgress",
     "TrainResult",
     "Trainer",
+    "episode_hits",
     "evaluate_time_in_band",
     "load_train_config",
+    "scored_steps",
 ]
 
 logger = logging.getLogger(__name__)
@@ -121,7 +124,8 @@ class TrainConfig:
     """Steps between the snapshots of the greedy policy that the ensemble averages (>= 1)."""
     ensemble_from: float | None = 0.5
     """The ensemble averages the snapshots from this fraction of the steps on (0-1: 0.5, the
-    second half of the run, after exploration has decayed); ``None`` writes no ensemble."""
+    second half of the run, after exploration has decayed); ``None`` writes no snapshots and
+    no ensemble."""
     goal_weights: tuple[float, float, float] = (1.0, 1.0, 1.0)
     """Relative frequency of the low, medium and high goals in training episodes (each >= 0);
     equal weights draw them uniformly."""
@@ -214,26 +218,53 @@ def evaluate_time_in_band(
     sessions: int,
     seed: int,
 ) -> dict[Goal, float]:
-    """The greedy policy's time-in-band per goal, each goal for ``sessions`` episodes.
+    """The greedy policy's time-in-band per goal, each goal for ``sessions`` episodes (seeds
+    ``seed``, ``seed + 1``, ...), scored as :func:`episode_hits` scores them."""
+    hits = episode_hits(policy, participant, config, seeds=range(seed, seed + sessions))
+    return {
+        goal: float(counts.sum()) / (len(counts) * scored_steps(config))
+        for goal, counts in hits.items()
+    }
+
+
+def scored_steps(config: TrainConfig) -> int:
+    """Steps of an evaluation episode that count: those after ``eval_settle_steps``."""
+    return config.episode_steps - config.eval_settle_steps
+
+
+def episode_hits(
+    policy: Policy,
+    participant: Participant,
+    config: TrainConfig,
+    *,
+    seeds: Iterable[int],
+    goals: Iterable[Goal] = tuple(Goal),
+) -> dict[Goal, npt.NDArray[np.int64]]:
+    """In-band steps of each evaluation episode, per goal: one episode per seed.
 
     Each episode starts at random levels (as training does), runs ``episode_steps`` steps and
-    scores the steps after ``eval_settle_steps``. The policy sees the observation mode it was
-    trained on (its ``observation_mode``), else the config's.
+    counts the in-band steps after ``eval_settle_steps`` (:func:`scored_steps` of them). The
+    same seed gives the same person and session to every policy, so two policies can be
+    compared episode by episode. The policy sees the observation mode it was trained on (its
+    ``observation_mode``), else the config's.
     """
     env = config.make_env(
         participant, observation=str(getattr(policy, "observation_mode", config.observation))
     )
-    result: dict[Goal, float] = {}
-    for goal in Goal:
-        hits: list[bool] = []
-        for session in range(sessions):
+    seeds = tuple(seeds)
+    result: dict[Goal, npt.NDArray[np.int64]] = {}
+    for goal in goals:
+        counts = []
+        for seed in seeds:
             policy.reset()
-            obs, _ = env.reset(seed=seed + session, options={"goal": goal})
+            obs, _ = env.reset(seed=seed, options={"goal": goal})
+            hits = 0
             for k in range(config.episode_steps):
                 obs, _, _, _, info = env.step(policy.act(obs))
                 if k >= config.eval_settle_steps:
-                    hits.append(bool(info["in_band"]))
-        result[goal] = float(np.mean(hits))
+                    hits += bool(info["in_band"])
+            counts.append(hits)
+        result[goal] = np.asarray(counts, dtype=np.int64)
     return result
 
 
@@ -444,6 +475,7 @@ class Trainer:
         self._pause_requested = False
         rewards: list[float] = []
         episodes = [0]
+        snapshots = self.config.ensemble_from is not None
 
         class _Hook(BaseCallback):
             def _on_step(self) -> bool:
@@ -457,7 +489,7 @@ class Trainer:
                     rows.append(row)
                     trainer._keep_best(row)
                     trainer._append_metrics(metrics_path, row)
-                if step % trainer.config.snapshot_every == 0:
+                if snapshots and step % trainer.config.snapshot_every == 0:
                     trainer.policy().save(trainer.snapshot_dir / f"step_{step:07d}.npz")
                 if step % trainer.config.checkpoint_every == 0:
                     trainer.save_checkpoint()
