@@ -75,6 +75,9 @@ def register(app: typer.Typer) -> None:
         max_minutes: Annotated[
             float, typer.Option(help="Online: hard cap on the session, minutes.")
         ] = 30.0,
+        reconnect_window: Annotated[
+            float, typer.Option(help="Online: seconds a lost robot connection is retried.")
+        ] = 30.0,
     ) -> None:
         """Train the goal-conditioned DQN (000 §III-B) on a simulated population, or --online
         on a real person.
@@ -91,6 +94,7 @@ def register(app: typer.Typer) -> None:
                     online_console, source=source, robot=robot, aois=aois,
                     start_from=start_from, minutes=minutes, out=out, resume=resume,
                     max_volume=max_volume, max_minutes=max_minutes, config_path=config_path,
+                    reconnect_window=reconnect_window,
                 )  # fmt: skip
             except RegardError as exc:
                 fail(exc)

@@ -5,11 +5,16 @@
 (:func:`regard.runtime.online.run_online`), printing score, goal and levels at every step.
 Ctrl-C or SIGTERM ends the run after the current step, saves a checkpoint and rests the robot;
 the same command with ``--resume`` continues. Volume and navigation are capped, and the session
-ends after ``--minutes`` (at most ``--max-minutes``).
+ends after ``--minutes`` (at most ``--max-minutes``). Everything is recorded in
+``OUT/online-<UTC time>.mcap`` (:mod:`regard.runtime.live_recording`). A lost robot connection is
+retried for ``--reconnect-window`` seconds (:mod:`regard.robots.reconnect`), the steps meanwhile
+invalid and not learned from; past it the run ends: policy and report saved, the robot rested if
+it can be reached, the recording closed, and the command fails with the reason.
 """
 
 from __future__ import annotations
 
+import json
 import logging
 import signal
 from pathlib import Path
@@ -35,13 +40,16 @@ def train_online(
     max_volume: int,
     max_minutes: float,
     config_path: Path | None,
+    reconnect_window: float = 30.0,
 ) -> Any:
     """Run the online session; returns the :class:`regard.runtime.online.OnlineResult`."""
     from regard.behavior.modulation.loading import load_policy
     from regard.behavior.modulation.training import load_train_config
     from regard.engagement.aoi import load_aoi_map
     from regard.robots.base import make_robot
+    from regard.robots.reconnect import ReconnectingRobot, ReconnectPolicy, RobotConnectionLost
     from regard.runtime.live import open_camera_participant
+    from regard.runtime.live_recording import LiveParticipant, LiveRecorder, RecordingRobot
     from regard.runtime.online import CappedRobot, OnlineConfig, SafetyCaps, run_online
 
     logging.basicConfig(level=logging.WARNING)
@@ -53,42 +61,71 @@ def train_online(
     aoi_map = load_aoi_map(aois)
     caps = SafetyCaps(max_volume=max_volume, max_minutes=max_minutes)
     config = OnlineConfig(minutes=minutes, caps=caps)
+    reconnect = ReconnectPolicy(window_s=reconnect_window)
     policy = load_policy(start_from)
-    hardware = make_robot(robot)
-    connected = hardware.connect()
-    if not connected.ok:
-        raise RegardError(f"robot {robot}: {connected.message}")
-    capped = CappedRobot(hardware, config.caps)
-    stopping = [False]
+    train_config = load_train_config(config_path)
+    settings = {"source": source, "robot": robot, "aois": str(aois), "start_from": start_from,
+                "minutes": minutes, "resume": resume, "max_volume": max_volume,
+                "max_minutes": max_minutes, "reconnect_window_s": reconnect_window}  # fmt: skip
+    live = LiveRecorder.open(out, "online", "online", settings)
+    console.print(f"recording {live.path}", highlight=False)
+    with live:
+        guard = ReconnectingRobot(make_robot(robot), reconnect, on_event=live.health)
+        hardware = RecordingRobot(guard, live)
+        connected = hardware.connect()
+        if not connected.ok:
+            raise RegardError(f"robot {robot}: {connected.message}")
+        capped = CappedRobot(hardware, config.caps)
+        stopping: list[str] = []
 
-    def request_stop(signum: int, frame: Any) -> None:
-        if stopping[0]:
-            raise KeyboardInterrupt
-        stopping[0] = True
-        console.print("[yellow]stopping after this step (again to abort)...[/yellow]")
+        def request_stop(signum: int, frame: Any) -> None:
+            if stopping:
+                raise KeyboardInterrupt
+            stopping.append(signal.Signals(signum).name)
+            console.print("[yellow]stopping after this step (again to abort)...[/yellow]")
 
-    previous = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
-    participant = None
-    try:
-        participant = open_camera_participant(source, aoi_map, robot=capped)
-
-        def show(row: dict[str, Any]) -> None:
-            flag = "" if row["valid"] else "  [red]invalid (nothing learned)[/red]"
-            console.print(
-                f"step {row['step']:4d}  t {row['t_s']:7.1f} s  goal {row['goal']:<6}  "
-                f"score {row['score']:5.1f} {'in band' if row['in_band'] else '       '}  "
-                f"levels h{row['head']} n{row['navigation']} g{row['gesture']} "
-                f"v{row['volume']}{flag}",
-                highlight=False,
+        previous = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
+        participant = None
+        try:
+            participant = LiveParticipant(
+                open_camera_participant(source, aoi_map, robot=capped), live, guard
             )
 
-        return run_online(
-            policy, participant, out, config, train_config=load_train_config(config_path),
-            resume=resume, stop=lambda: stopping[0], on_step=show,
-        )  # fmt: skip
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-        if participant is not None:
-            participant.close()
-        hardware.rest()
+            def show(row: dict[str, Any]) -> None:
+                live.online_step(row, train_config.reward_scale)
+                flag = "" if row["valid"] else "  [red]invalid (nothing learned)[/red]"
+                console.print(
+                    f"step {row['step']:4d}  t {row['t_s']:7.1f} s  goal {row['goal']:<6}  "
+                    f"score {row['score']:5.1f} {'in band' if row['in_band'] else '       '}  "
+                    f"levels h{row['head']} n{row['navigation']} g{row['gesture']} "
+                    f"v{row['volume']}{flag}",
+                    highlight=False,
+                )
+
+            result = run_online(
+                policy, participant, out, config, train_config=train_config,
+                resume=resume, stop=lambda: bool(stopping) or guard.gave_up, on_step=show,
+            )  # fmt: skip
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+            if participant is not None:
+                participant.close()
+            rested = hardware.rest()
+            if stopping:
+                live.event(f"{stopping[0]}: stopped after the step", "signal")
+        if guard.gave_up:
+            report = json.loads(result.report_path.read_text(encoding="utf-8"))
+            report.update(stopped_by="robot", reason=guard.reason, recording=str(live.path),
+                          robot_rested=rested.ok)  # fmt: skip
+            result.report_path.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+            rest_note = "robot rested" if rested.ok else f"robot not reachable ({rested.message})"
+            raise RobotConnectionLost(
+                f"{guard.reason}: the session ended after {result.steps} steps ({rest_note}); "
+                f"policy {result.policy_path}, report {result.report_path}, recording {live.path}"
+            )
+        live.end(result.stopped_by, True, stopping[0] if stopping else "")
+        report = json.loads(result.report_path.read_text(encoding="utf-8"))
+        report["recording"] = str(live.path)
+        result.report_path.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+        return result

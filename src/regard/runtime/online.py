@@ -203,7 +203,8 @@ def run_online(
     stop
         Polled after each step; true ends the run cleanly.
     on_step
-        Called after each step with a row of the per-step log (the live view).
+        Called after each step with a row of the per-step log (the live view), plus the
+        step's ``reward`` (as the environment gave it) and ``action``.
     """
     from regard.behavior.modulation.checkpoint import (
         has_checkpoint,
@@ -284,8 +285,9 @@ def run_online(
                        "navigation": levels.navigation, "gesture": levels.gesture,
                        "volume": levels.volume, "valid": valid}  # fmt: skip
                 writer.writerow(list(row.values()))
-                if on_step is not None:
-                    on_step(row)
+                if on_step is not None:  # the log's row, with the step's reward and action
+                    on_step({**row, "reward": float(self.locals["rewards"][0]),
+                             "action": int(self.locals["actions"][0])})  # fmt: skip
                 if state["session_s"] >= next_checkpoint[0]:
                     save()
                     next_checkpoint[0] = state["session_s"] + cfg.checkpoint_every_s

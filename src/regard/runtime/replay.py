@@ -253,7 +253,9 @@ def replay_recording(path: str | Path, limit: int = 20) -> ReplayResult:
         bank = DGEIBank(dgei_config_from(recording.metadata, path))
         replayed = [to_json(score) for score in bank.update_many(samples)]
         _compare(result, "/dgei", [m.data for m in recording.of("/dgei")], replayed, limit)
-    if frames:
+    # a live session (regard train --online, experiment --source) records what the camera saw
+    # but runs no scene stages: there is nothing of theirs to compare
+    if frames and _session(recording.metadata).get("scene_stages", True):
         _replay_scene(recording, result, limit)
     logger.info("replayed %s: %s", path, result.compared)
     return result
