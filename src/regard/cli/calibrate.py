@@ -4,7 +4,9 @@
 to look at each target in turn (printed, and spoken by the robot with ``--robot pepper:IP``),
 fits the AOIs, prints the held-out accuracy per target and writes the map; a calibration that is
 too poor is refused (exit status 1) with the target and the reason, and nothing is written.
-``regard calibrate --check aois.toml camera:0`` runs one round against a saved map.
+``regard calibrate --check aois.toml camera:0`` runs one round against a saved map. Every
+prompt, the person's gaze and the per-target report are recorded next to the map, in
+``aois-calibration-<UTC time>.mcap`` (:mod:`regard.runtime.live_recording`).
 """
 
 from __future__ import annotations
@@ -82,6 +84,7 @@ def register(app: typer.Typer) -> None:
         """
         from regard.engagement.aoi import load_aoi_map, save_aoi_map
         from regard.robots.base import make_robot
+        from regard.robots.reconnect import ReconnectingRobot
         from regard.runtime.calibration import (
             CalibrationProcedure,
             CalibrationRefused,
@@ -90,11 +93,19 @@ def register(app: typer.Typer) -> None:
         )
         from regard.runtime.camera_stage import CameraSettings
         from regard.runtime.live import open_camera_participant
+        from regard.runtime.live_recording import (
+            CalibrationOutcome,
+            LiveParticipant,
+            LiveRecorder,
+            RecordingRobot,
+        )
 
         console = Console()
         logging.basicConfig(level=logging.ERROR)
         connected = None
         participant = None
+        live = None
+        guard = None
 
         def terminate(signum: int, frame: Any) -> None:
             raise KeyboardInterrupt  # the robot rests in `finally`, as on Ctrl-C
@@ -112,8 +123,16 @@ def register(app: typer.Typer) -> None:
                 rounds=1 if saved is not None else rounds,
                 max_accuracy_deg=max_accuracy, min_share=min_share,
             )  # fmt: skip
+            target_file = out if check is None else check
+            live = LiveRecorder.open(
+                target_file.parent, f"{target_file.stem}-calibration", "calibration",
+                {"source": source, "targets": list(targets), "check": check is not None,
+                 "robot": robot, "settle_s": settle, "fixation_s": fixation,
+                 "rounds": procedure.rounds},
+            )  # fmt: skip
             if robot is not None:
-                connected = make_robot(robot)
+                guard = ReconnectingRobot(make_robot(robot), on_event=live.health)
+                connected = RecordingRobot(guard, live)
                 state = connected.connect()
                 if not state.ok:
                     raise RegardError(f"robot {robot}: {state.message}")
@@ -121,12 +140,23 @@ def register(app: typer.Typer) -> None:
                 calibration=None if calibration is None else str(calibration), hfov_deg=hfov,
                 emotion=False,
             )  # fmt: skip
-            participant = open_camera_participant(
-                source, lambda yaw, pitch: None, settings=settings, fps=fps
+            participant = LiveParticipant(
+                open_camera_participant(
+                    source, lambda yaw, pitch: None, settings=settings, fps=fps
+                ),
+                live,
+                guard,
             )
+            recording = live
 
             def say(text: str) -> None:
+                recording.prompt(text)
                 console.print(f"[bold cyan]>>[/bold cyan] {text}")
+
+            def outcome(result: Any, message: str) -> None:
+                recording.write("/calibration/result", recording.now, CalibrationOutcome(
+                    recording.now, "fit" if saved is None else "check", not message, message,
+                    result.targets, str(target_file)))  # fmt: skip
 
             try:
                 if saved is not None:
@@ -136,10 +166,13 @@ def register(app: typer.Typer) -> None:
                 else:
                     result = run_calibration(participant, procedure, say=say, robot=connected)
             except CalibrationRefused as refused:
+                outcome(refused.result, str(refused))
+                recording.end("refused", False, str(refused))
                 if refused.result.targets:
                     console.print(_table(refused.result))
                 print_error(refused)
                 raise typer.Exit(1) from refused
+            outcome(result, "")
             console.print(_table(result))
             if saved is None:
                 save_aoi_map(result.aoi_map, out)
@@ -147,10 +180,20 @@ def register(app: typer.Typer) -> None:
             else:
                 console.print(f"{check}: calibration holds")
         except RegardError as exc:
+            if live is not None:
+                live.end("error", False, str(exc))
             fail(exc)
+        except KeyboardInterrupt:
+            if live is not None:
+                live.end("stop", False, "interrupted (Ctrl-C or SIGTERM)")
+            raise
         finally:
             signal.signal(signal.SIGTERM, previous)
             if participant is not None:
                 participant.close()
             if connected is not None:
                 connected.rest()
+            if live is not None:
+                live.end("done", True)
+                live.close()
+                console.print(f"recording {live.path}", highlight=False)

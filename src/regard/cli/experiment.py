@@ -69,6 +69,9 @@ def register(app: typer.Typer) -> None:
         combine: Annotated[
             bool, typer.Option("--combine", help="Results of all live sessions in --out.")
         ] = False,
+        reconnect_window: Annotated[
+            float, typer.Option(help="Live: seconds a lost robot connection is retried.")
+        ] = 30.0,
     ) -> None:
         """Run Experiment 01 or 02 of 000 §IV on simulated participants, or live.
 
@@ -91,6 +94,7 @@ def register(app: typer.Typer) -> None:
                         participant=participant, policy=policy, out=out, settle=settle,
                         countdown=countdown, max_volume=max_volume, phase_s=phase_s,
                         inactive_s=inactive_s, active_s=active_s,
+                        reconnect_window=reconnect_window,
                     )  # fmt: skip
             except RegardError as exc:
                 fail(exc)

@@ -4,7 +4,10 @@
 ``regard experiment 02 --source camera:0 --robot pepper:IP --aois aois.toml --participant P07
 --out runs/exp02`` runs participant P07's session (:func:`regard.study.live.run_live_session`) and
 writes ``runs/exp02/P07/``; ``regard experiment 02 --combine --out runs/exp02`` writes the table
-and figures of every participant recorded there. Ctrl-C and SIGTERM rest the robot.
+and figures of every participant recorded there (from the sessions' recordings). Everything is
+recorded in ``runs/exp02/P07/session-<UTC time>.mcap``. Ctrl-C and SIGTERM rest the robot and
+close the recording; a robot connection lost for longer than ``--reconnect-window`` seconds ends
+the session the same way, with an error that says so.
 """
 
 from __future__ import annotations
@@ -50,14 +53,17 @@ def live_session(
     phase_s: float | None = None,
     inactive_s: float | None = None,
     active_s: float | None = None,
+    reconnect_window: float = 30.0,
 ) -> list[Path]:
     """Run one participant's session live; returns the files written."""
     from regard.behavior.modulation.loading import load_policy
     from regard.engagement.aoi import load_aoi_map
     from regard.robots.base import make_robot
+    from regard.robots.reconnect import ReconnectingRobot, ReconnectPolicy, RobotConnectionLost
     from regard.runtime.live import open_camera_participant
+    from regard.runtime.live_recording import LiveParticipant, LiveRecorder, RecordingRobot
     from regard.runtime.online import CappedRobot, SafetyCaps
-    from regard.study.live import run_live_session
+    from regard.study.live import participant_index, run_live_session
 
     logging.basicConfig(level=logging.WARNING)
     if aois is None:
@@ -65,38 +71,58 @@ def live_session(
             "a live experiment needs the participant's calibration: run `regard calibrate "
             "SOURCE --out aois.toml` first and pass --aois aois.toml"
         )
+    participant_index(participant)
     protocol = _protocol(name, phase_s, inactive_s, active_s)
     aoi_map = load_aoi_map(aois)
     chosen = load_policy(policy)
-    hardware = make_robot(robot)
-    state = hardware.connect()
-    if not state.ok:
-        raise RegardError(f"robot {robot}: {state.message}")
+    reconnect = ReconnectPolicy(window_s=reconnect_window)
+    settings = {"protocol": protocol.name, "participant": participant, "source": source,
+                "robot": robot, "aois": str(aois), "policy": policy, "settle_s": settle,
+                "max_volume": max_volume, "reconnect_window_s": reconnect_window}  # fmt: skip
+    live = LiveRecorder.open(out / participant, "session", "experiment", settings,
+                             person=participant)  # fmt: skip
+    console.print(f"recording {live.path}", highlight=False)
 
     def stop(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
 
-    previous = signal.signal(signal.SIGTERM, stop)
-    person = None
-    try:
-        capped = CappedRobot(hardware, SafetyCaps(max_volume=max_volume))
-        person = open_camera_participant(source, aoi_map, robot=capped)
-        live = source.split(":", 1)[0] in ("camera", "pepper-camera")
-        _, folder = run_live_session(
-            chosen, person, protocol, participant, out, settle_s=settle,
-            countdown_s=countdown, say=lambda text: console.print(text, highlight=False),
-            wait=time.sleep if live else (lambda s: None), policy_name=policy,
-        )  # fmt: skip
-        console.print(
-            f"{person.invalid_steps} of {person.steps} steps invalid (person lost or camera "
-            "stalled)"
-        )
-        return sorted(folder.iterdir())
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-        if person is not None:
-            person.close()
-        hardware.rest()
+    with live:
+        guard = ReconnectingRobot(make_robot(robot), reconnect, on_event=live.health)
+        hardware = RecordingRobot(guard, live)
+        state = hardware.connect()
+        if not state.ok:
+            raise RegardError(f"robot {robot}: {state.message}")
+        previous = signal.signal(signal.SIGTERM, stop)
+        person = None
+        try:
+            capped = CappedRobot(hardware, SafetyCaps(max_volume=max_volume))
+            person = LiveParticipant(
+                open_camera_participant(source, aoi_map, robot=capped), live, guard
+            )
+            is_live = source.split(":", 1)[0] in ("camera", "pepper-camera")
+            _, folder = run_live_session(
+                chosen, person, protocol, participant, out, settle_s=settle,
+                countdown_s=countdown, say=lambda text: console.print(text, highlight=False),
+                wait=time.sleep if is_live else (lambda s: None), policy_name=policy, live=live,
+            )  # fmt: skip
+            console.print(
+                f"{person.invalid_steps} of {person.steps} steps invalid (person lost, camera "
+                "stalled or robot connection down)"
+            )
+            return sorted(folder.iterdir())
+        except RobotConnectionLost as exc:
+            lost: RobotConnectionLost | None = exc
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+            if person is not None:
+                person.close()
+            rested = hardware.rest()
+        assert lost is not None and person is not None
+        note = "robot rested" if rested.ok else f"robot not reachable ({rested.message})"
+        raise RobotConnectionLost(
+            f"{lost}: the session of {participant} ended after {person.steps} steps ({note}); "
+            f"recording {live.path}"
+        ) from lost
 
 
 def combine(console: Console, *, name: str, out: Path) -> tuple[Any, list[Path]]:

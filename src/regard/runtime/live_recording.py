@@ -63,6 +63,7 @@ __all__ = [
     "LIVE_TOPICS",
     "LiveParticipant",
     "LiveRecorder",
+    "CalibrationOutcome",
     "LiveStep",
     "RecordingRobot",
     "RobotCommand",
@@ -145,6 +146,20 @@ class SessionEnd:
     reason: str
     ok: bool
     message: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class CalibrationOutcome:
+    """The outcome of ``regard calibrate`` (``kind`` ``fit`` or ``check``) at ``t`` (s): whether
+    it was accepted, the refusal's message, each target's held-out report
+    (:class:`regard.runtime.calibration.TargetReport`) and the map written or checked."""
+
+    t: float
+    kind: str
+    ok: bool
+    message: str
+    targets: tuple[Any, ...]
+    aois: str
 
 
 def recording_paths(folder: Path, stem: str) -> Iterator[Path]:

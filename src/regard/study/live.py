@@ -5,12 +5,16 @@ the session of one participant: the condition comes from the protocol's assignme
 participant's number (``P07`` is session 6: Experiment 02 gives it condition ``6 mod 3``, LGM;
 Experiment 01 its counterbalancing), a countdown is announced, and the phases run through
 :func:`regard.study.evaluation.evaluate` on the participant (a camera participant, so the
-person's gaze is scored live). Each session writes its own results, ``session.json`` (the
-score trace and actions of every phase, the condition and how many steps were invalid) and, for a
-camera participant, ``gaze.csv`` (every AOI-labelled sample, replayable with ``regard dgei``) into
-``OUT/P07/``; :func:`combine_sessions` reads every ``OUT/*/session.json`` of a protocol and gives
-the same :class:`regard.study.evaluation.Results` as a simulated run, so the table and figures
-come out of ``Results.write`` and ``write_figures`` unchanged.
+person's gaze is scored live). Everything is recorded in ``OUT/P07/session-<UTC time>.mcap``
+(:mod:`regard.runtime.live_recording`: gaze, observations, DGEI, goals and phase marks, levels and
+robot commands, every step and why it was invalid), and at the end of the session each phase's
+score trace and actions on ``/study/phase``. The session's folder also gets its own results,
+``session.json`` (a readable summary) and ``gaze.csv`` (every AOI-labelled sample, replayable
+with ``regard dgei``). :func:`combine_sessions` reads the recordings of every participant under
+``OUT`` (the latest finished one of each) and gives the same
+:class:`regard.study.evaluation.Results` as a simulated run, so the table and figures come out of
+``Results.write`` and ``write_figures`` unchanged. A session that did not finish (interrupted,
+robot lost) has no ``/study/phase`` and is left out, with a warning.
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ import json
 import logging
 import re
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -28,9 +33,44 @@ from regard.errors import ConfigError, DataFormatError
 from regard.study.evaluation import PhaseTrace, Results, evaluate_policy
 from regard.study.protocols import Phase, Protocol
 
-__all__ = ["SingleSession", "combine_sessions", "participant_index", "run_live_session"]
+__all__ = [
+    "PhaseRecord",
+    "SingleSession",
+    "combine_sessions",
+    "participant_index",
+    "run_live_session",
+    "session_recordings",
+]
 
 logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, slots=True)
+class PhaseRecord:
+    """One phase of a live session as recorded on ``/study/phase``.
+
+    Attributes
+    ----------
+    t
+        Session time the record was written (the session's end), s.
+    name, condition, goal, controller
+        The phase, the session's condition, the phase's goal and who acted.
+    times
+        Score times relative to the phase's start, s.
+    scores
+        The DGEI 2.0 scores the policy saw (000 §III-A), 0-100.
+    actions
+        The action index of each step (0-80).
+    """
+
+    t: float
+    name: str
+    condition: str
+    goal: str
+    controller: str
+    times: tuple[float, ...]
+    scores: tuple[float, ...]
+    actions: tuple[int, ...]
 
 
 def participant_index(participant: str) -> int:
@@ -64,6 +104,25 @@ class SingleSession(Protocol):
         return self.protocol.session(self.index + i)
 
 
+def _phase_marks(
+    live: Any, phases: tuple[Phase, ...], warmup_s: float, step_s: float
+) -> Callable[[float], None]:
+    """A ``before_step`` hook that marks each phase's start and its goal in the recording."""
+    starts: list[tuple[float, Phase]] = []
+    t = warmup_s
+    for phase in phases:
+        starts.append((t, phase))
+        t += max(1, round(phase.duration_s / step_s)) * step_s
+
+    def mark(now: float) -> None:
+        while starts and now >= starts[0][0] - 1e-9:
+            _, phase = starts.pop(0)
+            live.goal(phase.goal.name.lower(), "protocol")
+            live.event(f"phase {phase.name}: {phase.controller.value}", "protocol")
+
+    return mark
+
+
 def run_live_session(
     policy: Any,
     participant: Any,
@@ -76,74 +135,179 @@ def run_live_session(
     say: Callable[[str], None] = lambda text: None,
     wait: Callable[[float], None] = lambda s: None,
     policy_name: str = "default",
+    live: Any = None,
 ) -> tuple[Results, Path]:
     """One participant's session of ``protocol`` (see the module docstring).
 
-    Returns the session's results and its folder.
+    ``live`` is the session's :class:`regard.runtime.live_recording.LiveRecorder` (the CLI
+    opens it to record the robot too); without one, the session opens its own in its folder.
+    ``participant`` may be a :class:`~regard.runtime.live_recording.LiveParticipant` of that
+    recording already (with the robot's reconnection guard). Returns the session's results
+    and its folder.
     """
+    from regard.runtime.live_recording import LiveParticipant, LiveRecorder
+
     index = participant_index(participant_id)
     single = SingleSession(protocol, index)
     condition, phases = single.session(0)
-    say(f"Experiment {protocol.name}, participant {participant_id}: condition {condition}")
-    for phase in phases:
-        say(f"  phase {phase.name}: {phase.duration_s:.0f} s, {phase.controller.value}")
-    for k in range(countdown_s, 0, -1):
-        say(f"starting in {k}...")
-        wait(1.0)
-    if hasattr(participant, "recorded"):
-        participant.recorded = []  # the session's gaze, written as gaze.csv
-    results = evaluate_policy(
-        policy, lambda i: participant, single, 1, index, settle_s=settle_s,
-        policy_name=policy_name,
-    )  # fmt: skip
     folder = Path(out_dir) / participant_id
-    results.write(folder)
-    if getattr(participant, "recorded", None) is not None:
-        from regard.perception.recorded import write_gaze_csv
+    own = live is None
+    if live is None:
+        live = LiveRecorder.open(
+            folder, "session", "experiment",
+            {"protocol": protocol.name, "participant": participant_id, "policy": policy_name},
+            person=participant_id,
+        )  # fmt: skip
+    with live if own else _borrowed():
+        details = {"protocol": protocol.name, "participant": participant_id, "index": str(index),
+                   "condition": condition, "policy": policy_name,
+                   "settle_s": repr(float(settle_s))}  # fmt: skip
+        live.recorder.add_metadata("experiment", details)
+        if not isinstance(participant, LiveParticipant):
+            participant = LiveParticipant(participant, live)
+        participant.before_step = _phase_marks(live, phases, 3.0, 3.0)
 
-        write_gaze_csv(folder / "gaze.csv", participant.recorded)
-    session = {
-        "protocol": protocol.name,
-        "participant": participant_id,
-        "index": index,
-        "condition": condition,
-        "policy": policy_name,
-        "settle_s": settle_s,
-        "invalid_steps": int(getattr(participant, "invalid_steps", 0)),
-        "steps": int(getattr(participant, "steps", 0)),
-        "phases": {
-            name: {
-                "times": trace.times.tolist(),
-                "scores": trace.scores[0].tolist(),
-                "actions": trace.actions[0],
-            }
-            for name, trace in results.traces.items()
-        },
-    }
-    (folder / "session.json").write_text(json.dumps(session, indent=1) + "\n", encoding="utf-8")
-    say(f"session done: {folder}")
+        def announce(text: str) -> None:
+            live.event(text, "protocol")
+            say(text)
+
+        announce(f"Experiment {protocol.name}, participant {participant_id}: condition {condition}")
+        for phase in phases:
+            announce(f"  phase {phase.name}: {phase.duration_s:.0f} s, {phase.controller.value}")
+        for k in range(countdown_s, 0, -1):
+            announce(f"starting in {k}...")
+            wait(1.0)
+        participant.recorded = []  # the session's gaze, written as gaze.csv
+        results = evaluate_policy(
+            policy, lambda i: participant, single, 1, index, settle_s=settle_s,
+            policy_name=policy_name,
+        )  # fmt: skip
+        for name, trace in results.traces.items():
+            record = PhaseRecord(
+                live.now, name, condition, trace.phase.goal.name.lower(),
+                trace.phase.controller.value, tuple(float(x) for x in trace.times),
+                tuple(float(x) for x in trace.scores[0]), tuple(int(a) for a in trace.actions[0]),
+            )  # fmt: skip
+            live.write("/study/phase", live.now, record)
+        results.write(folder)
+        if participant.recorded is not None:
+            from regard.perception.recorded import write_gaze_csv
+
+            write_gaze_csv(folder / "gaze.csv", participant.recorded)
+        session = {
+            "protocol": protocol.name,
+            "participant": participant_id,
+            "index": index,
+            "condition": condition,
+            "policy": policy_name,
+            "settle_s": settle_s,
+            "recording": str(live.path),
+            "invalid_steps": int(participant.invalid_steps),
+            "invalid_reasons": dict(participant.invalid_reasons),
+            "steps": int(participant.steps),
+            "phases": {
+                name: {
+                    "times": trace.times.tolist(),
+                    "scores": trace.scores[0].tolist(),
+                    "actions": trace.actions[0],
+                }
+                for name, trace in results.traces.items()
+            },
+        }
+        text = json.dumps(session, indent=1) + "\n"
+        (folder / "session.json").write_text(text, encoding="utf-8")
+        announce(f"session done: {folder}")
     return results, folder
 
 
-def combine_sessions(out_dir: str | Path, protocol: Protocol) -> Results:
-    """The results of every recorded session of ``protocol`` under ``out_dir``.
+class _borrowed:
+    """A no-op context for a recording the caller closes."""
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+
+def _recording_order(path: Path) -> tuple[str, int]:
+    """``session-<time>.mcap`` before ``session-<time>-2.mcap`` before ``-3`` ..."""
+    match = re.fullmatch(r"(.*?)(?:-(\d+))?", path.stem)
+    assert match is not None
+    return match.group(1), int(match.group(2) or 1)
+
+
+def session_recordings(
+    out_dir: str | Path, protocol: Protocol
+) -> list[tuple[Path, dict[str, Any]]]:
+    """The latest finished recording of each participant of ``protocol`` under ``out_dir``.
+
+    Returns ``(path, session)`` pairs in participant order, where ``session`` holds the
+    ``experiment`` metadata and the ``/study/phase`` records. A recording without them (the
+    session did not finish) is skipped with a warning.
 
     Raises
     ------
     DataFormatError
-        If no session of the protocol is found, or a file is malformed (names the file).
+        If a recording cannot be read (names the file).
     """
-    sessions = []
-    for path in sorted(Path(out_dir).glob("*/session.json")):
+    from regard.runtime.recorder import read_recording
+
+    latest: dict[str, tuple[Path, dict[str, Any]]] = {}
+    paths = sorted(
+        Path(out_dir).glob("*/*.mcap"), key=lambda p: (p.parent.name, *_recording_order(p))
+    )
+    for path in paths:
+        recording = read_recording(path, {"/study/phase", "/live/end"})
+        details = recording.metadata.get("experiment")
+        if details is None or details.get("protocol") != protocol.name:
+            continue
+        phases = recording.of("/study/phase")
+        if not phases:
+            ended = recording.of("/live/end")
+            why = ended[-1].data.get("message") or ended[-1].data.get("reason") if ended else ""
+            logger.warning(
+                "%s: the session did not finish (%s); left out",
+                path, why or ("the recording ends early" if not recording.complete else "no end"),
+            )  # fmt: skip
+            continue
         try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-            if data["protocol"] == protocol.name:
-                sessions.append(data)
-        except (json.JSONDecodeError, KeyError, TypeError) as exc:
-            raise DataFormatError(f"not a session file: {exc}", path=path) from exc
+            session: dict[str, Any] = {
+                "protocol": details["protocol"],
+                "participant": details["participant"],
+                "index": int(details["index"]),
+                "condition": details["condition"],
+                "policy": details["policy"],
+                "settle_s": float(details["settle_s"]),
+                "phases": {
+                    m.data["name"]: {
+                        "times": m.data["times"],
+                        "scores": m.data["scores"],
+                        "actions": m.data["actions"],
+                    }
+                    for m in phases
+                },
+            }
+        except (KeyError, TypeError, ValueError) as exc:
+            raise DataFormatError(f"not a live experiment recording: {exc!r}", path=path) from exc
+        latest[str(session["participant"])] = (path, session)
+    return sorted(latest.values(), key=lambda item: int(item[1]["index"]))
+
+
+def combine_sessions(out_dir: str | Path, protocol: Protocol) -> Results:
+    """The results of every recorded session of ``protocol`` under ``out_dir``, from the
+    recordings (:func:`session_recordings`).
+
+    Raises
+    ------
+    DataFormatError
+        If no finished session of the protocol is recorded there, or a recording is malformed.
+    """
+    sessions = [session for _, session in session_recordings(out_dir, protocol)]
     if not sessions:
         raise DataFormatError(
-            f"no session of Experiment {protocol.name} (*/session.json)", path=Path(out_dir)
+            f"no finished session of Experiment {protocol.name} recorded (*/session-*.mcap)",
+            path=Path(out_dir),
         )
     sessions.sort(key=lambda s: int(s["index"]))
     collected: dict[str, list[tuple[Any, Any, list[int]]]] = {}
