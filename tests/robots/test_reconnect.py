@@ -20,7 +20,9 @@ class FakeClock:
         return self.t
 
 
-def _guarded(policy: ReconnectPolicy) -> tuple[ReconnectingRobot, SimulatedRobot, FakeClock, list]:
+def _guarded(
+    policy: ReconnectPolicy,
+) -> tuple[ReconnectingRobot, SimulatedRobot, FakeClock, list[tuple[str, str]]]:
     clock = FakeClock()
     events: list[tuple[str, str]] = []
     robot = SimulatedRobot()
