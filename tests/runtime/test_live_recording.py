@@ -181,3 +181,22 @@ def test_recording_metadata_says_what_ran(tmp_path: Path) -> None:
     assert config["scene_stages"] is False
     assert "dgei" in recording.metadata["engagement"]
     assert recording.of("/calibration/prompt")[0].data["note"] == "Please look at the screen."
+
+
+def test_a_signal_during_a_write_interrupts_once_the_message_is_written(tmp_path: Path) -> None:
+    live = LiveRecorder.open(tmp_path, "x", "online", {})
+    inner = live.recorder.write
+
+    def write_with_a_signal(topic: str, t: float, payload: object) -> None:
+        live.interrupt()  # what the command's SIGTERM handler does
+        inner(topic, t, payload)
+
+    live.recorder.write = write_with_a_signal  # type: ignore[method-assign]
+    with pytest.raises(KeyboardInterrupt), live:
+        live.event("first")
+    recording = read_recording(live.path)
+    assert recording.complete
+    assert [m.data["note"] for m in recording.of("/events/mark")] == ["first"]
+    assert recording.of("/live/end")[0].data["reason"] == "stop"
+    with pytest.raises(KeyboardInterrupt):
+        live.interrupt()  # outside a write: at once

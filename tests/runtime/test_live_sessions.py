@@ -310,13 +310,13 @@ def test_sigterm_ends_an_online_run_with_a_complete_recording(tmp_path: Path) ->
     ]
 
 
-def test_sigterm_ends_a_live_experiment_with_a_complete_recording(tmp_path: Path) -> None:
+def test_sigterm_ends_a_live_experiment_and_rests_pepper(tmp_path: Path, naoqi: object) -> None:
     video = _video(tmp_path / "p.avi", 200.0)
     out = tmp_path / "exp01"
     child = _spawn(
         ["experiment", "01", "--source", f"video:{video}", "--aois",
          str(_aois(tmp_path / "aois.toml")), "--participant", "P01", "--out", str(out),
-         "--phase-s", "30", "--settle", "0"]
+         "--phase-s", "30", "--settle", "0", "--robot", f"pepper:{naoqi.url}"]  # type: ignore[attr-defined]
     )  # fmt: skip
     folder = out / "P01"
     printed = _terminate_when(child, "starting in 1...")
@@ -326,8 +326,29 @@ def test_sigterm_ends_a_live_experiment_with_a_complete_recording(tmp_path: Path
     end = recording.of("/live/end")[0].data
     assert end["reason"] == "stop" and "SIGTERM" in end["message"]
     assert not recording.of("/study/phase")
-    commands = [m.data["command"] for m in recording.of("/robot/command")]
-    assert commands[-1] == "rest"
+    commands = [m.data for m in recording.of("/robot/command")]
+    assert commands[-1]["command"] == "rest" and commands[-1]["ok"]
+    assert naoqi.calls_to("ALMotion", "rest")  # type: ignore[attr-defined]
+    assert naoqi.services["ALAutonomousLife"].state == "solitary"  # type: ignore[attr-defined]
+
+
+def test_sigterm_during_calibration_rests_pepper(tmp_path: Path, naoqi: object) -> None:
+    from tests.runtime.test_calibration import _calibration_video
+
+    video = _calibration_video(tmp_path / "calibration.avi")
+    child = _spawn(
+        ["calibrate", f"video:{video}", "--settle", "1", "--fixation", "2", "--out",
+         str(tmp_path / "aois.toml"), "--robot", f"pepper:{naoqi.url}"]  # type: ignore[attr-defined]
+    )  # fmt: skip
+    printed = _terminate_when(child, "robot's body")
+    assert child.returncode != 0, printed
+    assert not (tmp_path / "aois.toml").exists()
+    recording = read_recording(_only(tmp_path, "aois-calibration-*.mcap"))
+    assert recording.complete
+    assert recording.of("/live/end")[0].data["reason"] == "stop"
+    assert recording.of("/calibration/prompt") and not recording.of("/calibration/result")
+    assert naoqi.calls_to("ALMotion", "rest")  # type: ignore[attr-defined]
+    assert naoqi.services["ALAutonomousLife"].state == "solitary"  # type: ignore[attr-defined]
 
 
 def test_calibration_is_recorded(tmp_path: Path) -> None:

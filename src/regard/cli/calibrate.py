@@ -108,7 +108,9 @@ def register(app: typer.Typer) -> None:
         guard = None
 
         def terminate(signum: int, frame: Any) -> None:
-            raise KeyboardInterrupt  # the robot rests in `finally`, as on Ctrl-C
+            if live is None:
+                raise KeyboardInterrupt  # the robot rests in `finally`, as on Ctrl-C
+            live.interrupt()  # the same, once the message being written is written
 
         previous = signal.signal(signal.SIGTERM, terminate)
         try:

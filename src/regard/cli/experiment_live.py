@@ -84,7 +84,7 @@ def live_session(
     console.print(f"recording {live.path}", highlight=False)
 
     def stop(signum: int, frame: Any) -> None:
-        raise KeyboardInterrupt
+        live.interrupt()  # as Ctrl-C, once the message being written is written
 
     with live:
         guard = ReconnectingRobot(make_robot(robot), reconnect, on_event=live.health)

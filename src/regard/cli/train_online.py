@@ -80,7 +80,8 @@ def train_online(
 
         def request_stop(signum: int, frame: Any) -> None:
             if stopping:
-                raise KeyboardInterrupt
+                live.interrupt()
+                return
             stopping.append(signal.Signals(signum).name)
             console.print("[yellow]stopping after this step (again to abort)...[/yellow]")
 
@@ -102,10 +103,14 @@ def train_online(
                     highlight=False,
                 )
 
-            result = run_online(
+            result: Any = run_online(
                 policy, participant, out, config, train_config=train_config,
                 resume=resume, stop=lambda: bool(stopping) or guard.gave_up, on_step=show,
             )  # fmt: skip
+        except RobotConnectionLost:
+            # given up inside an episode's reset (its warm-up): no policy written, the
+            # checkpoint is (run_online saves it on the way out)
+            result = None
         finally:
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
@@ -114,15 +119,21 @@ def train_online(
             rested = hardware.rest()
             if stopping:
                 live.event(f"{stopping[0]}: stopped after the step", "signal")
-        if guard.gave_up:
-            report = json.loads(result.report_path.read_text(encoding="utf-8"))
+        if guard.gave_up or result is None:
+            report_path = out / "report.json"
+            report = {} if result is None else json.loads(report_path.read_text(encoding="utf-8"))
+            steps = participant.steps if result is None and participant is not None else None
             report.update(stopped_by="robot", reason=guard.reason, recording=str(live.path),
                           robot_rested=rested.ok)  # fmt: skip
-            result.report_path.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+            if result is None:
+                report["camera_steps"] = steps
+            report_path.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
             rest_note = "robot rested" if rested.ok else f"robot not reachable ({rested.message})"
+            done = "" if result is None else f" after {result.steps} steps"
+            policy_note = "" if result is None else f"policy {result.policy_path}, "
             raise RobotConnectionLost(
-                f"{guard.reason}: the session ended after {result.steps} steps ({rest_note}); "
-                f"policy {result.policy_path}, report {result.report_path}, recording {live.path}"
+                f"{guard.reason}: the session ended{done} ({rest_note}); {policy_note}"
+                f"report {report_path}, recording {live.path}"
             )
         live.end(result.stopped_by, True, stopping[0] if stopping else "")
         report = json.loads(result.report_path.read_text(encoding="utf-8"))

@@ -61,9 +61,9 @@ from regard.types import BehaviorLevels, CommandResult, GazeSample, MotorFrame, 
 
 __all__ = [
     "LIVE_TOPICS",
+    "CalibrationOutcome",
     "LiveParticipant",
     "LiveRecorder",
-    "CalibrationOutcome",
     "LiveStep",
     "RecordingRobot",
     "RobotCommand",
@@ -194,6 +194,8 @@ class LiveRecorder:
         self.ended: SessionEnd | None = None
         self._goal: str | None = None
         self._previous_score: float | None = None
+        self._writing = False
+        self._interrupted = False
 
     @classmethod
     def open(
@@ -242,7 +244,22 @@ class LiveRecorder:
 
     def write(self, topic: str, t: float, payload: Any) -> None:
         """Record ``payload`` on ``topic`` at session time ``t``, s."""
-        self.recorder.write(topic, t, payload)
+        self._writing = True
+        try:
+            self.recorder.write(topic, t, payload)
+        finally:
+            self._writing = False
+        if self._interrupted:
+            self._interrupted = False
+            raise KeyboardInterrupt
+
+    def interrupt(self) -> None:
+        """End the session from a signal handler: raise ``KeyboardInterrupt`` now or, while a
+        message is being written, as soon as it is written (no record is cut in half)."""
+        if self._writing:
+            self._interrupted = True
+            return
+        raise KeyboardInterrupt
 
     def event(self, note: str, source: str = "live") -> None:
         """A mark on ``/events/mark`` now."""
