@@ -135,6 +135,22 @@ def test_online_run_reconnects_to_a_restarted_naoqi(
     assert second.calls_to("ALMotion", "wakeUp") and second.calls_to("ALMotion", "rest")
     assert recording.of("/live/end")[0].data["reason"] == "minutes"
     assert recording.of("/action") and recording.of("/goal") and recording.of("/dgei")
+    # what reads recordings today reads this one
+    from typer.testing import CliRunner
+
+    from regard.cli.main import build_app
+    from regard.study.report import write_report
+
+    path = _only(tmp_path / "run")
+    replayed = CliRunner().invoke(build_app(), ["replay", str(path)])
+    assert replayed.exit_code == 0, replayed.output
+    assert "replay reproduces the recorded outputs exactly" in replayed.output
+    exported = CliRunner().invoke(
+        build_app(), ["export", str(path), "--out", str(tmp_path / "csv")]
+    )
+    assert exported.exit_code == 0, exported.output
+    assert (tmp_path / "csv").is_dir() and any((tmp_path / "csv").iterdir())
+    assert "<h2>Engagement modulation (000)</h2>" in write_report(path).read_text()
 
 
 def test_online_run_past_the_window_ends_with_the_reason(
