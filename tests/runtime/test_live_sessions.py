@@ -285,15 +285,15 @@ def _spawn(args: list[str]) -> subprocess.Popen[str]:
     )  # fmt: skip
 
 
-def _terminate_when(child: subprocess.Popen[str], marker: str) -> str:
-    """SIGTERM the child once it printed ``marker``; all it printed."""
+def _terminate_when(child: subprocess.Popen[str], marker: str, signum: int = signal.SIGTERM) -> str:
+    """Signal the child (SIGTERM) once it printed ``marker``; all it printed."""
     assert child.stdout is not None
     seen = []
     try:
         for line in child.stdout:
             seen.append(line)
             if marker in line:
-                child.send_signal(signal.SIGTERM)
+                child.send_signal(signum)
                 break
         rest, _ = child.communicate(timeout=120)
         seen.append(rest)
@@ -326,7 +326,13 @@ def test_sigterm_ends_an_online_run_with_a_complete_recording(tmp_path: Path) ->
     ]
 
 
-def test_sigterm_ends_a_live_experiment_and_rests_pepper(tmp_path: Path, naoqi: object) -> None:
+SIGNALS = [pytest.param(signal.SIGTERM, id="sigterm"), pytest.param(signal.SIGINT, id="ctrl-c")]
+
+
+@pytest.mark.parametrize("signum", SIGNALS)
+def test_a_signal_ends_a_live_experiment_and_rests_pepper(
+    tmp_path: Path, naoqi: object, signum: int
+) -> None:
     video = _video(tmp_path / "p.avi", 200.0)
     out = tmp_path / "exp01"
     child = _spawn(
@@ -335,7 +341,7 @@ def test_sigterm_ends_a_live_experiment_and_rests_pepper(tmp_path: Path, naoqi: 
          "--phase-s", "30", "--settle", "0", "--robot", f"pepper:{naoqi.url}"]  # type: ignore[attr-defined]
     )  # fmt: skip
     folder = out / "P01"
-    printed = _terminate_when(child, "starting in 1...")
+    printed = _terminate_when(child, "starting in 1...", signum)
     assert child.returncode != 0, printed
     recording = read_recording(_only(folder))
     assert recording.complete
@@ -348,7 +354,10 @@ def test_sigterm_ends_a_live_experiment_and_rests_pepper(tmp_path: Path, naoqi: 
     assert naoqi.services["ALAutonomousLife"].state == "solitary"  # type: ignore[attr-defined]
 
 
-def test_sigterm_during_calibration_rests_pepper(tmp_path: Path, naoqi: object) -> None:
+@pytest.mark.parametrize("signum", SIGNALS)
+def test_a_signal_during_calibration_rests_pepper(
+    tmp_path: Path, naoqi: object, signum: int
+) -> None:
     from tests.runtime.test_calibration import _calibration_video
 
     video = _calibration_video(tmp_path / "calibration.avi")
@@ -356,7 +365,7 @@ def test_sigterm_during_calibration_rests_pepper(tmp_path: Path, naoqi: object) 
         ["calibrate", f"video:{video}", "--settle", "1", "--fixation", "2", "--out",
          str(tmp_path / "aois.toml"), "--robot", f"pepper:{naoqi.url}"]  # type: ignore[attr-defined]
     )  # fmt: skip
-    printed = _terminate_when(child, "robot's body")
+    printed = _terminate_when(child, "robot's body", signum)
     assert child.returncode != 0, printed
     assert not (tmp_path / "aois.toml").exists()
     recording = read_recording(_only(tmp_path, "aois-calibration-*.mcap"))

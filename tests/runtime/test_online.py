@@ -199,3 +199,10 @@ def test_ctrl_c_ends_after_the_step_and_restores_the_handler(tmp_path: Path) -> 
     assert outcome.stopped_by == "stop" and outcome.steps == 2
     assert signal.getsignal(signal.SIGINT) is before
     assert (tmp_path / "run" / "checkpoint" / "state.json").is_file()
+    from regard.runtime.recorder import read_recording
+
+    (path,) = (tmp_path / "run").glob("online-*.mcap")
+    recording = read_recording(path)
+    assert recording.complete
+    assert recording.of("/live/end")[0].data["message"] == "SIGINT"
+    assert recording.of("/robot/command")[-1].data["command"] == "rest"  # the robot rested

@@ -112,7 +112,7 @@ def register(app: typer.Typer) -> None:
                 raise KeyboardInterrupt  # the robot rests in `finally`, as on Ctrl-C
             live.interrupt()  # the same, once the message being written is written
 
-        previous = signal.signal(signal.SIGTERM, terminate)
+        previous = {s: signal.signal(s, terminate) for s in (signal.SIGINT, signal.SIGTERM)}
         try:
             saved = None if check is None else load_aoi_map(check)
             targets = (
@@ -190,7 +190,8 @@ def register(app: typer.Typer) -> None:
                 live.end("stop", False, "interrupted (Ctrl-C or SIGTERM)")
             raise
         finally:
-            signal.signal(signal.SIGTERM, previous)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
             if participant is not None:
                 participant.close()
             if connected is not None:

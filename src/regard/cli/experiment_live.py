@@ -92,7 +92,7 @@ def live_session(
         state = hardware.connect()
         if not state.ok:
             raise RegardError(f"robot {robot}: {state.message}")
-        previous = signal.signal(signal.SIGTERM, stop)
+        previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
         person = None
         try:
             capped = CappedRobot(hardware, SafetyCaps(max_volume=max_volume))
@@ -113,7 +113,8 @@ def live_session(
         except RobotConnectionLost as exc:
             lost: RobotConnectionLost | None = exc
         finally:
-            signal.signal(signal.SIGTERM, previous)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
             if person is not None:
                 person.close()
             rested = hardware.rest()

@@ -432,7 +432,18 @@ class LiveParticipant:
         """Invalid steps per reason."""
 
     def __getattr__(self, name: str) -> Any:
+        if name == "inner":  # not set yet (a copy being made): never recurse
+            raise AttributeError(name)
         return getattr(self.inner, name)
+
+    @property
+    def on_frame(self) -> Any:
+        """The wrapped participant's per-frame hook (a live view, a latency probe)."""
+        return getattr(self.inner, "on_frame", None)
+
+    @on_frame.setter
+    def on_frame(self, hook: Any) -> None:
+        self.inner.on_frame = hook
 
     @property
     def source(self) -> Any:
