@@ -272,6 +272,8 @@ def test_experiment_past_the_window_ends_and_is_left_out_of_the_combination(
     recording = read_recording(_only(out / "P02"))
     assert recording.complete and not recording.of("/study/phase")
     assert recording.of("/live/end")[0].data["reason"] == "robot"
+    session = json.loads((out / "P02" / "session.json").read_text())
+    assert session["finished"] is False and "not regained" in session["reason"]
     with pytest.raises(DataFormatError, match="no finished session"):
         combine_sessions(out, Experiment02())
 

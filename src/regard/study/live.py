@@ -14,7 +14,8 @@ with ``regard dgei``). :func:`combine_sessions` reads the recordings of every pa
 ``OUT`` (the latest finished one of each) and gives the same
 :class:`regard.study.evaluation.Results` as a simulated run, so the table and figures come out of
 ``Results.write`` and ``write_figures`` unchanged. A session that did not finish (interrupted,
-robot lost) has no ``/study/phase`` and is left out, with a warning.
+robot lost) has no ``/study/phase`` and is left out, with a warning; its ``session.json`` says
+``"finished": false`` and why.
 """
 
 from __future__ import annotations
@@ -178,10 +179,21 @@ def run_live_session(
             announce(f"starting in {k}...")
             wait(1.0)
         participant.recorded = []  # the session's gaze, written as gaze.csv
-        results = evaluate_policy(
-            policy, lambda i: participant, single, 1, index, settle_s=settle_s,
-            policy_name=policy_name,
-        )  # fmt: skip
+        try:
+            results = evaluate_policy(
+                policy, lambda i: participant, single, 1, index, settle_s=settle_s,
+                policy_name=policy_name,
+            )  # fmt: skip
+        except BaseException as exc:  # interrupted, robot lost, an error: say so, re-raise
+            why = "interrupted (Ctrl-C or SIGTERM)" if isinstance(exc, KeyboardInterrupt) else exc
+            unfinished = {"protocol": protocol.name, "participant": participant_id,
+                          "index": index, "condition": condition, "finished": False,
+                          "reason": str(why), "steps": int(participant.steps),
+                          "recording": str(live.path)}  # fmt: skip
+            folder.mkdir(parents=True, exist_ok=True)
+            text = json.dumps(unfinished, indent=1) + "\n"
+            (folder / "session.json").write_text(text, encoding="utf-8")
+            raise
         for name, trace in results.traces.items():
             record = PhaseRecord(
                 live.now, name, condition, trace.phase.goal.name.lower(),
@@ -201,6 +213,7 @@ def run_live_session(
             "condition": condition,
             "policy": policy_name,
             "settle_s": settle_s,
+            "finished": True,
             "recording": str(live.path),
             "invalid_steps": int(participant.invalid_steps),
             "invalid_reasons": dict(participant.invalid_reasons),
