@@ -11,6 +11,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -84,6 +85,12 @@ def after_step(monkeypatch: pytest.MonkeyPatch) -> Callable[[dict[int, Callable[
     return install
 
 
+def _real_time(first: int, last: int) -> dict[int, Callable[[], None]]:
+    """Steps ``first..last`` last at least 0.3 s of wall time, as a camera's do (a video runs
+    as fast as the CPU allows), so the reconnection window is seen to pass on any machine."""
+    return {k: lambda: time.sleep(0.3) for k in range(first, last + 1)}
+
+
 def _only(folder: Path, pattern: str = "*.mcap") -> Path:
     found = sorted(folder.glob(pattern))
     assert len(found) == 1, found
@@ -105,7 +112,7 @@ def test_online_run_reconnects_to_a_restarted_naoqi(
         restarted.append(StandInNaoqi(listen=url))
         restarted[0].start()
 
-    after_step({2: naoqi.close, 3: restart})  # type: ignore[attr-defined]
+    after_step({2: naoqi.close, 3: restart, **_real_time(4, 10)})  # type: ignore[attr-defined]
     video = _video(tmp_path / "p.avi", 60.0)
     try:
         result = train_online(
@@ -153,6 +160,50 @@ def test_online_run_reconnects_to_a_restarted_naoqi(
     assert "<h2>Engagement modulation (000)</h2>" in write_report(path).read_text()
 
 
+def test_online_run_on_the_robots_own_camera_survives_a_naoqi_restart(
+    tmp_path: Path, after_step: Callable[[dict[int, Callable[[], None]]], None]
+) -> None:
+    """``pepper-camera:`` and ``pepper:`` on one stand-in NAOqi: when it goes, the camera stalls
+    and the robot is lost; when it is back, the robot is taken over again, the camera
+    subscribes again, and the run goes on."""
+    from rich.console import Console
+
+    from regard.cli.train_online import train_online
+    from regard.robots.naoqi_standin import StandInNaoqi
+
+    video = _video(tmp_path / "p.avi", 30.0)
+    servers = [StandInNaoqi()]
+    url = servers[0].start()
+    servers[0].services["ALVideoDevice"].serve_video(video, fps=FPS)
+
+    def restart() -> None:
+        servers.append(StandInNaoqi(listen=url))
+        servers[-1].start()
+        servers[-1].services["ALVideoDevice"].serve_video(video, fps=FPS)
+
+    after_step({2: servers[0].close, 3: restart})
+    try:
+        result = train_online(
+            Console(file=io.StringIO()), source=f"pepper-camera:{url}", robot=f"pepper:{url}",
+            aois=_aois(tmp_path / "aois.toml"), start_from="default", minutes=0.3,
+            out=tmp_path / "run", resume=False, max_volume=6, max_minutes=30.0, config_path=None,
+        )  # fmt: skip
+    finally:
+        for server in servers:
+            server.close()
+    assert result.stopped_by == "minutes" and result.skipped >= 1
+    recording = read_recording(_only(tmp_path / "run"))
+    assert [m.data["kind"] for m in recording.of("/runtime/health")] == [
+        "robot-lost", "robot-reconnected",
+    ]  # fmt: skip
+    steps = [m.data for m in recording.of("/live/step")]
+    assert not all(s["valid"] for s in steps) and steps[-1]["valid"]
+    again = servers[1]
+    assert again.calls_to("ALVideoDevice", "subscribeCamera")
+    assert again.calls_to("ALVideoDevice", "getImageRemote")
+    assert again.calls_to("ALMotion", "wakeUp") and again.calls_to("ALMotion", "rest")
+
+
 def test_online_run_past_the_window_ends_with_the_reason(
     tmp_path: Path, naoqi: object, after_step: Callable[[dict[int, Callable[[], None]]], None]
 ) -> None:
@@ -160,7 +211,7 @@ def test_online_run_past_the_window_ends_with_the_reason(
 
     from regard.cli.main import build_app
 
-    after_step({2: naoqi.close})  # type: ignore[attr-defined]
+    after_step({2: naoqi.close, **_real_time(3, 10)})  # type: ignore[attr-defined]
     video = _video(tmp_path / "p.avi", 60.0)
     out = tmp_path / "run"
     result = CliRunner().invoke(
@@ -202,7 +253,7 @@ def test_experiment_reconnects_and_combines_from_the_recordings(
         restarted.append(StandInNaoqi(listen=url))
         restarted[0].start()
 
-    after_step({3: naoqi.close, 4: restart})  # type: ignore[attr-defined]
+    after_step({3: naoqi.close, 4: restart, **_real_time(5, 14)})  # type: ignore[attr-defined]
     video = _video(tmp_path / "p.avi", 60.0)
     out = tmp_path / "exp02"
     runner = CliRunner()
@@ -257,7 +308,7 @@ def test_experiment_past_the_window_ends_and_is_left_out_of_the_combination(
     from regard.study.live import combine_sessions
     from regard.study.protocols import Experiment02
 
-    after_step({2: naoqi.close})  # type: ignore[attr-defined]
+    after_step({2: naoqi.close, **_real_time(3, 10)})  # type: ignore[attr-defined]
     video = _video(tmp_path / "p.avi", 60.0)
     out = tmp_path / "exp02"
     result = CliRunner().invoke(

@@ -8,7 +8,9 @@ forever trying to reach it. :class:`ReconnectingRobot` wraps any :class:`regard.
    reports the socket closed), or a command fails while the state says disconnected;
 2. retries ``connect()`` with an exponential backoff (``initial_s`` doubling up to ``max_s``),
    for at most ``window_s`` of wall time from the moment the loss was seen (the defaults of
-   :class:`ReconnectPolicy`: 0.5 s, 1 s, 2 s, 4 s, 5 s, 5 s ... for 30 s, about ten attempts).
+   :class:`ReconnectPolicy`: 0.5 s, 1 s, 2 s, 4 s, then 5 s apart for 30 s: at most eight
+   attempts; an attempt is made when :meth:`ReconnectingRobot.check` runs and one is due, and
+   the live participant checks at the start and end of every step, and with every command).
    ``connect()`` takes the robot over again (Pepper: autonomous life off, wake up, head
    stiffness), and the last behaviour levels are sent again, so the session goes on where it
    was;
