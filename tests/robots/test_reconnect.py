@@ -128,6 +128,10 @@ def test_pepper_over_qi_reconnects_to_a_restarted_naoqi() -> None:
         assert events == ["robot-lost", "robot-reconnected"]
         assert second.calls_to("ALAutonomousLife", "setState")[0].args == ("disabled",)
         assert second.calls_to("ALMotion", "wakeUp")
+        # the head is sent its level's pitch again (wakeUp moved it)
+        guard.robot.wait()  # type: ignore[attr-defined]
+        (head,) = second.calls_to("ALMotion", "setAngles")
+        assert head.args[0] == ["HeadPitch"] and head.args[1] == [pytest.approx(0.218)]
         assert guard.rest().ok
         assert second.calls_to("ALMotion", "rest")
         # what the first connection found is what the robot gets back

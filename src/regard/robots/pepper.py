@@ -277,6 +277,7 @@ class PepperRobot:
         self._speech_future: Any = None
         self._speaking: str | None = None
         self._output_percent: int | None = None
+        self._resend_head = False
         self._ladder_muted = False
         self._line_future: Any = None
         self._next_retry = 0.0
@@ -320,6 +321,9 @@ class PepperRobot:
             return CommandResult(False, self._message)
         self._session = session
         self._output_percent = None  # a fresh connection: the loudspeaker's volume is unknown
+        # and so is the head (wakeUp moves it): the next levels send its pitch again
+        self._positions.clear()
+        self._resend_head = True
         try:
             if self._saved is None:
                 self._saved = {
@@ -452,7 +456,8 @@ class PepperRobot:
         band = self.config.navigation_band_m
         target = min(max(levels.navigation_m, -band), band)
         try:
-            if levels.head != previous.head:
+            if levels.head != previous.head or self._resend_head:
+                self._resend_head = False
                 names, angles = self._head_command(None, self._frame_pitch)
                 self._send(
                     self._motion.setAngles(
