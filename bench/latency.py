@@ -83,9 +83,10 @@ def run(frames: list[np.ndarray], robot: Any, *, fps: float = FPS, warmup: int =
         if due < i:
             time.sleep(max(0.0, start + i / fps - now))
             continue
-        if due > i:
-            out.dropped += min(due, len(frames)) - i
-            i = min(due, len(frames) - 1)
+        if due > i:  # skip to the newest frame; the ones passed over are dropped
+            newest = min(due, len(frames) - 1)
+            out.dropped += newest - i
+            i = newest
         captured = start + i / fps
         picked = time.perf_counter()
         result = perception.process(Frame(frames[i], i / fps, i))

@@ -30,3 +30,23 @@ def test_every_command_is_split_into_its_parts() -> None:
                              strict=True):  # fmt: skip
         assert all(p >= 0 for p in parts)
         assert sum(parts) == pytest.approx(total, abs=1e-6)
+
+
+@pytest.mark.slow
+def test_on_a_machine_slower_than_the_camera_every_frame_counts_once(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Each look at the clock finds 0.3 s gone (10 frames at 30 fps): most frames are dropped,
+    the last one is processed, and none is counted twice."""
+    import bench.latency
+
+    now = [0.0]
+
+    def slow_clock() -> float:
+        now[0] += 0.3
+        return now[0]
+
+    monkeypatch.setattr(bench.latency.time, "perf_counter", slow_clock)
+    lat = run(moving_frames(12), SimulatedRobot(), warmup=2)
+    assert lat.frames + lat.dropped == 12
+    assert lat.dropped > lat.frames >= 1
