@@ -254,7 +254,8 @@ def test_pose_on_regions_of_a_larger_frame(
 @pytest.mark.slow
 def test_tracking_graph_per_person_skips_the_detector(astronaut_bgr: np.ndarray) -> None:
     """With a key, the person's graph tracks: one detector run, then landmarks only, while the
-    region stays (85 %) inside the kept window; a region that leaves it resets the graph."""
+    region stays (85 %) inside the kept window and when it moves to a new window (the graph is
+    never reset); a forgotten person's new graph detects again."""
     pytest.importorskip("mediapipe")
     with PoseEstimator() as pose:
         roi = (40.0, 20.0, 470.0, 512.0)
@@ -266,12 +267,13 @@ def test_tracking_graph_per_person_skips_the_detector(astronaut_bgr: np.ndarray)
         jitter = (44.0, 16.0, 474.0, 510.0)  # a few px off, 99 % inside: still tracking
         assert pose.estimate(astronaut_bgr, jitter, key=7) is not None
         assert pose.detections == 1
-        moved = (0.0, 0.0, 512.0, 512.0)  # 81 % inside: a new window, detector again
+        moved = (0.0, 0.0, 512.0, 512.0)  # 81 % inside: a new window, still tracking
         assert pose.estimate(astronaut_bgr, moved, key=7) is not None
-        assert (pose.calls, pose.detections) == (7, 2)
+        assert (pose.calls, pose.detections) == (7, 1)
+        assert pose.model_s > 0.0
         pose.forget(7)
         assert pose.estimate(astronaut_bgr, roi, key=7) is not None
-        assert pose.detections == 3
+        assert pose.detections == 2
 
 
 @pytest.mark.slow

@@ -11,11 +11,14 @@ the lite (0) and heavy (2) models are downloaded on first use, which regard neve
 :class:`PoseConfig` accepts 1 only.
 
 Speed: in its tracking mode (``static_image_mode=False``) MediaPipe pose skips its person
-detector and reuses the previous frame's landmarks to place its region of interest, which
-roughly halves its cost. That only works if the image it sees keeps the same geometry, so
+detector and reuses the previous call's landmarks to place its region of interest, which
+roughly halves its cost. That holds while the image it sees keeps its geometry, so
 :class:`PoseEstimator` keeps one pose graph per tracked person (``key``) and keeps that
-person's crop window fixed while the requested region stays mostly inside it; when the window
-has to move the graph is reset and runs its detector again.
+person's crop window fixed while the requested region stays mostly inside it. When the window
+has to move, the graph goes on tracking in the new window (the person is still near where the
+last landmarks put them, in window coordinates); the graph is never reset, because a reset
+restarts it and reloads its models (about ten times the cost of a tracked call). When the
+graph loses the person, it runs its detector on the next call, which is made at once.
 
 MediaPipe is imported lazily inside :class:`PoseEstimator`; the data types and geometry here
 need only numpy (OpenCV only to undistort points of a camera with distortion).
@@ -25,6 +28,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from collections import OrderedDict
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
@@ -35,6 +39,7 @@ import numpy.typing as npt
 
 from regard.errors import ConfigError, DependencyNotInstalled
 from regard.perception.camera_model import Extrinsics, Intrinsics
+from regard.perception.landmarks import landmarks_array
 from regard.types import JOINTS, Skeleton
 
 __all__ = [
@@ -305,7 +310,7 @@ class PoseConfig:
     region (which jitters with the face box from frame to frame)..."""
     keep_window_min_area: float = 0.5
     """... and the region covers at least this fraction of the window's area; otherwise the
-    window moves to the region and the graph re-detects."""
+    window moves to the region (the graph goes on tracking in it)."""
 
     def __post_init__(self) -> None:
         if self.model_complexity != 1:
@@ -366,6 +371,9 @@ class PoseEstimator:
         """Number of :meth:`estimate` calls that ran MediaPipe."""
         self.detections = 0
         """Number of calls in which MediaPipe ran its person detector (static or re-detect)."""
+        self.model_s = 0.0
+        """Seconds spent inside MediaPipe's pose graphs, cumulative."""
+        self._lost = False
 
     def _new_graph(self, static: bool) -> _Graph:
         c = self.config
@@ -441,15 +449,10 @@ class PoseEstimator:
             )
             if keep and graph.window is not None:
                 window = graph.window
-            elif graph.window is not None:
-                graph.pose.reset()
-                graph.tracking = False
             graph.window = window
         body = self._run(graph, image, window)
-        if body is None and graph.tracking:
-            # Lost while tracking: MediaPipe re-detects only on its next call, so do it now.
-            graph.pose.reset()
-            graph.tracking = False
+        if body is None and graph is not self._static and self._lost:
+            # Lost while tracking: MediaPipe runs its detector on its next call, so call now.
             body = self._run(graph, image, window)
         return body
 
@@ -462,20 +465,20 @@ class PoseEstimator:
         self.calls += 1
         if graph is self._static or not graph.tracking:
             self.detections += 1
+        self._lost = graph.tracking
+        start = time.perf_counter()
         result = graph.pose.process(crop)
+        self.model_s += time.perf_counter() - start
         if result.pose_landmarks is None or result.pose_world_landmarks is None:
             graph.tracking = False
             return None
+        self._lost = False
         graph.tracking = graph is not self._static
         height, width = crop.shape[0], crop.shape[1]
-        points = np.array(
-            [(p.x * width + x0, p.y * height + y0, p.visibility)
-             for p in result.pose_landmarks.landmark],
-            dtype=np.float64,
-        )  # fmt: skip
-        world = np.array(
-            [(p.x, p.y, p.z) for p in result.pose_world_landmarks.landmark], dtype=np.float64
-        )
+        points = landmarks_array(result.pose_landmarks, ("x", "y", "visibility"))
+        points[:, 0] = points[:, 0] * width + x0
+        points[:, 1] = points[:, 1] * height + y0
+        world = landmarks_array(result.pose_world_landmarks)
         return body_from_landmarks(points, world, image.shape, (x0, y0, x1, y1))
 
     def discover(

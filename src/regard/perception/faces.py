@@ -11,10 +11,11 @@ between the eye corners (about 1 m from a 60-degree camera). :class:`FaceDetecto
    face mesh expects);
 3. tiles the windows into one mosaic and runs face mesh with iris refinement
    (``refine_landmarks=True``, 478 landmarks, ``max_num_faces`` = the number of tiles, tracking
-   mode) once on it, then maps each tile's landmarks back to full-image pixels. A window stays
-   put while its face stays inside its central part (MediaPipe's tracking reuses the previous
-   landmarks, which only holds while the image geometry stays the same); when one must move,
-   the graph is reset.
+   mode) once on it, then maps each tile's landmarks back to full-image pixels. Each window
+   follows its face (centred on it, sized by it), so the face keeps its place in its tile and
+   MediaPipe's tracking, which places each frame's landmark region from the last frame's
+   landmarks, holds without ever resetting the graph (a reset restarts the graph and reloads
+   its models: tens of milliseconds).
 
 Between detections the slots follow their faces from their own landmarks, so detection is paid
 for every few frames only: with room for 4 faces and 1 present, the cost stays close to one face.
@@ -30,6 +31,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -37,6 +39,7 @@ import numpy as np
 import numpy.typing as npt
 
 from regard.errors import ConfigError, DependencyNotInstalled
+from regard.perception.landmarks import landmarks_array
 
 __all__ = [
     "FaceDetection",
@@ -110,9 +113,6 @@ class FaceDetectorConfig:
         Side of a slot's window over the face's size (the larger box side).
     crop_px
         Side the window is resized to before face mesh, px.
-    recentre_fraction
-        The window moves when the face's centre leaves this central fraction of it, or its
-        size changes by more than this fraction.
     max_missed
         Frames a slot may go without landmarks before it is dropped.
     merge_iou
@@ -128,7 +128,6 @@ class FaceDetectorConfig:
     min_tracking_confidence: float = 0.5
     crop_scale: float = 2.0
     crop_px: int = 256
-    recentre_fraction: float = 0.25
     max_missed: int = 2
     merge_iou: float = 0.4
     tile_min_width: int = 1280
@@ -149,11 +148,6 @@ class FaceDetectorConfig:
             raise ConfigError(f"FaceDetectorConfig.crop_scale={self.crop_scale} is outside 1.2..6")
         if not 96 <= self.crop_px <= 1024:
             raise ConfigError(f"FaceDetectorConfig.crop_px={self.crop_px} is outside 96..1024 px")
-        if not 0.05 <= self.recentre_fraction <= 0.9:
-            raise ConfigError(
-                f"FaceDetectorConfig.recentre_fraction={self.recentre_fraction} is outside "
-                "0.05..0.9"
-            )
         if not 0 <= self.max_missed <= 100:
             raise ConfigError(f"FaceDetectorConfig.max_missed={self.max_missed} is outside 0..100")
 
@@ -169,11 +163,10 @@ def _import_mediapipe() -> tuple[Any, Any]:
 
 def _landmarks_array(landmarks: Any, x0: float, y0: float, sx: float, sy: float) -> FloatArray:
     """Normalised face-mesh landmarks of a ``(w, h)`` window at ``(x0, y0)`` -> full-image px."""
-    raw = np.array([(p.x, p.y, p.z) for p in landmarks.landmark], dtype=np.float64)
-    out = np.empty_like(raw)
-    out[:, 0] = raw[:, 0] * sx + x0
-    out[:, 1] = raw[:, 1] * sy + y0
-    out[:, 2] = raw[:, 2] * sx
+    out = landmarks_array(landmarks)
+    out[:, 0] = out[:, 0] * sx + x0
+    out[:, 1] = out[:, 1] * sy + y0
+    out[:, 2] *= sx
     return out
 
 
@@ -210,7 +203,9 @@ class FaceDetector:
     mesh runs once on it, with ``max_num_faces`` equal to the number of tiles: MediaPipe then
     tracks every tile's face from its previous landmarks and runs its own detector only when it
     lost one, so 4 faces cost one graph call, as in face mesh alone, on a smaller image. A
-    graph is kept per tile count; it is reset whenever the tiles change.
+    graph is kept per tile count. When the tiles change (a face arrives or leaves) the graph's
+    tracking state may point at the wrong tile for a frame: each face's landmarks are assigned
+    to the tile they lie in, and MediaPipe re-detects in a tile whose face it lost.
 
     Parameters
     ----------
@@ -231,13 +226,16 @@ class FaceDetector:
         )
         self._slots: list[_Slot] = []
         self._graphs: dict[int, Any] = {}
-        self._layout: tuple[int, ...] = ()
+        self._mosaic: npt.NDArray[np.uint8] | None = None
+        self._rgb: npt.NDArray[np.uint8] | None = None
         self._frame = 0
         self._lost = False
         self.detector_runs = 0
         """Frames on which the full-range detector ran."""
         self.mesh_runs = 0
         """Face-mesh graph calls (one per frame with a face followed)."""
+        self.model_s = 0.0
+        """Seconds spent inside MediaPipe's graphs (detector and face mesh), cumulative."""
 
     def _graph(self, n: int) -> Any:
         graph = self._graphs.get(n)
@@ -253,7 +251,9 @@ class FaceDetector:
         return graph
 
     def _detect_in(self, rgb: npt.NDArray[np.uint8], x0: int, y0: int) -> list[tuple[Box, float]]:
+        start = time.perf_counter()
         result = self._detector.process(rgb)
+        self.model_s += time.perf_counter() - start
         height, width = rgb.shape[:2]
         found = []
         for detection in result.detections or ():
@@ -285,28 +285,22 @@ class FaceDetector:
                 kept.append((box, score))
         return kept
 
-    def _window(self, slot: _Slot) -> tuple[Box, bool]:
-        """The slot's window (kept while the face stays central and the same size); whether
-        it moved."""
+    def _window(self, slot: _Slot) -> Box:
+        """The slot's window: a square ``crop_scale`` times the face's size, centred on it.
+
+        The window follows its face every frame, so the face keeps its place and size in its
+        tile: face mesh's tracking (which places this frame's landmark region from the last
+        frame's landmarks, in tile coordinates) stays valid without a reset, and a reset costs
+        a graph restart (about 30 ms; MediaPipe reloads its models)."""
         x0, y0, x1, y1 = slot.box
         cx, cy = (x0 + x1) / 2.0, (y0 + y1) / 2.0
-        side = self.config.crop_scale * max(x1 - x0, y1 - y0, 8.0)
-        if slot.window is not None:
-            wx0, wy0, wx1, wy1 = slot.window
-            wside = wx1 - wx0
-            f = self.config.recentre_fraction
-            wcx, wcy = (wx0 + wx1) / 2.0, (wy0 + wy1) / 2.0
-            if (
-                abs(cx - wcx) <= f * wside / 2.0
-                and abs(cy - wcy) <= f * wside / 2.0
-                and abs(side - wside) <= f * wside
-            ):
-                return slot.window, False
-        slot.window = (cx - side / 2.0, cy - side / 2.0, cx + side / 2.0, cy + side / 2.0)
-        return slot.window, True
+        half = self.config.crop_scale * max(x1 - x0, y1 - y0, 8.0) / 2.0
+        slot.window = (cx - half, cy - half, cx + half, cy + half)
+        return slot.window
 
-    def _tile(self, image: npt.NDArray[np.uint8], window: Box) -> tuple[Any, Box]:
-        """The window cut from the frame (padded where it leaves it), resized to a tile."""
+    def _tile(self, image: npt.NDArray[np.uint8], window: Box, out: Any) -> Box:
+        """The window cut from the frame (padded where it leaves it), resized into ``out``
+        (a ``crop_px`` square view of the mosaic); the window's integer span."""
         cv2 = self._cv2
         height, width = image.shape[:2]
         ix0, iy0 = math.floor(window[0]), math.floor(window[1])
@@ -314,13 +308,14 @@ class FaceDetector:
         crop = image[max(iy0, 0) : min(iy1, height), max(ix0, 0) : min(ix1, width)]
         size = self.config.crop_px
         if crop.size == 0:
-            return np.zeros((size, size, 3), np.uint8), (ix0, iy0, ix1, iy1)
+            out[...] = 0
+            return (ix0, iy0, ix1, iy1)
         pads = (max(0, -iy0), max(0, iy1 - height), max(0, -ix0), max(0, ix1 - width))
         if any(pads):
             crop = cv2.copyMakeBorder(crop, *pads, cv2.BORDER_CONSTANT, value=(0, 0, 0))
         interpolation = cv2.INTER_LINEAR if crop.shape[0] < size else cv2.INTER_AREA
-        tile = cv2.resize(crop, (size, size), interpolation=interpolation)
-        return tile, (ix0, iy0, ix1, iy1)
+        out[...] = cv2.resize(crop, (size, size), interpolation=interpolation)
+        return (ix0, iy0, ix1, iy1)
 
     def _mesh(self, image: npt.NDArray[np.uint8]) -> list[FloatArray | None]:
         """One face-mesh call on the mosaic of every slot's window: landmarks per slot."""
@@ -328,28 +323,30 @@ class FaceDetector:
         n = len(self._slots)
         size = self.config.crop_px
         columns, rows = _grid(n)
-        mosaic = np.zeros((rows * size, columns * size, 3), np.uint8)
-        moved = False
+        shape = (rows * size, columns * size, 3)
+        if self._mosaic is None or self._mosaic.shape != shape:
+            self._mosaic = np.zeros(shape, np.uint8)
+            self._rgb = np.empty(shape, np.uint8)
+        mosaic = self._mosaic
         spans: list[Box] = []
         for k, slot in enumerate(self._slots):
-            window, shifted = self._window(slot)
-            moved |= shifted
-            tile, span = self._tile(image, window)
             r, c = divmod(k, columns)
-            mosaic[r * size : (r + 1) * size, c * size : (c + 1) * size] = tile
-            spans.append(span)
-        layout = tuple(id(s) for s in self._slots)
+            cell = mosaic[r * size : (r + 1) * size, c * size : (c + 1) * size]
+            spans.append(self._tile(image, self._window(slot), cell))
+        for k in range(n, rows * columns):  # the unused cells of the last row stay blank
+            r, c = divmod(k, columns)
+            mosaic[r * size : (r + 1) * size, c * size : (c + 1) * size] = 0
         graph = self._graph(n)
-        if layout != self._layout or moved:
-            graph.reset()  # the tiles changed: MediaPipe's tracking state no longer applies
-            self._layout = layout
         self.mesh_runs += 1
-        result = graph.process(cv2.cvtColor(mosaic, cv2.COLOR_BGR2RGB))
+        rgb = cv2.cvtColor(mosaic, cv2.COLOR_BGR2RGB, dst=self._rgb)
+        start = time.perf_counter()
+        result = graph.process(rgb)
+        self.model_s += time.perf_counter() - start
         out: list[FloatArray | None] = [None] * n
         best = [math.inf] * n
         mosaic_w, mosaic_h = columns * size, rows * size
         for landmarks in result.multi_face_landmarks or ():
-            raw = np.array([(p.x, p.y, p.z) for p in landmarks.landmark], dtype=np.float64)
+            raw = landmarks_array(landmarks)
             u, v = raw[:468, 0].mean() * mosaic_w, raw[:468, 1].mean() * mosaic_h
             c, r = int(u // size), int(v // size)
             k = r * columns + c
@@ -361,11 +358,10 @@ class FaceDetector:
             best[k] = off
             x0, y0, x1, y1 = spans[k]
             scale_x, scale_y = (x1 - x0) / size, (y1 - y0) / size
-            points = np.empty_like(raw)
-            points[:, 0] = (raw[:, 0] * mosaic_w - c * size) * scale_x + x0
-            points[:, 1] = (raw[:, 1] * mosaic_h - r * size) * scale_y + y0
-            points[:, 2] = raw[:, 2] * mosaic_w * scale_x
-            out[k] = points
+            raw[:, 0] = (raw[:, 0] * mosaic_w - c * size) * scale_x + x0
+            raw[:, 1] = (raw[:, 1] * mosaic_h - r * size) * scale_y + y0
+            raw[:, 2] *= mosaic_w * scale_x
+            out[k] = raw
         return out
 
     def detect(self, image_bgr: npt.NDArray[np.uint8]) -> list[FaceDetection]:
@@ -390,7 +386,6 @@ class FaceDetector:
                     best.score = score
                     if best.missed:  # re-found a face its mesh lost: start from the detection
                         best.box = box
-                        best.window = None
                 elif len(self._slots) < config.max_faces:
                     self._slots.append(_Slot(box, score))
         if not self._slots:
@@ -419,8 +414,9 @@ class FaceDetector:
     def reset(self) -> None:
         """Forget every face (the next frame runs the detector)."""
         self._slots = []
-        self._layout = ()
         self._frame = 0
+        for graph in self._graphs.values():
+            graph.reset()
 
     def close(self) -> None:
         """Free MediaPipe's graphs."""

@@ -123,17 +123,26 @@ def roi_for_track(
 ) -> Box | None:
     """Where to look for ``track``'s body at time ``t``, px, clipped to the image.
 
-    The last body box moved with the head (:meth:`Track.predicted_body_bbox_px`) and padded,
-    while that body is younger than :attr:`PoseScheduleConfig.max_body_age_s`; otherwise the
-    region under the head box.
+    The region under the head box (:func:`regard.perception.bodies.body_roi_from_face`),
+    widened to the last body box moved with the head (:meth:`Track.predicted_body_bbox_px`)
+    and padded, while that body is younger than :attr:`PoseScheduleConfig.max_body_age_s`
+    (arms held out or raised reach past the head's region). The union, not the body box alone:
+    the box spans the visible landmarks only, and for a person seen from the waist up it is
+    too tight for MediaPipe's tracking, which places the whole body.
     """
+    head = body_roi_from_face(track.bbox_px, image_shape, config.roi)
     if track.last_body_t is not None and t - track.last_body_t <= config.max_body_age_s:
         predicted = track.predicted_body_bbox_px()
         if predicted is not None:
             roi = body_roi_from_bbox(predicted, image_shape, config.roi)
+            if roi is not None and head is not None:
+                return (
+                    min(roi[0], head[0]), min(roi[1], head[1]),
+                    max(roi[2], head[2]), max(roi[3], head[3]),
+                )  # fmt: skip
             if roi is not None:
                 return roi
-    return body_roi_from_face(track.bbox_px, image_shape, config.roi)
+    return head
 
 
 def _track_id(item: Track | int) -> int:
