@@ -47,6 +47,9 @@ from regard.perception.synthetic import Placement, astronaut_bgr, photo_frame
 
 SIZE = (640, 480)
 FPS = 30.0
+BODY_FPS = 15.0
+"""The body runs' camera rate: 002's 15 fps, so that keeping up with the camera is 15 fps out
+and a refresh every second camera frame is 7.5 Hz."""
 WARMUP = 10
 EYE_SPAN_M = 0.0889
 """Outer eye-corner distance of MediaPipe's canonical face (an average adult), m."""
@@ -114,9 +117,10 @@ def interleaved(frames: list, runners: dict[str, Runner]) -> dict[str, Timing]:
     return timings
 
 
-def mesh_runner(max_faces: int) -> tuple[Runner, Callable[[], None]]:
-    """MediaPipe face mesh with iris alone."""
-    mesh = FaceMeshOnly(max_faces)
+def mesh_runner(max_faces: int, direct: bool = False) -> tuple[Runner, Callable[[], None]]:
+    """MediaPipe face mesh with iris alone (``direct``: its graph called as the stage calls it,
+    without the solutions wrapper's per-call namedtuple class)."""
+    mesh = FaceMeshOnly(max_faces, direct=direct)
 
     def run(i: int, image: np.ndarray) -> tuple[int, float | None]:
         return len(mesh.detect(image)), None
@@ -124,12 +128,12 @@ def mesh_runner(max_faces: int) -> tuple[Runner, Callable[[], None]]:
     return run, mesh.close
 
 
-def stage_runner(config: PerceptionConfig) -> tuple[Runner, CameraPerception]:
-    """The whole stage, frames stamped at 30 fps."""
+def stage_runner(config: PerceptionConfig, fps: float = FPS) -> tuple[Runner, CameraPerception]:
+    """The whole stage, frames stamped at ``fps``."""
     stage = CameraPerception(Intrinsics.from_fov(*SIZE), config=config)
 
     def run(i: int, image: np.ndarray) -> tuple[int, float | None]:
-        result = stage.process(Frame(image, i / FPS, i))
+        result = stage.process(Frame(image, i / fps, i))
         return sum(1 for p in result.people if p.face is not None), result.model_s
 
     return run, stage
@@ -187,38 +191,38 @@ def _row(t: Timing, base: Timing | None = None, label: str = "") -> str:
     )
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="60 frames per run instead of 240")
-    parser.add_argument("--frames", type=int, default=None, help="frames per run")
-    parser.add_argument("--no-bodies", action="store_true", help="skip the body runs")
-    args = parser.parse_args()
-    n = args.frames or (60 if args.quick else 240)
-    print(
-        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
-        f"python {platform.python_version()}; {n} frames per run ({WARMUP} warm-up), "
-        f"{SIZE[0]}x{SIZE[1]}; runs on the same frames take turns frame by frame"
-    )
+Ratios = dict[str, tuple[float, float]]
+"""Aim name -> (wall ratio or figure, CPU ratio or figure) of one run."""
+
+
+def faces_section(n: int) -> Ratios:
+    """Section 1 and 3: the stage against face mesh alone, 1 face, room for 4, 4 faces."""
     one, four = face_frames(n + WARMUP, ONE), face_frames(n + WARMUP, FOUR)
     faces1 = PerceptionConfig(faces=FaceDetectorConfig(max_faces=1))
     faces4 = PerceptionConfig(faces=FaceDetectorConfig(max_faces=4))
-
     print("\n1. faces, head pose, gaze, confidence, expression, tracking")
+    names = ["face mesh alone, max_num_faces=1", "face mesh graph alone, max_num_faces=1",
+             "regard stage, max_faces=1", "face mesh alone, max_num_faces=4",
+             "regard stage, max_faces=4"]  # fmt: skip
     parts: list[tuple[Runner, Any]] = [
-        mesh_runner(1), stage_runner(faces1), mesh_runner(4), stage_runner(faces4),
+        mesh_runner(1), mesh_runner(1, direct=True), stage_runner(faces1), mesh_runner(4),
+        stage_runner(faces4),
     ]  # fmt: skip
-    names = ["face mesh alone, max_num_faces=1", "regard stage, max_faces=1",
-             "face mesh alone, max_num_faces=4", "regard stage, max_faces=4"]  # fmt: skip
     r1 = interleaved(one, dict(zip(names, (p[0] for p in parts), strict=True)))
     _close(parts)
-    parts = [mesh_runner(4), stage_runner(faces4)]
-    r4 = interleaved(four, dict(zip(names[2:], (p[0] for p in parts), strict=True)))
+    names4 = ["face mesh alone, max_num_faces=4", "face mesh graph alone, max_num_faces=4",
+              "regard stage, max_faces=4"]  # fmt: skip
+    parts = [mesh_runner(4), mesh_runner(4, direct=True), stage_runner(faces4)]
+    r4 = interleaved(four, dict(zip(names4, (p[0] for p in parts), strict=True)))
     _close(parts)
-    mesh1, ours1, mesh41, ours41 = (r1[k] for k in names)
-    mesh4, ours4 = (r4[k] for k in names[2:])
+    mesh1, graph1, ours1, mesh41, ours41 = (r1[k] for k in names)
+    mesh4, graph4, ours4 = (r4[k] for k in names4)
     print("  1 face")
     print(_row(mesh1))
+    print(_row(graph1, mesh1, "of face mesh alone (its solutions wrapper skipped)"))
     print(_row(ours1, mesh1, "of face mesh alone (aim >= 0.8)"))
+    print(f"  {'':<40} {ours1.fps / graph1.fps:4.2f}x wall, "
+          f"{ours1.cpu_fps / graph1.cpu_fps:4.2f}x CPU of the face mesh graph alone")  # fmt: skip
     print("  room for 4 faces, 1 present")
     print(_row(mesh41, mesh1, "of face mesh alone, 1 face"))
     print(_row(ours41, ours1, "of the stage's 1-face rate (aim >= 0.8)"))
@@ -228,40 +232,71 @@ def main() -> None:
     )
     print("  4 faces")
     print(_row(mesh4))
+    print(_row(graph4, mesh4, "of face mesh alone (its solutions wrapper skipped)"))
     print(_row(ours4, mesh4, "of face mesh alone (aim >= 0.8)"))
-
-    print("\n3. regard's own share of the frame time (outside MediaPipe)")
+    print(f"  {'':<40} {ours4.fps / graph4.fps:4.2f}x wall, "
+          f"{ours4.cpu_fps / graph4.cpu_fps:4.2f}x CPU of the face mesh graph alone")  # fmt: skip
+    print("\n3. regard's own share of the frame time (outside MediaPipe's graph calls)")
     for t, label in ((ours1, "1 face"), (ours41, "room for 4, 1 present"), (ours4, "4 faces")):
         print(f"  {t.name + ', ' + label:<40} {100 * t.own_share:5.1f} %  (aim < 50 %)")
+    return {
+        "1 face / face mesh alone (>= 0.8)": _ratio(ours1, mesh1),
+        "1 face / face mesh graph alone": _ratio(ours1, graph1),
+        "room for 4, 1 present / stage 1-face (>= 0.8)": _ratio(ours41, ours1),
+        "room for 4, 1 present / MediaPipe multi-face (> 1)": _ratio(ours41, mesh41),
+        "4 faces / face mesh alone (>= 0.8)": _ratio(ours4, mesh4),
+        "4 faces / face mesh graph alone": _ratio(ours4, graph4),
+        "own share, 1 face (< 50 %)": (100 * ours1.own_share, math.nan),
+        "own share, 4 faces (< 50 %)": (100 * ours4.own_share, math.nan),
+    }
 
-    if not args.no_bodies:
-        print("\n2. four people with a body each (pose per person), frames stamped at 30 fps")
-        bodies = face_frames(n + WARMUP, FOUR_BODIES, whole=True)
-        every_run, every_stage = stage_runner(
-            PerceptionConfig(bodies=True, pose_schedule="every_frame")
+
+def bodies_section(n: int) -> Ratios:
+    """Section 2: four people with a body each, from a camera at ``BODY_FPS``."""
+    print(
+        f"\n2. four people with a body each (pose per person), frames from a {BODY_FPS:.0f} fps "
+        "camera"
+    )
+    bodies = face_frames(n + WARMUP, FOUR_BODIES, whole=True)
+    every_run, every_stage = stage_runner(
+        PerceptionConfig(bodies=True, pose_schedule="every_frame"), fps=BODY_FPS
+    )
+    sched_run, sched_stage = stage_runner(PerceptionConfig(bodies=True), fps=BODY_FPS)
+    rb = interleaved(
+        bodies,
+        {"pose on every person every frame": every_run,
+         "pose on the schedule (tracker carries)": sched_run},
+    )  # fmt: skip
+    every, scheduled = rb.values()
+    rates = {}
+    for name, stage in (("every", every_stage), ("schedule", sched_stage)):
+        assert stage.schedule is not None
+        rates[name] = stage.schedule.monitor.stats().min_rate_hz
+        stage.close()
+    print(_row(every))
+    print(_row(scheduled, every, "of pose every frame"))
+    out: Ratios = {}
+    for name, t in (("every", every), ("schedule", scheduled)):
+        # camera time runs at most as fast as the stage keeps up: a refresh every k camera
+        # frames is one every k output frames
+        wall_hz = rates[name] * min(1.0, t.fps / BODY_FPS)
+        cpu_hz = rates[name] * min(1.0, t.cpu_fps / BODY_FPS)
+        print(
+            f"  {t.name:<40} output {t.fps:.1f} fps wall, {t.cpu_fps:.1f} per CPU s; every "
+            f"skeleton refreshed at >= {rates[name]:.1f} Hz camera time, {wall_hz:.1f} Hz wall, "
+            f"{cpu_hz:.1f} Hz per CPU s (aims >= 15 fps, >= 7.5 Hz)"
         )
-        sched_run, sched_stage = stage_runner(PerceptionConfig(bodies=True))
-        rb = interleaved(
-            bodies,
-            {"pose on every person every frame": every_run,
-             "pose on the schedule (tracker carries)": sched_run},
-        )  # fmt: skip
-        every, scheduled = rb.values()
-        rates = {}
-        for name, stage in (("every", every_stage), ("schedule", sched_stage)):
-            assert stage.schedule is not None
-            rates[name] = stage.schedule.monitor.stats().min_rate_hz
-            stage.close()
-        print(_row(every))
-        print(_row(scheduled, every, "of pose every frame"))
-        for name, t in (("every", every), ("schedule", scheduled)):
-            print(
-                f"  {t.name:<40} every skeleton refreshed at >= {rates[name]:.1f} Hz "
-                f"(stream time); output {t.fps:.1f} fps wall, {t.cpu_fps:.1f} per CPU s "
-                "(aims >= 15 fps, >= 7.5 Hz)"
-            )
-        print(f"  {'regard share, schedule':<40} {100 * scheduled.own_share:5.1f} %")
+        if name == "schedule":
+            out["4 bodies: output fps (>= 15)"] = (t.fps, t.cpu_fps)
+            out["4 bodies: refresh Hz (>= 7.5)"] = (wall_hz, cpu_hz)
+            out["4 bodies: schedule / every frame"] = _ratio(t, every)
+    print(f"  {'regard share, schedule':<40} {100 * scheduled.own_share:5.1f} %  (aim < 50 %)")
+    out["own share, 4 bodies (< 50 %)"] = (100 * scheduled.own_share, math.nan)
+    return out
 
+
+def range_section() -> None:
+    """Section 4: the smallest face found and tracked."""
     print("\n4. range: smallest face found and tracked on every frame (60-degree camera)")
     for size, first in ((SIZE, 1.0), ((2 * SIZE[0], 2 * SIZE[1]), 2.0)):
         scales = [first * 0.9**k for k in range(22)]
@@ -275,6 +310,52 @@ def main() -> None:
                 f"  {size[0]}x{size[1]} {name:<36} {px:5.1f} px between the eye corners "
                 f"= {metres:.2f} m"
             )
+
+
+def _ratio(t: Timing, base: Timing) -> tuple[float, float]:
+    return t.fps / base.fps, t.cpu_fps / base.cpu_fps
+
+
+def summary(runs: Sequence[Ratios]) -> None:
+    """Median and spread of every figure over the runs."""
+    print(f"\nsummary over {len(runs)} runs: median [min - max], wall | per CPU second")
+    for key in runs[0]:
+        lines = []
+        for column in (0, 1):
+            values = np.array([r[key][column] for r in runs])
+            if np.isnan(values).all():
+                continue
+            lines.append(f"{np.median(values):5.2f} [{values.min():5.2f} - {values.max():5.2f}]")
+        print(f"  {key:<52} " + " | ".join(lines))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="60 frames per run instead of 240")
+    parser.add_argument("--frames", type=int, default=None, help="frames per run")
+    parser.add_argument("--no-bodies", action="store_true", help="skip the body runs")
+    parser.add_argument("--no-range", action="store_true", help="skip the range search")
+    parser.add_argument(
+        "--repeat", type=int, default=1, help="run the speed sections this many times"
+    )
+    args = parser.parse_args()
+    n = args.frames or (60 if args.quick else 240)
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
+        f"python {platform.python_version()}; {n} frames per run ({WARMUP} warm-up), "
+        f"{SIZE[0]}x{SIZE[1]}; runs on the same frames take turns frame by frame"
+    )
+    runs: list[Ratios] = []
+    for k in range(max(1, args.repeat)):
+        if args.repeat > 1:
+            print(f"\n=== run {k + 1} of {args.repeat}")
+        ratios = faces_section(n)
+        if not args.no_bodies:
+            ratios.update(bodies_section(n))
+        runs.append(ratios)
+    if not args.no_range:
+        range_section()
+    summary(runs)
 
 
 def _close(parts: Sequence[tuple[Runner, Any]]) -> None:

@@ -40,6 +40,7 @@ import numpy.typing as npt
 from regard.errors import ConfigError, DependencyNotInstalled
 from regard.perception.camera_model import Extrinsics, Intrinsics
 from regard.perception.landmarks import landmarks_array
+from regard.perception.mediapipe_call import run_solution
 from regard.types import JOINTS, Skeleton
 
 __all__ = [
@@ -467,7 +468,7 @@ class PoseEstimator:
             self.detections += 1
         self._lost = graph.tracking
         start = time.perf_counter()
-        result = graph.pose.process(crop)
+        result = run_solution(graph.pose, crop)
         self.model_s += time.perf_counter() - start
         if result.pose_landmarks is None or result.pose_world_landmarks is None:
             graph.tracking = False

@@ -144,6 +144,37 @@ _USED = (0, 2, 10, 13, 14, 33, 55, 61, 70, 105, 107, 145, 152, 159, 263, 285, 29
          336, 374, 386)  # fmt: skip
 """The face-mesh landmarks the geometric estimator reads."""
 
+_AT = {k: i for i, k in enumerate(_USED)}
+_USED_INDEX = np.array(_USED, dtype=np.intp)
+_TO_MODEL_AXES = np.array([1.0, -1.0, -1.0])
+
+
+def _linear(terms: tuple[tuple[tuple[float, int], ...], ...]) -> FloatArray:
+    """The (8, 22) matrix of the features' coefficients on the used landmarks' coordinates."""
+    out = np.zeros((len(terms), len(_USED)))
+    for row, pairs in enumerate(terms):
+        for coefficient, landmark in pairs:
+            out[row, _AT[landmark]] += coefficient
+    out.setflags(write=False)
+    return out
+
+
+# Each feature is linear in the face-frame coordinates (module docstring order): the y terms
+# and the x terms of the ratios that face_features returns.
+_ON_Y = _linear((
+    ((0.5, 61), (0.5, 291), (-0.5, 13), (-0.5, 14)),  # mouth-corner lift over the lip centre
+    (),  # mouth width (x)
+    ((1.0, 13), (-1.0, 14)),  # mouth opening
+    ((0.5, 105), (-0.5, 159), (0.5, 334), (-0.5, 386)),  # brow raise over the upper lids
+    (),  # brow gap (x)
+    ((0.5, 159), (-0.5, 145), (0.5, 386), (-0.5, 374)),  # eye opening
+    ((1.0, 2), (-1.0, 0)),  # upper-lip height
+    ((0.5, 107), (-0.5, 70), (0.5, 336), (-0.5, 300)),  # inner-brow lift
+))  # fmt: skip
+_ON_X = _linear((
+    (), ((1.0, 291), (-1.0, 61)), (), (), ((1.0, 285), (-1.0, 55)), (), (), (),
+))  # fmt: skip
+
 
 def face_features(landmarks: FloatArray, *, image_axes: bool = True) -> FloatArray:
     """The eight expression ratios of a face (see the module docstring), shape (8,).
@@ -166,48 +197,26 @@ def face_features(landmarks: FloatArray, *, image_axes: bool = True) -> FloatArr
     p = np.asarray(landmarks, dtype=np.float64)
     if p.ndim != 2 or p.shape[0] < 468 or p.shape[1] != 3:
         raise ConfigError(f"face landmarks must have shape (468 or 478, 3), got {p.shape}")
-    p = p[list(_USED)]
+    p = p[_USED_INDEX]
     if image_axes:
-        p = p * np.array([1.0, -1.0, -1.0])  # to x left-of-subject, y up, z out of the face
-    at = {k: i for i, k in enumerate(_USED)}
-
-    def q(k: int) -> FloatArray:
-        return np.asarray(p[at[k]])
-
-    span_vec = q(263) - q(33)
-    span = float(np.linalg.norm(span_vec))
-    up = q(10) - q(152)
-    if not span > 1e-9 or not np.all(np.isfinite(p)):
+        p = p * _TO_MODEL_AXES  # to x left-of-subject, y up, z out of the face
+    right, left = p[_AT[33]], p[_AT[263]]
+    span_vec = left - right
+    span = math.sqrt(float(span_vec @ span_vec))
+    if not span > 1e-9 or not np.isfinite(p).all():
         return np.full(len(_FEATURES), np.nan)
     ex = span_vec / span
-    up = up - (up @ ex) * ex
-    norm = float(np.linalg.norm(up))
+    up = p[_AT[10]] - p[_AT[152]]
+    up = up - float(up @ ex) * ex
+    norm = math.sqrt(float(up @ up))
     if not norm > 1e-9:
         return np.full(len(_FEATURES), np.nan)
     ey = up / norm
-    ez = np.cross(ex, ey)
-    frame = np.stack([ex, ey, ez], axis=1)
-    origin = 0.5 * (q(33) + q(263))
-    f = (p - origin) @ frame / span
-    x, y = f[:, 0], f[:, 1]
-
-    def fx(k: int) -> float:
-        return float(x[at[k]])
-
-    def fy(k: int) -> float:
-        return float(y[at[k]])
-
-    lip_centre = 0.5 * (fy(13) + fy(14))
-    return np.array([
-        0.5 * (fy(61) + fy(291)) - lip_centre,
-        fx(291) - fx(61),
-        fy(13) - fy(14),
-        0.5 * ((fy(105) - fy(159)) + (fy(334) - fy(386))),
-        fx(285) - fx(55),
-        0.5 * ((fy(159) - fy(145)) + (fy(386) - fy(374))),
-        fy(2) - fy(0),
-        0.5 * ((fy(107) - fy(70)) + (fy(336) - fy(300))),
-    ])  # fmt: skip
+    # the face frame's x (along the eye corners) and y (up) of each landmark, in spans
+    centred = p - 0.5 * (right + left)
+    x = centred @ (ex / span)
+    y = centred @ (ey / span)
+    return np.asarray(_ON_X @ x + _ON_Y @ y)
 
 
 def _canonical_features() -> FloatArray:
@@ -282,6 +291,15 @@ class GeometricEmotion:
             else _canonical_features()
         )  # fmt: skip
         self._scale = np.asarray(self.config.full_change, dtype=np.float64)
+        terms = [
+            (FER_CLASSES.index(emotion), _FEATURES.index(name), weight, sign)
+            for emotion, entries in _WEIGHTS.items()
+            for name, weight, sign in entries
+        ]
+        self._class, self._feature, self._weight, self._sign = (
+            np.array([t[i] for t in terms]) for i in range(4)
+        )
+        self._neutral = FER_CLASSES.index(Emotion.NEUTRAL)
 
     def calibrated(self, neutral_landmarks_px: FloatArray) -> GeometricEmotion:
         """A copy whose neutral reference is this person's own neutral face (image landmarks)."""
@@ -297,18 +315,14 @@ class GeometricEmotion:
     def scores(self, landmarks_px: FloatArray) -> FloatArray:
         """Each FER class's score (before the softmax), in :data:`FER_CLASSES` order."""
         deviation = (face_features(landmarks_px) - self._reference) / self._scale
-        index = {name: i for i, name in enumerate(_FEATURES)}
-        out = np.zeros(len(FER_CLASSES))
-        if not np.all(np.isfinite(deviation)):
-            out[FER_CLASSES.index(Emotion.NEUTRAL)] = self.config.neutral_score
-            return out
-        for k, emotion in enumerate(FER_CLASSES):
-            if emotion is Emotion.NEUTRAL:
-                out[k] = self.config.neutral_score
-                continue
-            for name, weight, sign in _WEIGHTS[emotion]:
-                out[k] += weight * max(0.0, sign * float(deviation[index[name]]))
-        return out
+        if not np.isfinite(deviation).all():
+            out = np.zeros(len(FER_CLASSES))
+        else:
+            # each class: the sum of weight * max(0, sign * deviation) over its features
+            terms = self._weight * np.maximum(0.0, self._sign * deviation[self._feature])
+            out = np.bincount(self._class, weights=terms, minlength=len(FER_CLASSES))
+        out[self._neutral] = self.config.neutral_score
+        return np.asarray(out, dtype=np.float64)
 
     def estimate(
         self, face: FaceGeometry, image_bgr: npt.NDArray[np.uint8] | None = None

@@ -105,6 +105,9 @@ def canonical_face_model() -> FloatArray:
     return _model_cm() * MODEL_UNIT_M
 
 
+_PNP_INDEX = np.array(PNP_LANDMARKS, dtype=np.intp)
+
+
 @lru_cache(maxsize=1)
 def _pnp_model() -> FloatArray:
     """The rigid landmarks PnP fits, metres, contiguous (computed once)."""
@@ -148,12 +151,16 @@ class HeadPoseEstimate:
         camera frame, m.
     reprojection_px
         RMS distance between the fitted model's projection and the landmarks, px.
+    rotation_vector
+        ``rotation`` as OpenCV's Rodrigues vector (3, 1), when known (the next frame's fit
+        starts from it).
     """
 
     pose: HeadPose
     rotation: FloatArray
     position_m: FloatArray
     reprojection_px: float
+    rotation_vector: FloatArray | None = None
 
     @property
     def distance_m(self) -> float:
@@ -192,11 +199,13 @@ def solve_head_pose(
     points = np.asarray(landmarks_px, dtype=np.float64)
     if points.ndim != 2 or points.shape[0] < 468 or not np.isfinite(points[:468, :2]).all():
         return None
-    image = np.ascontiguousarray(points[list(PNP_LANDMARKS), :2]).reshape(-1, 1, 2)
+    image = np.ascontiguousarray(points[_PNP_INDEX, :2]).reshape(-1, 1, 2)
     model = _pnp_model()
     k, dist = intrinsics.matrix, intrinsics.dist_coeffs
     if previous is not None:
-        rvec0, _ = cv2.Rodrigues(previous.rotation)
+        rvec0 = previous.rotation_vector
+        if rvec0 is None:
+            rvec0, _ = cv2.Rodrigues(previous.rotation)
         ok, rvec, tvec = cv2.solvePnP(
             model, image, k, dist, rvec0.copy(), previous.position_m.reshape(3, 1).copy(),
             useExtrinsicGuess=True, flags=cv2.SOLVEPNP_ITERATIVE,
@@ -214,7 +223,9 @@ def solve_head_pose(
         uv = np.asarray(projected, dtype=np.float64).reshape(-1, 2)
     else:
         uv = intrinsics.project(model @ matrix.T + tvec.reshape(1, 3))
-    error = float(np.sqrt(np.mean(np.sum((uv - image.reshape(-1, 2)) ** 2, axis=1))))
+    residual = uv - image.reshape(-1, 2)
+    error = math.sqrt(float(np.einsum("ij,ij->", residual, residual)) / len(residual))
     return HeadPoseEstimate(
-        head_angles(matrix), matrix, np.asarray(tvec, dtype=np.float64).reshape(3), error
-    )
+        head_angles(matrix), matrix, np.asarray(tvec, dtype=np.float64).reshape(3), error,
+        np.asarray(rvec, dtype=np.float64).reshape(3, 1),
+    )  # fmt: skip

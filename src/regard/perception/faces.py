@@ -40,6 +40,7 @@ import numpy.typing as npt
 
 from regard.errors import ConfigError, DependencyNotInstalled
 from regard.perception.landmarks import landmarks_array
+from regard.perception.mediapipe_call import run_solution
 
 __all__ = [
     "FaceDetection",
@@ -252,7 +253,7 @@ class FaceDetector:
 
     def _detect_in(self, rgb: npt.NDArray[np.uint8], x0: int, y0: int) -> list[tuple[Box, float]]:
         start = time.perf_counter()
-        result = self._detector.process(rgb)
+        result = run_solution(self._detector, rgb)
         self.model_s += time.perf_counter() - start
         height, width = rgb.shape[:2]
         found = []
@@ -322,6 +323,8 @@ class FaceDetector:
         cv2 = self._cv2
         n = len(self._slots)
         size = self.config.crop_px
+        if n == 1:
+            return [self._mesh_one(image)]
         columns, rows = _grid(n)
         shape = (rows * size, columns * size, 3)
         if self._mosaic is None or self._mosaic.shape != shape:
@@ -340,7 +343,7 @@ class FaceDetector:
         self.mesh_runs += 1
         rgb = cv2.cvtColor(mosaic, cv2.COLOR_BGR2RGB, dst=self._rgb)
         start = time.perf_counter()
-        result = graph.process(rgb)
+        result = run_solution(graph, rgb)
         self.model_s += time.perf_counter() - start
         out: list[FloatArray | None] = [None] * n
         best = [math.inf] * n
@@ -363,6 +366,37 @@ class FaceDetector:
             raw[:, 2] *= mosaic_w * scale_x
             out[k] = raw
         return out
+
+    def _mesh_one(self, image: npt.NDArray[np.uint8]) -> FloatArray | None:
+        """Face mesh on one face's window: cut from the frame as it is when it is at least
+        ``crop_px`` wide (MediaPipe warps the face's region to its model's input itself), else
+        upscaled to ``crop_px``."""
+        cv2 = self._cv2
+        window = self._window(self._slots[0])
+        height, width = image.shape[:2]
+        x0, y0 = math.floor(window[0]), math.floor(window[1])
+        x1, y1 = math.ceil(window[2]), math.ceil(window[3])
+        size = self.config.crop_px
+        if x1 - x0 < size or x0 < 0 or y0 < 0 or x1 > width or y1 > height:
+            tile = np.empty((size, size, 3), np.uint8)
+            self._tile(image, window, tile)
+            rgb = cv2.cvtColor(tile, cv2.COLOR_BGR2RGB, dst=tile)
+        else:
+            rgb = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2RGB)
+        tile_w, tile_h = rgb.shape[1], rgb.shape[0]
+        self.mesh_runs += 1
+        start = time.perf_counter()
+        result = run_solution(self._graph(1), rgb)
+        self.model_s += time.perf_counter() - start
+        faces = result.multi_face_landmarks
+        if not faces:
+            return None
+        points = landmarks_array(faces[0])
+        scale_x, scale_y = (x1 - x0) / tile_w, (y1 - y0) / tile_h
+        points[:, 0] = points[:, 0] * tile_w * scale_x + x0
+        points[:, 1] = points[:, 1] * tile_h * scale_y + y0
+        points[:, 2] *= tile_w * scale_x
+        return points
 
     def detect(self, image_bgr: npt.NDArray[np.uint8]) -> list[FaceDetection]:
         """The faces of the next frame (``(H, W, 3)`` uint8 BGR), in full-image pixels."""
@@ -443,9 +477,15 @@ class FaceMeshOnly:
         every frame.
     static
         ``static_image_mode`` (detect on every frame).
+    direct
+        Call MediaPipe's graph as :class:`FaceDetector` does
+        (:func:`regard.perception.mediapipe_call.run_solution`) instead of through the
+        solution's ``process``, which builds a namedtuple class per call: the stricter
+        baseline, MediaPipe's graph and model alone.
     """
 
-    def __init__(self, max_faces: int = 1, *, static: bool = False) -> None:
+    def __init__(self, max_faces: int = 1, *, static: bool = False, direct: bool = False) -> None:
+        self._direct = direct
         self._cv2, (_, mp_mesh) = _import_mediapipe()
         self._mesh = mp_mesh.FaceMesh(
             static_image_mode=static,
@@ -458,7 +498,7 @@ class FaceMeshOnly:
     def detect(self, image_bgr: npt.NDArray[np.uint8]) -> list[FaceDetection]:
         """The faces face mesh finds in the frame."""
         rgb = self._cv2.cvtColor(image_bgr, self._cv2.COLOR_BGR2RGB)
-        result = self._mesh.process(rgb)
+        result = run_solution(self._mesh, rgb) if self._direct else self._mesh.process(rgb)
         height, width = rgb.shape[:2]
         faces = []
         for landmarks in result.multi_face_landmarks or ():

@@ -144,6 +144,13 @@ def eyeball_centres_model(config: GazeConfig | None = None) -> tuple[FloatArray,
 
 
 @lru_cache(maxsize=8)
+def _eyeball_centres_stacked(config: GazeConfig) -> FloatArray:
+    stacked = np.stack(_eyeball_centres(config))
+    stacked.setflags(write=False)
+    return stacked
+
+
+@lru_cache(maxsize=8)
 def _eyeball_centres(config: GazeConfig) -> tuple[FloatArray, FloatArray]:
     model = canonical_face_model()
     centres = []
@@ -155,12 +162,14 @@ def _eyeball_centres(config: GazeConfig) -> tuple[FloatArray, FloatArray]:
 
 def eye_aspect_ratio(landmarks_px: FloatArray, eye: EyeLandmarks) -> float:
     """Soukupová & Čech's eye aspect ratio from the image landmarks (x, y used)."""
-    p = np.asarray(landmarks_px, dtype=np.float64)[:, :2]
-    width = float(np.linalg.norm(p[eye.outer] - p[eye.inner]))
+    p = np.asarray(landmarks_px, dtype=np.float64)
+    index = (eye.outer, eye.inner, eye.upper[0], eye.lower[0], eye.upper[1], eye.lower[1])
+    (ox, oy), (ix, iy), (u0x, u0y), (l0x, l0y), (u1x, u1y), (l1x, l1y) = p[index, :2].tolist()
+    width = math.hypot(ox - ix, oy - iy)
     if width <= 0:
         return 0.0
-    a = float(np.linalg.norm(p[eye.upper[0]] - p[eye.lower[0]]))
-    b = float(np.linalg.norm(p[eye.upper[1]] - p[eye.lower[1]]))
+    a = math.hypot(u0x - l0x, u0y - l0y)
+    b = math.hypot(u1x - l1x, u1y - l1y)
     return (a + b) / (2.0 * width)
 
 
@@ -228,19 +237,22 @@ def _eye_direction(
 ) -> tuple[FloatArray, bool]:
     """The unit vector from the eyeball centre to where the iris ray meets the eyeball."""
     u, v = _undistort(intrinsics, iris_px)
-    ray = intrinsics.ray(float(u), float(v))
-    along = float(ray @ centre_cam)
-    disc = along * along - float(centre_cam @ centre_cam) + radius_m * radius_m
+    # the viewing ray through the iris, in plain floats (this runs per eye per frame)
+    rx, ry = (float(u) - intrinsics.cx) / intrinsics.fx, (float(v) - intrinsics.cy) / intrinsics.fy
+    norm = math.sqrt(rx * rx + ry * ry + 1.0)
+    rx, ry, rz = rx / norm, ry / norm, 1.0 / norm
+    cx, cy, cz = (float(c) for c in centre_cam)
+    along = rx * cx + ry * cy + rz * cz
+    disc = along * along - (cx * cx + cy * cy + cz * cz) + radius_m * radius_m
     if disc >= 0.0:
-        point = ray * (along - math.sqrt(disc))
+        t = along - math.sqrt(disc)
+        dx, dy, dz = rx * t - cx, ry * t - cy, rz * t - cz
         on_sphere = True
-    else:
-        nearest = ray * along
-        offset = nearest - centre_cam
-        point = centre_cam + radius_m * offset / max(float(np.linalg.norm(offset)), 1e-12)
+    else:  # the ray misses the eyeball: the sphere's point nearest to the ray
+        dx, dy, dz = rx * along - cx, ry * along - cy, rz * along - cz
         on_sphere = False
-    direction = point - centre_cam
-    return direction / float(np.linalg.norm(direction)), on_sphere
+    length = max(math.sqrt(dx * dx + dy * dy + dz * dz), 1e-12)
+    return np.array([dx / length, dy / length, dz / length]), on_sphere
 
 
 def gaze_confidence(
@@ -301,26 +313,27 @@ def estimate_gaze(
     points = np.asarray(landmarks_px, dtype=np.float64)
     has_iris = points.shape[0] >= 478 and np.isfinite(points[468:478, :2]).all()
     radius = config.eyeball_radius_cm * MODEL_UNIT_M
-    centres = eyeball_centres_model(config)
-    forward = head.rotation @ np.array([0.0, 0.0, 1.0])
+    centres = head.to_camera(_eyeball_centres_stacked(config))  # (right, left), camera frame
+    forward = head.rotation[:, 2]
     states: list[EyeState] = []
     weights: list[float] = []
-    for eye, centre_model in zip((RIGHT_EYE, LEFT_EYE), centres, strict=True):
+    for k, eye in enumerate((RIGHT_EYE, LEFT_EYE)):
         ear = eye_aspect_ratio(points, eye)
         closed = ear < config.closed_ear
         direction = None
         on_sphere = False
         if has_iris and not closed:
-            centre = head.to_camera(centre_model.reshape(1, 3)).reshape(3)
+            centre = centres[k]
             iris = points[eye.iris_centre, :2]
             direction, on_sphere = _eye_direction(centre, iris, intrinsics, radius)
             # the eye turned away from the camera is seen obliquely and measured worse
-            view = -centre / float(np.linalg.norm(centre))
-            weights.append(max(0.05, float(forward @ view)) * (1.0 if on_sphere else 0.5))
+            facing = -float(forward @ centre) / math.sqrt(float(centre @ centre))
+            weights.append(max(0.05, facing) * (1.0 if on_sphere else 0.5))
         states.append(EyeState(ear, closed, direction, on_sphere))
     right, left = states
     ear = max(right.ear, left.ear)
-    eye_span = float(np.linalg.norm(points[RIGHT_EYE.outer, :2] - points[LEFT_EYE.outer, :2]))
+    (ax, ay), (bx, by) = points[RIGHT_EYE.outer, :2], points[LEFT_EYE.outer, :2]
+    eye_span = math.hypot(float(ax - bx), float(ay - by))
     confidence = gaze_confidence(
         eye_span_px=eye_span, head=head.pose, ear=ear, score=score, config=config
     )
@@ -329,8 +342,12 @@ def estimate_gaze(
         return GazeEstimate(None, 0.0, False, right, left, "no_iris")
     if not usable:
         return GazeEstimate(None, 0.0, False, right, left, "blink")
-    mean = np.sum([w * d for w, d in zip(weights, usable, strict=True)], axis=0)
-    angles = direction_to_angles(mean / float(np.linalg.norm(mean)))
+    mean = (
+        weights[0] * usable[0]
+        if len(usable) == 1
+        else weights[0] * usable[0] + weights[1] * usable[1]
+    )
+    angles = direction_to_angles(mean)  # atan2 needs no unit vector
     if not all(s.on_sphere for s in states if s.direction is not None):
         confidence *= 0.5
     valid = confidence >= config.min_confidence

@@ -156,8 +156,8 @@ class PerceptionResult:
     people
         One entry per tracked person, by person id.
     model_s
-        Time spent inside the vendor models this frame (MediaPipe, torch; an emotion estimator
-        counts when it has a true ``uses_model`` attribute), s.
+        Time spent inside the vendor models this frame (MediaPipe's graph calls, torch; an
+        emotion estimator counts when it has a true ``uses_model`` attribute), s.
     total_s
         Time the whole frame took, s.
     """
@@ -180,17 +180,28 @@ class PerceptionResult:
 
 
 class _Timed:
-    """Wraps a vendor model's call and adds its time to a counter."""
+    """Wraps a vendor model's call and adds its time to a counter.
+
+    A part that counts its own time inside the vendor's code (a float ``model_s`` attribute,
+    as :class:`regard.perception.faces.FaceDetector` and
+    :class:`regard.perception.bodies.PoseEstimator` keep) adds what that count grew by: only
+    the graph calls, not the part's own cropping and conversion around them. Any other part
+    counts whole."""
 
     def __init__(self, counter: list[float]) -> None:
         self.counter = counter
 
     def __call__(self, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
+        owner = getattr(fn, "__self__", None)
+        before = getattr(owner, "model_s", None)
         start = time.perf_counter()
         try:
             return fn(*args, **kwargs)
         finally:
-            self.counter[0] += time.perf_counter() - start
+            if isinstance(before, float):
+                self.counter[0] += float(owner.model_s) - before
+            else:
+                self.counter[0] += time.perf_counter() - start
 
 
 class CameraPerception:

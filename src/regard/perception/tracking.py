@@ -184,6 +184,26 @@ def head_box_distances(candidates: FloatArray, objects: FloatArray) -> FloatArra
     return np.asarray(gap / scale + np.abs(np.log(sa[:, None] / sb[None, :])))
 
 
+def _head_box_distance(base: type) -> Any:
+    """norfair's ``VectorizedDistance`` over :func:`head_box_distances`, without its label
+    grouping: the tracker gives no labels, and grouping them (``np.unique`` and masks per
+    frame) costs as much as the distances themselves."""
+
+    class HeadBoxDistance(base):  # type: ignore[misc, valid-type]
+        def get_distances(self, objects: Sequence[Any], candidates: Sequence[Any] | None) -> Any:
+            rows = len(candidates) if candidates else 0
+            if not objects or not rows:
+                return np.full((rows, len(objects)), np.inf, dtype=np.float32)
+            assert candidates is not None
+            known = np.array([o.estimate.ravel() for o in objects])
+            new = np.array(
+                [(c.points if hasattr(c, "points") else c.estimate).ravel() for c in candidates]
+            )
+            return head_box_distances(new, known).astype(np.float32)
+
+    return HeadBoxDistance(head_box_distances)
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class _PersonDetection:
     head_box: Box
@@ -291,8 +311,8 @@ class PersonTracker:
         )
         # norfair 2.3.0 takes only a name or a scalar callable (slow, and it logs a warning
         # each time); its own VectorizedDistance class runs our scale-free distance in one go.
-        self._tracker.distance_function = VectorizedDistance(  # type: ignore[assignment]
-            head_box_distances
+        self._tracker.distance_function = _head_box_distance(  # type: ignore[assignment]
+            VectorizedDistance
         )
         self._states: dict[int, _State] = {}
         self._counters = _Counters()
