@@ -314,8 +314,11 @@ class FaceDetector:
         pads = (max(0, -iy0), max(0, iy1 - height), max(0, -ix0), max(0, ix1 - width))
         if any(pads):
             crop = cv2.copyMakeBorder(crop, *pads, cv2.BORDER_CONSTANT, value=(0, 0, 0))
-        interpolation = cv2.INTER_LINEAR if crop.shape[0] < size else cv2.INTER_AREA
-        out[...] = cv2.resize(crop, (size, size), interpolation=interpolation)
+        # bilinear both ways: area averaging costs five times more, and a window wider than
+        # twice the tile is first taken every other pixel (free, a view)
+        while crop.shape[0] >= 2 * size:
+            crop = crop[::2, ::2]
+        cv2.resize(crop, (size, size), dst=out, interpolation=cv2.INTER_LINEAR)
         return (ix0, iy0, ix1, iy1)
 
     def _mesh(self, image: npt.NDArray[np.uint8]) -> list[FloatArray | None]:
