@@ -63,7 +63,7 @@ class Timing:
     seconds: list[float] = field(default_factory=list)
     cpu: list[float] = field(default_factory=list)
     found: list[int] = field(default_factory=list)
-    model_s: list[float] = field(default_factory=list)
+    own_s: list[float] = field(default_factory=list)
 
     @property
     def fps(self) -> float:
@@ -88,14 +88,15 @@ class Timing:
 
     @property
     def own_share(self) -> float:
-        """Fraction of the frame's wall time outside the vendor models."""
-        if not self.model_s:
+        """Fraction of the frame's wall time in regard's own code (outside the vendor models'
+        calls and the wait for the pose workers)."""
+        if not self.own_s:
             return math.nan
-        return 1.0 - sum(self.model_s) / sum(self.seconds)
+        return sum(self.own_s) / sum(self.seconds)
 
 
 Runner = Callable[[int, np.ndarray], tuple[int, float | None]]
-"""(frame index, image) -> (faces found, seconds inside the vendor models or None)."""
+"""(frame index, image) -> (faces found, seconds in regard's own code or None)."""
 
 
 def interleaved(frames: list, runners: dict[str, Runner]) -> dict[str, Timing]:
@@ -105,15 +106,15 @@ def interleaved(frames: list, runners: dict[str, Runner]) -> dict[str, Timing]:
     for i, image in enumerate(frames):
         for name, run in runners.items():
             wall, cpu = time.perf_counter(), time.process_time()
-            found, model = run(i, image)
+            found, own = run(i, image)
             wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
             if i >= WARMUP:
                 t = timings[name]
                 t.seconds.append(wall)
                 t.cpu.append(cpu)
                 t.found.append(found)
-                if model is not None:
-                    t.model_s.append(model)
+                if own is not None:
+                    t.own_s.append(own)
     return timings
 
 
@@ -134,7 +135,7 @@ def stage_runner(config: PerceptionConfig, fps: float = FPS) -> tuple[Runner, Ca
 
     def run(i: int, image: np.ndarray) -> tuple[int, float | None]:
         result = stage.process(Frame(image, i / fps, i))
-        return sum(1 for p in result.people if p.face is not None), result.model_s
+        return sum(1 for p in result.people if p.face is not None), result.own_s
 
     return run, stage
 
@@ -261,22 +262,28 @@ def bodies_section(n: int) -> Ratios:
     every_run, every_stage = stage_runner(
         PerceptionConfig(bodies=True, pose_schedule="every_frame"), fps=BODY_FPS
     )
+    serial_run, serial_stage = stage_runner(
+        PerceptionConfig(bodies=True, pose_workers=0), fps=BODY_FPS
+    )
     sched_run, sched_stage = stage_runner(PerceptionConfig(bodies=True), fps=BODY_FPS)
     rb = interleaved(
         bodies,
         {"pose on every person every frame": every_run,
-         "pose on the schedule (tracker carries)": sched_run},
+         "schedule, pose after the faces": serial_run,
+         "schedule, pose alongside (2 workers)": sched_run},
     )  # fmt: skip
-    every, scheduled = rb.values()
+    every, serial, scheduled = rb.values()
     rates = {}
-    for name, stage in (("every", every_stage), ("schedule", sched_stage)):
+    for name, stage in (("every", every_stage), ("serial", serial_stage),
+                        ("schedule", sched_stage)):  # fmt: skip
         assert stage.schedule is not None
         rates[name] = stage.schedule.monitor.stats().min_rate_hz
         stage.close()
     print(_row(every))
+    print(_row(serial, every, "of pose every frame"))
     print(_row(scheduled, every, "of pose every frame"))
     out: Ratios = {}
-    for name, t in (("every", every), ("schedule", scheduled)):
+    for name, t in (("every", every), ("serial", serial), ("schedule", scheduled)):
         # camera time runs at most as fast as the stage keeps up: a refresh every k camera
         # frames is one every k output frames
         wall_hz = rates[name] * min(1.0, t.fps / BODY_FPS)
@@ -290,7 +297,9 @@ def bodies_section(n: int) -> Ratios:
             out["4 bodies: output fps (>= 15)"] = (t.fps, t.cpu_fps)
             out["4 bodies: refresh Hz (>= 7.5)"] = (wall_hz, cpu_hz)
             out["4 bodies: schedule / every frame"] = _ratio(t, every)
-    print(f"  {'regard share, schedule':<40} {100 * scheduled.own_share:5.1f} %  (aim < 50 %)")
+            out["4 bodies: workers / after the faces"] = _ratio(t, serial)
+    for t in (serial, scheduled):
+        print(f"  {'regard share, ' + t.name:<40} {100 * t.own_share:5.1f} %  (aim < 50 %)")
     out["own share, 4 bodies (< 50 %)"] = (100 * scheduled.own_share, math.nan)
     return out
 

@@ -25,7 +25,7 @@ from regard.perception.pipeline import PerceptionConfig
 
 
 def test_timing_figures_by_hand() -> None:
-    t = Timing("x", seconds=[0.01, 0.03], cpu=[0.02, 0.02], found=[1, 3], model_s=[0.005, 0.015])
+    t = Timing("x", seconds=[0.01, 0.03], cpu=[0.02, 0.02], found=[1, 3], own_s=[0.005, 0.015])
     assert t.fps == pytest.approx(50.0)
     assert t.cpu_fps == pytest.approx(50.0)
     assert t.median_ms == pytest.approx(20.0)

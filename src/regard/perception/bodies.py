@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import logging
 import math
+import threading
 import time
 from collections import OrderedDict
 from collections.abc import Hashable, Sequence
@@ -374,7 +375,7 @@ class PoseEstimator:
         """Number of calls in which MediaPipe ran its person detector (static or re-detect)."""
         self.model_s = 0.0
         """Seconds spent inside MediaPipe's pose graphs, cumulative."""
-        self._lost = False
+        self._lock = threading.Lock()
 
     def _new_graph(self, static: bool) -> _Graph:
         c = self.config
@@ -389,6 +390,10 @@ class PoseEstimator:
         return _Graph(pose)
 
     def _graph_for(self, key: Hashable | None) -> _Graph:
+        with self._lock:
+            return self._graph_locked(key)
+
+    def _graph_locked(self, key: Hashable | None) -> _Graph:
         if key is None or not self.config.track_in_region:
             if self._static is None:
                 self._static = self._new_graph(static=True)
@@ -428,6 +433,11 @@ class PoseEstimator:
         BodyDetection or None
             The body in full-image pixels, or None when MediaPipe found none (or the region is
             empty).
+
+        Notes
+        -----
+        Calls for different keys may run at once on different threads (each key has its own
+        graph); calls for one key, or without a key, must not overlap.
         """
         image = np.asarray(image_bgr)
         if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
@@ -451,8 +461,9 @@ class PoseEstimator:
             if keep and graph.window is not None:
                 window = graph.window
             graph.window = window
+        was_tracking = graph.tracking
         body = self._run(graph, image, window)
-        if body is None and graph is not self._static and self._lost:
+        if body is None and graph is not self._static and was_tracking:
             # Lost while tracking: MediaPipe runs its detector on its next call, so call now.
             body = self._run(graph, image, window)
         return body
@@ -462,18 +473,19 @@ class PoseEstimator:
     ) -> BodyDetection | None:
         x0, y0 = math.floor(window[0]), math.floor(window[1])
         x1, y1 = math.ceil(window[2]), math.ceil(window[3])
-        crop = self._cv2.cvtColor(image[y0:y1, x0:x1], self._cv2.COLOR_BGR2RGB)
-        self.calls += 1
-        if graph is self._static or not graph.tracking:
-            self.detections += 1
-        self._lost = graph.tracking
+        crop = np.asarray(
+            self._cv2.cvtColor(image[y0:y1, x0:x1], self._cv2.COLOR_BGR2RGB), dtype=np.uint8
+        )
         start = time.perf_counter()
         result = run_solution(graph.pose, crop)
-        self.model_s += time.perf_counter() - start
+        elapsed = time.perf_counter() - start
+        with self._lock:
+            self.calls += 1
+            self.detections += graph is self._static or not graph.tracking
+            self.model_s += elapsed
         if result.pose_landmarks is None or result.pose_world_landmarks is None:
             graph.tracking = False
             return None
-        self._lost = False
         graph.tracking = graph is not self._static
         height, width = crop.shape[0], crop.shape[1]
         points = landmarks_array(result.pose_landmarks, ("x", "y", "visibility"))
@@ -518,7 +530,8 @@ class PoseEstimator:
 
     def forget(self, key: Hashable) -> None:
         """Close the graph of a person whose track ended."""
-        graph = self._graphs.pop(key, None)
+        with self._lock:
+            graph = self._graphs.pop(key, None)
         if graph is not None:
             graph.pose.close()
 

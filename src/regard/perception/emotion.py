@@ -315,12 +315,13 @@ class GeometricEmotion:
     def scores(self, landmarks_px: FloatArray) -> FloatArray:
         """Each FER class's score (before the softmax), in :data:`FER_CLASSES` order."""
         deviation = (face_features(landmarks_px) - self._reference) / self._scale
-        if not np.isfinite(deviation).all():
-            out = np.zeros(len(FER_CLASSES))
-        else:
+        out: FloatArray = np.zeros(len(FER_CLASSES))
+        if np.isfinite(deviation).all():
             # each class: the sum of weight * max(0, sign * deviation) over its features
             terms = self._weight * np.maximum(0.0, self._sign * deviation[self._feature])
-            out = np.bincount(self._class, weights=terms, minlength=len(FER_CLASSES))
+            out = np.bincount(self._class, weights=terms, minlength=len(FER_CLASSES)).astype(
+                np.float64
+            )
         out[self._neutral] = self.config.neutral_score
         return np.asarray(out, dtype=np.float64)
 

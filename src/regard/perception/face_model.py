@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -203,7 +204,7 @@ def solve_head_pose(
     model = _pnp_model()
     k, dist = intrinsics.matrix, intrinsics.dist_coeffs
     if previous is not None:
-        rvec0 = previous.rotation_vector
+        rvec0: Any = previous.rotation_vector
         if rvec0 is None:
             rvec0, _ = cv2.Rodrigues(previous.rotation)
         ok, rvec, tvec = cv2.solvePnP(

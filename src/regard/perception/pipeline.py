@@ -28,6 +28,7 @@ import logging
 import math
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -81,6 +82,11 @@ class PerceptionConfig:
         Path of the L2CS-Net weights file the user supplies.
     skeleton_max_age_s
         A skeleton older than this is no longer reported for its person, s.
+    pose_workers
+        Threads that run a frame's pose estimates alongside its face pass (MediaPipe releases
+        the GIL while its graph runs, so with a free core they overlap, and two people's poses
+        run at once); each starts from the tracks of the frame before. 0 runs them one after
+        the other on the caller's thread, after the face pass.
     """
 
     faces: FaceDetectorConfig = field(default_factory=FaceDetectorConfig)
@@ -92,8 +98,13 @@ class PerceptionConfig:
     gaze_backend: GazeBackend = "geometric"
     l2cs_weights: str | None = None
     skeleton_max_age_s: float = 0.5
+    pose_workers: int = 2
 
     def __post_init__(self) -> None:
+        if not 0 <= self.pose_workers <= 16:
+            raise ConfigError(
+                f"PerceptionConfig.pose_workers={self.pose_workers} is outside 0..16 threads"
+            )
         if self.gaze_backend not in ("geometric", "l2cs"):
             raise ConfigError(
                 f"PerceptionConfig.gaze_backend={self.gaze_backend!r} is not 'geometric' or 'l2cs'"
@@ -160,6 +171,9 @@ class PerceptionResult:
         emotion estimator counts when it has a true ``uses_model`` attribute), s.
     total_s
         Time the whole frame took, s.
+    own_s
+        Time regard's own code took on the caller's thread: ``total_s`` less the vendor calls
+        made there and the wait for the pose workers, s.
     """
 
     t: float
@@ -167,6 +181,7 @@ class PerceptionResult:
     people: tuple[PersonPercept, ...]
     model_s: float = 0.0
     total_s: float = 0.0
+    own_s: float = 0.0
 
     @property
     def observations(self) -> list[PersonObservation]:
@@ -192,7 +207,7 @@ class _Timed:
         self.counter = counter
 
     def __call__(self, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
-        owner = getattr(fn, "__self__", None)
+        owner: Any = getattr(fn, "__self__", None)
         before = getattr(owner, "model_s", None)
         start = time.perf_counter()
         try:
@@ -283,6 +298,15 @@ class CameraPerception:
         self._scaled: Intrinsics = intrinsics
         self._model_s = [0.0]
         self._timed = _Timed(self._model_s)
+        self._pool: ThreadPoolExecutor | None = None
+        if (
+            cfg.bodies
+            and cfg.pose_workers > 0
+            and isinstance(getattr(self.pose, "model_s", None), float)
+        ):
+            self._pool = ThreadPoolExecutor(cfg.pose_workers, thread_name_prefix="regard-pose")
+        self.pose_failures = 0
+        """Pose runs on the workers that raised (dropped, logged)."""
         self.frames = 0
         self.dropped = 0
         """Frames that could not be processed (bad image), dropped and counted."""
@@ -311,10 +335,18 @@ class CameraPerception:
             return PerceptionResult(frame.t, frame.index, ())
         self.frames += 1
         camera = self._camera(frame)
-        faces = self._timed(self.faces.detect, image)
         found = self._discover(image, frame.t) if self.config.bodies else []
+        pending = self._submit_poses(image, frame.t)
+        faces = self._timed(self.faces.detect, image)
         tracks = self.tracker.update(faces, found, frame.t)
         self._tracks = tracks
+        wait = 0.0
+        if pending is not None:
+            bodies, wait = self._collect_poses(pending, tracks, frame.t)
+        elif self.config.bodies:
+            bodies = self._bodies(tracks, image, frame.t)
+        else:
+            bodies = {}
         for ended in getattr(self.tracker, "ended", ()):
             self._heads.pop(ended, None)
             if self.pose is not None and hasattr(self.pose, "forget"):
@@ -324,14 +356,15 @@ class CameraPerception:
                 self.actions.forget(person)
         for track in tracks:
             self._person_ids[track.track_id] = str(track.person_id)
-        bodies = self._bodies(tracks, image, frame.t) if self.config.bodies else {}
         people = tuple(
             self._person(track, frame, image, camera, bodies.get(track.track_id, track.body))
             for track in tracks
         )
-        return PerceptionResult(
-            frame.t, frame.index, people, self._model_s[0], time.perf_counter() - start
-        )
+        total = time.perf_counter() - start
+        own = max(0.0, total - self._model_s[0] - wait)
+        if pending is not None:  # the pose workers' time inside MediaPipe
+            self._model_s[0] += float(self.pose.model_s) - pending[1]
+        return PerceptionResult(frame.t, frame.index, people, self._model_s[0], total, own)
 
     # ------------------------------------------------------------------------------------
 
@@ -344,6 +377,43 @@ class CameraPerception:
         hidden = self.schedule.exclusion_regions(self._tracks, t, image.shape)
         body = self._timed(self.pose.discover, image, hidden)
         return [] if body is None else [body]
+
+    def _submit_poses(self, image: Any, t: float) -> tuple[list[Any], float] | None:
+        """With pose workers, start this frame's pose runs before the face pass, on the
+        regions of the tracks as they stood at the last frame (the schedule's choice, each
+        person's own tracking graph); None without workers or bodies."""
+        if self._pool is None or not self._tracks:
+            return None
+        assert self.pose is not None and self.schedule is not None
+        before = float(self.pose.model_s)
+        jobs = [
+            (request, self._pool.submit(self.pose.estimate, image, request.roi_px, request.key))
+            for request in self.schedule.plan(self._tracks, t, image.shape)
+        ]
+        return jobs, before
+
+    def _collect_poses(
+        self, pending: tuple[list[Any], float], tracks: Sequence[Any], t: float
+    ) -> tuple[dict[int, Any], float]:
+        """The bodies the workers fitted, attached to the tracks still alive: (track id ->
+        BodyDetection, seconds the caller waited for them)."""
+        assert self.schedule is not None
+        alive = {track.track_id: track for track in tracks}
+        out: dict[int, Any] = {}
+        start = time.perf_counter()
+        for request, job in pending[0]:
+            try:
+                body = job.result()
+            except Exception:  # a failed pose run is dropped, logged and counted
+                logger.exception("pose estimate failed; dropped")
+                self.pose_failures += 1
+                body = None
+            self.schedule.done(request.key, t, body is not None)
+            track = alive.get(request.key)
+            if body is not None and track is not None:
+                out[request.key] = body
+                self.tracker.attach_body(request.key, body, t, track.bbox_px)
+        return out, time.perf_counter() - start
 
     def _bodies(self, tracks: Sequence[Any], image: Any, t: float) -> dict[int, Any]:
         """Pose for the tracks the schedule picks this frame: track id -> BodyDetection."""
@@ -445,7 +515,10 @@ class CameraPerception:
         return None
 
     def close(self) -> None:
-        """Free the models."""
+        """Free the models (after the pose workers finish)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
         for part in (self.faces, self.pose):
             if part is not None and hasattr(part, "close"):
                 part.close()

@@ -189,7 +189,7 @@ def _head_box_distance(base: type) -> Any:
     grouping: the tracker gives no labels, and grouping them (``np.unique`` and masks per
     frame) costs as much as the distances themselves."""
 
-    class HeadBoxDistance(base):  # type: ignore[misc, valid-type]
+    class HeadBoxDistance(base):  # type: ignore[misc]
         def get_distances(self, objects: Sequence[Any], candidates: Sequence[Any] | None) -> Any:
             rows = len(candidates) if candidates else 0
             if not objects or not rows:
@@ -311,9 +311,7 @@ class PersonTracker:
         )
         # norfair 2.3.0 takes only a name or a scalar callable (slow, and it logs a warning
         # each time); its own VectorizedDistance class runs our scale-free distance in one go.
-        self._tracker.distance_function = _head_box_distance(  # type: ignore[assignment]
-            VectorizedDistance
-        )
+        self._tracker.distance_function = _head_box_distance(VectorizedDistance)
         self._states: dict[int, _State] = {}
         self._counters = _Counters()
 
