@@ -199,16 +199,22 @@ def test_two_copies_get_two_ids() -> None:
 
 @pytest.mark.slow
 @needs_detector
-def test_bodies_give_skeletons_in_the_robot_frame() -> None:
+@pytest.mark.parametrize("workers", [0, 2], ids=["pose-after-faces", "pose-workers"])
+def test_bodies_give_skeletons_in_the_robot_frame(workers: int) -> None:
     """Head and shoulders of the photograph: a skeleton in front of the robot, refreshed on the
-    schedule and carried by the tracker in between."""
+    schedule and carried by the tracker in between, whether pose runs after the face pass or
+    on worker threads alongside it."""
     photo = astronaut_bgr()
     frame = photo_frame(photo, [Placement(320, 200, 0.7)], whole=True)
     camera_at = Extrinsics.from_pose((0.05, 0.0, 1.2))
-    config = PerceptionConfig(bodies=True)
+    config = PerceptionConfig(bodies=True, pose_workers=workers)
     with CameraPerception(CAMERA, camera_at, config) as stage:
         results = [stage.process(Frame(frame, i / 30.0, i)) for i in range(12)]
         assert stage.pose is not None and stage.pose.calls >= 1
+        assert (stage._pool is not None) == (workers > 0)
+        assert stage.pose_failures == 0
+    last = results[-1]
+    assert 0.0 <= last.own_s <= last.total_s and last.model_s > 0.0
     people = results[-1].people
     assert len(people) == 1
     skeleton = people[0].observation.skeleton
@@ -220,3 +226,11 @@ def test_bodies_give_skeletons_in_the_robot_frame() -> None:
     assert head is not None and 0.3 < head[0] < 3.0
     assert shoulders[0][0] > 0.2 and shoulders[0][1] < shoulders[1][1]
     assert abs(shoulders[0][2] - head[2]) < 0.5
+
+
+def test_pose_workers_are_checked() -> None:
+    from regard.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"pose_workers=-1 is outside 0\.\.16"):
+        PerceptionConfig(pose_workers=-1)
+    assert PerceptionConfig().pose_workers == 2
