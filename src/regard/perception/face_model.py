@@ -108,6 +108,14 @@ def canonical_face_model() -> FloatArray:
 
 _PNP_INDEX = np.array(PNP_LANDMARKS, dtype=np.intp)
 
+MAX_TRACKED_ERROR_PX = 2.0
+"""A fit from the last frame's pose is kept while its RMS reprojection error stays under twice
+the last one plus this, px; otherwise the pose is solved afresh (SQPnP, then refined)."""
+
+_TRACKING_CRITERIA = (3, 5, 1e-6)
+"""OpenCV term criteria (COUNT | EPS, at most 5 steps, a step under 1e-6) of a fit from the
+last frame's pose."""
+
 
 @lru_cache(maxsize=1)
 def _pnp_model() -> FloatArray:
@@ -201,25 +209,42 @@ def solve_head_pose(
     if points.ndim != 2 or points.shape[0] < 468 or not np.isfinite(points[:468, :2]).all():
         return None
     image = np.ascontiguousarray(points[_PNP_INDEX, :2]).reshape(-1, 1, 2)
-    model = _pnp_model()
-    k, dist = intrinsics.matrix, intrinsics.dist_coeffs
     if previous is not None:
+        # a few Levenberg-Marquardt steps from the last frame's pose (OpenCV's iterative
+        # solver runs up to 20 to a float epsilon: 3-5 times the cost, the same pose to
+        # micrometres); a fit that went wrong (another face, a jump) starts over
         rvec0: Any = previous.rotation_vector
         if rvec0 is None:
             rvec0, _ = cv2.Rodrigues(previous.rotation)
-        ok, rvec, tvec = cv2.solvePnP(
-            model, image, k, dist, rvec0.copy(), previous.position_m.reshape(3, 1).copy(),
-            useExtrinsicGuess=True, flags=cv2.SOLVEPNP_ITERATIVE,
+        rvec, tvec = cv2.solvePnPRefineLM(
+            _pnp_model(), image, intrinsics.matrix, intrinsics.dist_coeffs, rvec0.copy(),
+            previous.position_m.reshape(3, 1).copy(), criteria=_TRACKING_CRITERIA,
         )  # fmt: skip
-    else:
-        ok, rvec, tvec = cv2.solvePnP(model, image, k, dist, flags=cv2.SOLVEPNP_SQPNP)
-        if ok:
-            rvec, tvec = cv2.solvePnPRefineLM(model, image, k, dist, rvec, tvec)
-    if not ok or not np.isfinite(tvec).all() or float(tvec[2, 0]) <= 0:
+        fit = _estimate(rvec, tvec, image, intrinsics)
+        limit = 2.0 * previous.reprojection_px + MAX_TRACKED_ERROR_PX
+        if fit is not None and fit.reprojection_px <= limit:
+            return fit
+    model, k, dist = _pnp_model(), intrinsics.matrix, intrinsics.dist_coeffs
+    ok, rvec, tvec = cv2.solvePnP(model, image, k, dist, flags=cv2.SOLVEPNP_SQPNP)
+    if not ok:
         return None
+    rvec, tvec = cv2.solvePnPRefineLM(model, image, k, dist, rvec, tvec)
+    return _estimate(rvec, tvec, image, intrinsics)
+
+
+def _estimate(
+    rvec: Any, tvec: Any, image: FloatArray, intrinsics: Intrinsics
+) -> HeadPoseEstimate | None:
+    """The estimate of a solved pose, with its reprojection error; None behind the camera."""
+    import cv2
+
+    if not (np.isfinite(tvec).all() and np.isfinite(rvec).all()) or float(tvec[2, 0]) <= 0:
+        return None
+    model = _pnp_model()
     rotation, _ = cv2.Rodrigues(rvec)
     matrix: FloatArray = np.asarray(rotation, dtype=np.float64)
     if intrinsics.distortion:
+        k, dist = intrinsics.matrix, intrinsics.dist_coeffs
         projected, _ = cv2.projectPoints(model, rvec, tvec, k, dist)
         uv = np.asarray(projected, dtype=np.float64).reshape(-1, 2)
     else:
