@@ -1,21 +1,30 @@
 """Benchmark of the camera perception stage against MediaPipe alone, on the same frames.
 
-Run ``python -m bench.perception`` (``--quick`` for fewer frames). Frames are 640x480, made from
-scikit-image's ``astronaut`` photograph (a real face), moving a little every frame as in a
-video; rendering them is not timed. Every figure is measured in this run, against its baseline
-on the same frames:
+Run ``python -m bench.perception`` (``--quick`` for fewer frames, ``--repeat 3`` for the spread
+over runs). Frames are 640x480, made from scikit-image's ``astronaut`` photograph (a real face),
+moving a little every frame as in a video; rendering them is not timed. Every figure is
+measured in this run against its baseline on the same frames, the runs taking turns frame by
+frame so that other programs' load falls on all of them alike. Rates are per wall second and
+per CPU second (all threads of this process: the cost, free of the machine's other users);
+ratios are of median frame times (wall) and of total CPU time.
 
 1. **Faces** (faces, head pose by PnP, eye gaze, confidence, expression and tracking): the stage
-   with 1 face against MediaPipe face mesh with iris alone (``max_num_faces=1``); with room for 4
-   faces and 1 present against the stage's own 1-face rate and against MediaPipe's multi-face
-   mode (``max_num_faces=4``, which runs its detector every frame while it tracks fewer faces
-   than its maximum); with 4 faces against face mesh alone with 4.
-2. **Bodies**: 4 people with a body each, pose per person on the schedule of
-   :mod:`regard.perception.pose_schedule` (the tracker carries each skeleton in between) against
-   pose on every person every frame; the output rate and how often every skeleton was refreshed
-   (frames stamped at 30 fps).
-3. **regard's share**: the time spent outside the vendor models (crops, PnP, gaze, tracking,
-   scheduling, conversion) over the whole frame.
+   with 1 face against MediaPipe face mesh with iris alone (``max_num_faces=1``, through its
+   ``solutions`` API as HRI code calls it) and against that graph called directly, as the stage
+   calls it (without the wrapper's per-call namedtuple class: MediaPipe's graph and models
+   alone, the stricter baseline); with room for 4 faces and 1 present against the stage's own
+   1-face rate and against MediaPipe's multi-face mode (``max_num_faces=4``, which runs its
+   detector every frame while it tracks fewer faces than its maximum); with 4 faces against
+   face mesh alone with 4.
+2. **Bodies**: 4 people with a body each, from a 15 fps camera (002's rate: keeping up with it
+   is 15 fps out, and a refresh every second frame 7.5 Hz), pose per person on the schedule of
+   :mod:`regard.perception.pose_schedule` (the tracker carries each skeleton in between), with
+   the pose runs after the face pass and on two worker threads alongside it, against pose on
+   every person every frame. The refresh rate is given in camera time and, where the stage
+   falls behind the camera, in wall time and per CPU second (camera time x output rate / 15).
+3. **regard's share**: regard's own time on the caller's thread (crops, PnP, gaze, tracking,
+   scheduling, conversion: everything but MediaPipe's graph calls and the wait for the pose
+   workers) over the whole frame.
 4. **Range**: the smallest face (px between the outer eye corners, and metres from a 60-degree
    camera for an adult's 8.9 cm) found and tracked by the stage and by face mesh alone, at
    640x480 and at 1280x960 (where the stage also searches 2x2 tiles of the full resolution).
@@ -23,7 +32,8 @@ on the same frames:
 Aims (ratios, since these machines vary 2x from day to day): faces >= 0.8x face mesh alone with
 1 and 4 faces; room for 4 with 1 present >= 0.8x the 1-face rate and faster than MediaPipe's
 multi-face mode; 4 bodies >= 15 fps with every skeleton refreshed at >= 7.5 Hz; regard's own
-code less than the models it wraps.
+code less than the models it wraps. The summary gives each figure's median and range over the
+``--repeat`` runs.
 """
 
 from __future__ import annotations
@@ -185,7 +195,8 @@ def smallest_face(
 def _row(t: Timing, base: Timing | None = None, label: str = "") -> str:
     ratio = ""
     if base is not None:
-        ratio = f"  {t.fps / base.fps:4.2f}x wall, {t.cpu_fps / base.cpu_fps:4.2f}x CPU {label}"
+        wall, cpu = _ratio(t, base)
+        ratio = f"  {wall:4.2f}x wall, {cpu:4.2f}x CPU {label}"
     return (
         f"  {t.name:<40} {t.fps:5.1f} fps ({t.cpu_fps:5.1f} per CPU s)  median "
         f"{t.median_ms:5.1f} ms  p95 {t.p95_ms:5.1f} ms  faces {t.faces:.1f}{ratio}"
@@ -222,21 +233,21 @@ def faces_section(n: int) -> Ratios:
     print(_row(mesh1))
     print(_row(graph1, mesh1, "of face mesh alone (its solutions wrapper skipped)"))
     print(_row(ours1, mesh1, "of face mesh alone (aim >= 0.8)"))
-    print(f"  {'':<40} {ours1.fps / graph1.fps:4.2f}x wall, "
-          f"{ours1.cpu_fps / graph1.cpu_fps:4.2f}x CPU of the face mesh graph alone")  # fmt: skip
+    print(f"  {'':<40} {_ratio(ours1, graph1)[0]:4.2f}x wall, "
+          f"{_ratio(ours1, graph1)[1]:4.2f}x CPU of the face mesh graph alone")  # fmt: skip
     print("  room for 4 faces, 1 present")
     print(_row(mesh41, mesh1, "of face mesh alone, 1 face"))
     print(_row(ours41, ours1, "of the stage's 1-face rate (aim >= 0.8)"))
     print(
-        f"  {'':<40} {ours41.fps / mesh41.fps:4.2f}x wall, "
-        f"{ours41.cpu_fps / mesh41.cpu_fps:4.2f}x CPU of MediaPipe's multi-face mode (aim > 1)"
+        f"  {'':<40} {_ratio(ours41, mesh41)[0]:4.2f}x wall, "
+        f"{_ratio(ours41, mesh41)[1]:4.2f}x CPU of MediaPipe's multi-face mode (aim > 1)"
     )
     print("  4 faces")
     print(_row(mesh4))
     print(_row(graph4, mesh4, "of face mesh alone (its solutions wrapper skipped)"))
     print(_row(ours4, mesh4, "of face mesh alone (aim >= 0.8)"))
-    print(f"  {'':<40} {ours4.fps / graph4.fps:4.2f}x wall, "
-          f"{ours4.cpu_fps / graph4.cpu_fps:4.2f}x CPU of the face mesh graph alone")  # fmt: skip
+    print(f"  {'':<40} {_ratio(ours4, graph4)[0]:4.2f}x wall, "
+          f"{_ratio(ours4, graph4)[1]:4.2f}x CPU of the face mesh graph alone")  # fmt: skip
     print("\n3. regard's own share of the frame time (outside MediaPipe's graph calls)")
     for t, label in ((ours1, "1 face"), (ours41, "room for 4, 1 present"), (ours4, "4 faces")):
         print(f"  {t.name + ', ' + label:<40} {100 * t.own_share:5.1f} %  (aim < 50 %)")
@@ -322,7 +333,9 @@ def range_section() -> None:
 
 
 def _ratio(t: Timing, base: Timing) -> tuple[float, float]:
-    return t.fps / base.fps, t.cpu_fps / base.cpu_fps
+    """Speed of ``t`` over ``base``: by median frame time (wall; a burst of another program's
+    load on one frame moves a mean, not a median) and by total CPU time."""
+    return base.median_ms / t.median_ms, t.cpu_fps / base.cpu_fps
 
 
 def summary(runs: Sequence[Ratios]) -> None:
