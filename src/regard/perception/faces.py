@@ -8,7 +8,7 @@ between the eye corners (about 1 m from a 60-degree camera). :class:`FaceDetecto
    was lost or none is followed;
 2. keeps one **face slot** per face found: a square window around it, taken from the
    full-resolution frame and resized to ``crop_px`` (so a distant face fills the window the way
-   face mesh expects);
+   face mesh expects; a single face's window at least that wide is used as it is);
 3. tiles the windows into one mosaic and runs face mesh with iris refinement
    (``refine_landmarks=True``, 478 landmarks, ``max_num_faces`` = the number of tiles, tracking
    mode) once on it, then maps each tile's landmarks back to full-image pixels. Each window
@@ -113,7 +113,8 @@ class FaceDetectorConfig:
     crop_scale
         Side of a slot's window over the face's size (the larger box side).
     crop_px
-        Side the window is resized to before face mesh, px.
+        Side of each tile of the mosaic the windows are resized to, px; a single face's window
+        at least this wide is meshed as it is, a smaller one is upscaled to it.
     max_missed
         Frames a slot may go without landmarks before it is dropped.
     merge_iou
