@@ -308,6 +308,7 @@ class PersonTracker:
             distance_threshold=c.distance_threshold,
             hit_counter_max=c.hit_counter_max,
             initialization_delay=c.initialization_delay,
+            past_detections_length=0,  # unused here: keeping them costs time and memory
         )
         # norfair 2.3.0 takes only a name or a scalar callable (slow, and it logs a warning
         # each time); its own VectorizedDistance class runs our scale-free distance in one go.
