@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -105,6 +106,17 @@ def canonical_face_model() -> FloatArray:
     return _model_cm() * MODEL_UNIT_M
 
 
+_PNP_INDEX = np.array(PNP_LANDMARKS, dtype=np.intp)
+
+MAX_TRACKED_ERROR_PX = 2.0
+"""A fit from the last frame's pose is kept while its RMS reprojection error stays under twice
+the last one plus this, px; otherwise the pose is solved afresh (SQPnP, then refined)."""
+
+_TRACKING_CRITERIA = (3, 5, 1e-6)
+"""OpenCV term criteria (COUNT | EPS, at most 5 steps, a step under 1e-6) of a fit from the
+last frame's pose."""
+
+
 @lru_cache(maxsize=1)
 def _pnp_model() -> FloatArray:
     """The rigid landmarks PnP fits, metres, contiguous (computed once)."""
@@ -148,12 +160,16 @@ class HeadPoseEstimate:
         camera frame, m.
     reprojection_px
         RMS distance between the fitted model's projection and the landmarks, px.
+    rotation_vector
+        ``rotation`` as OpenCV's Rodrigues vector (3, 1), when known (the next frame's fit
+        starts from it).
     """
 
     pose: HeadPose
     rotation: FloatArray
     position_m: FloatArray
     reprojection_px: float
+    rotation_vector: FloatArray | None = None
 
     @property
     def distance_m(self) -> float:
@@ -192,29 +208,50 @@ def solve_head_pose(
     points = np.asarray(landmarks_px, dtype=np.float64)
     if points.ndim != 2 or points.shape[0] < 468 or not np.isfinite(points[:468, :2]).all():
         return None
-    image = np.ascontiguousarray(points[list(PNP_LANDMARKS), :2]).reshape(-1, 1, 2)
-    model = _pnp_model()
-    k, dist = intrinsics.matrix, intrinsics.dist_coeffs
+    image = np.ascontiguousarray(points[_PNP_INDEX, :2]).reshape(-1, 1, 2)
     if previous is not None:
-        rvec0, _ = cv2.Rodrigues(previous.rotation)
-        ok, rvec, tvec = cv2.solvePnP(
-            model, image, k, dist, rvec0.copy(), previous.position_m.reshape(3, 1).copy(),
-            useExtrinsicGuess=True, flags=cv2.SOLVEPNP_ITERATIVE,
+        # a few Levenberg-Marquardt steps from the last frame's pose (OpenCV's iterative
+        # solver runs up to 20 to a float epsilon: 3-5 times the cost, the same pose to
+        # micrometres); a fit that went wrong (another face, a jump) starts over
+        rvec0: Any = previous.rotation_vector
+        if rvec0 is None:
+            rvec0, _ = cv2.Rodrigues(previous.rotation)
+        rvec, tvec = cv2.solvePnPRefineLM(
+            _pnp_model(), image, intrinsics.matrix, intrinsics.dist_coeffs, rvec0.copy(),
+            previous.position_m.reshape(3, 1).copy(), criteria=_TRACKING_CRITERIA,
         )  # fmt: skip
-    else:
-        ok, rvec, tvec = cv2.solvePnP(model, image, k, dist, flags=cv2.SOLVEPNP_SQPNP)
-        if ok:
-            rvec, tvec = cv2.solvePnPRefineLM(model, image, k, dist, rvec, tvec)
-    if not ok or not np.isfinite(tvec).all() or float(tvec[2, 0]) <= 0:
+        fit = _estimate(rvec, tvec, image, intrinsics)
+        limit = 2.0 * previous.reprojection_px + MAX_TRACKED_ERROR_PX
+        if fit is not None and fit.reprojection_px <= limit:
+            return fit
+    model, k, dist = _pnp_model(), intrinsics.matrix, intrinsics.dist_coeffs
+    ok, rvec, tvec = cv2.solvePnP(model, image, k, dist, flags=cv2.SOLVEPNP_SQPNP)
+    if not ok:
         return None
+    rvec, tvec = cv2.solvePnPRefineLM(model, image, k, dist, rvec, tvec)
+    return _estimate(rvec, tvec, image, intrinsics)
+
+
+def _estimate(
+    rvec: Any, tvec: Any, image: FloatArray, intrinsics: Intrinsics
+) -> HeadPoseEstimate | None:
+    """The estimate of a solved pose, with its reprojection error; None behind the camera."""
+    import cv2
+
+    if not (np.isfinite(tvec).all() and np.isfinite(rvec).all()) or float(tvec[2, 0]) <= 0:
+        return None
+    model = _pnp_model()
     rotation, _ = cv2.Rodrigues(rvec)
     matrix: FloatArray = np.asarray(rotation, dtype=np.float64)
     if intrinsics.distortion:
+        k, dist = intrinsics.matrix, intrinsics.dist_coeffs
         projected, _ = cv2.projectPoints(model, rvec, tvec, k, dist)
         uv = np.asarray(projected, dtype=np.float64).reshape(-1, 2)
     else:
         uv = intrinsics.project(model @ matrix.T + tvec.reshape(1, 3))
-    error = float(np.sqrt(np.mean(np.sum((uv - image.reshape(-1, 2)) ** 2, axis=1))))
+    residual = uv - image.reshape(-1, 2)
+    error = math.sqrt(float(np.einsum("ij,ij->", residual, residual)) / len(residual))
     return HeadPoseEstimate(
-        head_angles(matrix), matrix, np.asarray(tvec, dtype=np.float64).reshape(3), error
-    )
+        head_angles(matrix), matrix, np.asarray(tvec, dtype=np.float64).reshape(3), error,
+        np.asarray(rvec, dtype=np.float64).reshape(3, 1),
+    )  # fmt: skip
