@@ -16,6 +16,10 @@ in-process bus, from before ``publish`` to the subscriber's tap. Printed: median
 each, the added latency (Zenoh minus bus), how much of it Zenoh alone takes (after the encoding
 to before the decoding), the ratio to the bus, and the messages lost (sent minus received; the
 aim is none).
+
+The hop encodes and decodes as a session does, with the hot-path CDR of
+:mod:`regard.transport.fastcdr`; ``--codec rosbags`` measures rosbags' general path instead
+(message objects and its typestore, the same bytes), ``--codec both`` one after the other.
 """
 
 from __future__ import annotations
@@ -80,13 +84,14 @@ def _stats(latencies_us: list[float]) -> tuple[float, float]:
     return float(np.median(array)), float(np.percentile(array, 99))
 
 
-def subscriber(endpoint: str, expected: int, out: str) -> None:
+def subscriber(endpoint: str, expected: int, out: str, codec: str = "fast") -> None:
     """The subscriber process: decode every message, note when; write them when all came (or
     after 60 s without news)."""
     import threading
 
     from regard.transport.base import Sample
     from regard.transport.codecs import frame_from_msg, motor_from_msg
+    from regard.transport.fastcdr import decode_frame, decode_motor
     from regard.transport.zenoh_transport import ZenohConfig, ZenohTransport
 
     transport = ZenohTransport(ZenohConfig(connect=(endpoint,), node_name="bench_sub"))
@@ -97,11 +102,17 @@ def subscriber(endpoint: str, expected: int, out: str) -> None:
 
     def on(sample: Sample) -> None:
         arrived = time.monotonic_ns()
-        message = types.deserialize(sample.data, sample.type_name)
-        if sample.type_name == FRAME_TYPE:
-            frame_from_msg(message)
-        else:
-            motor_from_msg(message)
+        if codec == "fast":  # regard's hot path (regard.transport.fastcdr)
+            if sample.type_name == FRAME_TYPE:
+                decode_frame(sample.data)
+            else:
+                decode_motor(sample.data)
+        else:  # the general path: rosbags' message objects
+            message = types.deserialize(sample.data, sample.type_name)
+            if sample.type_name == FRAME_TYPE:
+                frame_from_msg(message)
+            else:
+                motor_from_msg(message)
         now = time.monotonic_ns()
         with lock:
             got.append((sample.topic, sample.sequence, arrived, now))
@@ -122,11 +133,15 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def zenoh_hop(seconds: float, out_dir: Path) -> dict[str, list[float]]:
-    """Latencies (µs) per stream through a Zenoh hop to another process; also lost counts."""
+def zenoh_hop(seconds: float, out_dir: Path, codec: str = "fast") -> dict[str, list[float]]:
+    """Latencies (µs) per stream through a Zenoh hop to another process; also lost counts.
+
+    ``codec`` is ``fast`` (:mod:`regard.transport.fastcdr`, regard's hot path) or ``rosbags``
+    (message objects and rosbags' typestore, the general path)."""
     from regard.animation.model import load_robot_model
     from regard.transport.base import COMPLETE
     from regard.transport.codecs import frame_to_msg, motor_to_msg
+    from regard.transport.fastcdr import encode_frame, encode_motor
     from regard.transport.zenoh_transport import ZenohConfig, ZenohTransport
 
     port = _free_port()
@@ -138,7 +153,7 @@ def zenoh_hop(seconds: float, out_dir: Path) -> dict[str, list[float]]:
     result = out_dir / "received.json"
     child = subprocess.Popen(
         [sys.executable, "-m", "bench.transport", "--subscriber", f"tcp/127.0.0.1:{port}",
-         str(len(schedule)), str(result)],
+         str(len(schedule)), str(result), codec],
     )  # fmt: skip
     try:
         listeners = [
@@ -165,15 +180,21 @@ def zenoh_hop(seconds: float, out_dir: Path) -> dict[str, list[float]]:
             if kind == "frame":
                 frame = _frame(rng, t)
                 before = time.monotonic_ns()
-                message = frame_to_msg(types, frame.t, frame.observations, time.time_ns())
-                data = types.serialize(message, FRAME_TYPE)
+                if codec == "fast":
+                    data = encode_frame(frame.t, frame.observations, time.time_ns())
+                else:
+                    message = frame_to_msg(types, frame.t, frame.observations, time.time_ns())
+                    data = types.serialize(message, FRAME_TYPE)
                 encoded = time.monotonic_ns()
                 frames.put(data)
                 topic = "/regard/observations"
             else:
                 motor = _motor(names, rng, t)
                 before = time.monotonic_ns()
-                data = types.serialize(motor_to_msg(types, motor, time.time_ns()), MOTOR_TYPE)
+                if codec == "fast":
+                    data = encode_motor(motor, time.time_ns())
+                else:
+                    data = types.serialize(motor_to_msg(types, motor, time.time_ns()), MOTOR_TYPE)
                 encoded = time.monotonic_ns()
                 motors.put(data)
                 topic = "/regard/motor"
@@ -225,42 +246,64 @@ def in_process(seconds: float) -> dict[str, list[float]]:
     return latencies
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--seconds", type=float, default=10.0, help="wall seconds per run")
-    parser.add_argument(
-        "--subscriber", nargs=3, metavar=("ENDPOINT", "N", "OUT"), help=argparse.SUPPRESS
-    )
-    args = parser.parse_args()
-    logging.basicConfig(level=logging.ERROR)
-    if args.subscriber:
-        endpoint, n, out = args.subscriber
-        subscriber(endpoint, int(n), out)
-        return
-    base = in_process(args.seconds)
-    with tempfile.TemporaryDirectory() as out:
-        hop = zenoh_hop(args.seconds, Path(out))
+def _report(label: str, base: dict[str, list[float]], hop: dict[str, list[float]]) -> None:
     lost_frames, lost_motor = (int(v) for v in hop["lost"])
-    print(
-        f"transport latency, {args.seconds:g} s: {PEOPLE} people at {FPS:g} fps and motor frames "
-        f"at {MOTOR_HZ:g} Hz together (µs: median / p99)"
-    )
-    for topic, label, lost in (
+    print(f"  Zenoh hop with the {label}")
+    for topic, name, lost in (
         ("/regard/observations", f"observations ({PEOPLE} people, {FPS:g} fps)", lost_frames),
         ("/regard/motor", f"motor frames ({MOTOR_HZ:g} Hz)", lost_motor),
     ):
         b50, b99 = _stats(base[topic])
         z50, z99 = _stats(hop[topic])
         sent = len(base[topic])
-        print(f"  {label}")
-        print(f"    in-process bus (baseline)  {b50:8.1f} / {b99:8.1f}")
+        print(f"    {name}")
+        print(f"      in-process bus (baseline)  {b50:8.1f} / {b99:8.1f}")
         print(
-            f"    Zenoh hop, other process   {z50:8.1f} / {z99:8.1f}  ({z50 / max(b50, 1e-9):.0f}x)"
+            f"      Zenoh hop, other process   {z50:8.1f} / {z99:8.1f}  "
+            f"({z50 / max(b50, 1e-9):.0f}x)"
         )
         w50, w99 = _stats(hop[f"{topic} wire"])
-        print(f"    added by the hop           {z50 - b50:8.1f} / {z99 - b99:8.1f}")
-        print(f"      of which Zenoh alone     {w50:8.1f} / {w99:8.1f}  (the rest: CDR both ways)")
-        print(f"    messages lost              {lost} of {sent}")
+        print(f"      added by the hop           {z50 - b50:8.1f} / {z99 - b99:8.1f}")
+        print(f"        of which Zenoh alone     {w50:8.1f} / {w99:8.1f}  (rest: CDR both ways)")
+        print(f"      messages lost              {lost} of {sent}")
+
+
+CODECS = {
+    "fast": "hot-path CDR (regard.transport.fastcdr)",
+    "rosbags": "general path (rosbags message objects and typestore)",
+}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seconds", type=float, default=10.0, help="wall seconds per run")
+    parser.add_argument(
+        "--codec",
+        choices=("fast", "rosbags", "both"),
+        default="fast",
+        help="CDR on the hop: regard's hot path (default), rosbags' general path, or both in turn",
+    )
+    parser.add_argument(
+        "--subscriber", nargs=4, metavar=("ENDPOINT", "N", "OUT", "CODEC"), help=argparse.SUPPRESS
+    )
+    args = parser.parse_args()
+    logging.basicConfig(level=logging.ERROR)
+    if args.subscriber:
+        endpoint, n, out, codec = args.subscriber
+        subscriber(endpoint, int(n), out, codec)
+        return
+    base = in_process(args.seconds)
+    codecs = ("fast", "rosbags") if args.codec == "both" else (args.codec,)
+    hops = {}
+    for codec in codecs:
+        with tempfile.TemporaryDirectory() as out:
+            hops[codec] = zenoh_hop(args.seconds, Path(out), codec)
+    print(
+        f"transport latency, {args.seconds:g} s: {PEOPLE} people at {FPS:g} fps and motor frames "
+        f"at {MOTOR_HZ:g} Hz together (µs: median / p99)"
+    )
+    for codec in codecs:
+        _report(CODECS[codec], base, hops[codec])
 
 
 if __name__ == "__main__":

@@ -38,6 +38,7 @@ from regard.transport.codecs import (
     levels_to_msg,
     motor_to_msg,
 )
+from regard.transport.fastcdr import decode_frame, encode_motor, is_little_endian
 from regard.transport.hri import (
     CameraModel,
     EngagementLevels,
@@ -53,7 +54,7 @@ from regard.transport.publish import (
     TopicPublishers,
 )
 from regard.transport.ros_types import RosTypes, ros_types
-from regard.types import BehaviorLevels, MotorFrame
+from regard.types import BehaviorLevels, MotorFrame, PersonObservation
 
 __all__ = ["CONVERTED", "PUBLISHED", "Bridge", "GoalService", "RemoteSource", "bus_messages"]
 
@@ -75,6 +76,7 @@ CONVERTED = frozenset({"/engagement", "/dgei", "/levels", "/motor", "/selection"
 """The bus topics :func:`bus_messages` converts."""
 
 ENGAGEMENT_TYPE = "hri_msgs/msg/EngagementLevel"
+MOTOR_TYPE = "regard_msgs/msg/MotorFrame"
 STRING = "std_msgs/msg/String"
 
 
@@ -226,6 +228,11 @@ class Bridge:
         if envelope.topic == "/gaze":
             self._observations.publish_gaze(payload)
             return
+        if envelope.topic == "/motor" and isinstance(payload, MotorFrame):  # 100 Hz: hot path
+            self._others.put_encoded(
+                "/regard/motor", MOTOR_TYPE, encode_motor(payload, stamp), stamp, COMPLETE
+            )
+            return
         for topic, type_name, message in bus_messages(self.types, envelope.topic, payload, stamp):
             # regard's own streams complete (a remote recorder holds every message); REP-155's
             # with ROS's default profile
@@ -325,11 +332,11 @@ class RemoteSource:
         for sample in samples:
             payload: object
             try:
-                message = self.types.deserialize(sample.data, sample.type_name)
                 if sample.type_name == FRAME_TYPE:
-                    frame_t, observations = frame_from_msg(message)
+                    frame_t, observations = self._frame(sample.data)
                     topic, payload = "/observations", ObservationFrame(frame_t, observations)
                 else:
+                    message = self.types.deserialize(sample.data, sample.type_name)
                     topic, payload = "/gaze", gaze_from_msg(message)
             except Exception as exc:  # a bad sample is dropped and counted, never a crash
                 self.undecodable += 1
@@ -339,6 +346,12 @@ class RemoteSource:
             delivered = True
         if delivered and self._on_data is not None:
             self._on_data(t)
+
+    def _frame(self, data: bytes) -> tuple[float, tuple[PersonObservation, ...]]:
+        """A frame's people: the hot path for little-endian CDR, rosbags for anything else."""
+        if is_little_endian(data):
+            return decode_frame(data)
+        return frame_from_msg(self.types.deserialize(data, FRAME_TYPE))
 
     def close(self) -> None:
         """Unsubscribe."""

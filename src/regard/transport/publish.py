@@ -24,6 +24,7 @@ from typing import Protocol
 
 from regard.transport.base import COMPLETE, DEFAULT_QOS, LATCHED, Publisher, QoS, Transport
 from regard.transport.codecs import frame_to_msg, gaze_to_msg
+from regard.transport.fastcdr import encode_frame
 from regard.transport.hri import CameraModel, frame_messages, hri_topic, ros_id
 from regard.transport.ros_types import RosTypes, ros_types
 from regard.types import GazeSample, PersonObservation
@@ -79,11 +80,17 @@ class TopicPublishers:
         self, topic: str, type_name: str, message: object, stamp_ns: int, qos: QoS = DEFAULT_QOS
     ) -> None:
         """Encode ``message`` and put it on ``topic``."""
+        self.put_encoded(topic, type_name, self.types.serialize(message, type_name), stamp_ns, qos)
+
+    def put_encoded(
+        self, topic: str, type_name: str, data: bytes, stamp_ns: int, qos: QoS = DEFAULT_QOS
+    ) -> None:
+        """Put ``data``, already CDR (:mod:`regard.transport.fastcdr`'s hot path), on ``topic``."""
         publisher = self._publishers.get(topic)
         if publisher is None:
             publisher = self.transport.publisher(topic, type_name, qos)
             self._publishers[topic] = publisher
-        publisher.put(self.types.serialize(message, type_name), timestamp_ns=stamp_ns)
+        publisher.put(data, timestamp_ns=stamp_ns)
         self.sent += 1
 
     def retire(self, keep: Callable[[str], bool]) -> None:
@@ -149,8 +156,12 @@ class ObservationPublisher:
         """Publish the frame at ``t`` (s); ``rois`` are face regions measured in the image."""
         stamp = self.stamp(t)
         types = self.types
-        message = frame_to_msg(types, t, observations, stamp)
-        self.topics.put(OBSERVATIONS_TOPIC, FRAME_TYPE, message, stamp, COMPLETE)
+        if isinstance(self.topics, TopicPublishers):  # the hot path: straight to CDR
+            data = encode_frame(t, observations, stamp)
+            self.topics.put_encoded(OBSERVATIONS_TOPIC, FRAME_TYPE, data, stamp, COMPLETE)
+        else:
+            message = frame_to_msg(types, t, observations, stamp)
+            self.topics.put(OBSERVATIONS_TOPIC, FRAME_TYPE, message, stamp, COMPLETE)
         self.frames += 1
         if not self.hri:
             return

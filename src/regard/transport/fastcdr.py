@@ -1,0 +1,376 @@
+"""CDR for the hot messages, straight from regard's types to bytes and back.
+
+Camera frames of people (``regard_msgs/msg/ObservationFrame``, 30 fps with 10 people and more)
+and motor frames (``regard_msgs/msg/MotorFrame``, 100 Hz) cross a process on every tick. The
+general path builds rosbags message objects (:mod:`regard.transport.codecs`) and lets rosbags'
+typestore serialise them; that costs most of the latency a Zenoh hop adds (about 0.75 ms for a
+frame of 10 people). This module writes and reads the same bytes directly with precompiled
+:mod:`struct` layouts and NumPy for the skeletons, without intermediate message objects.
+
+The output is byte-identical to ``RosTypes.serialize(frame_to_msg(...))`` (little-endian CDR,
+XCDR1 as ROS 2 writes it: the 4-byte encapsulation header ``00 01 00 00``, then each primitive
+aligned to its size relative to the end of that header, strings as a ``uint32`` length
+including the terminating NUL, sequences as a ``uint32`` count with their elements aligned
+only when there are any, as rosbags does), and decoding gives the values
+``frame_from_msg(RosTypes.deserialize(...))`` gives; a property test checks both against
+rosbags on random messages. rosbags stays the reference and the general path (every other
+type, and big-endian data, which :func:`decode_frame` and :func:`decode_motor` hand to it).
+
+Not a general CDR library: each function knows one ``.msg`` layout of ``regard/data``; change
+the definition and the tests against rosbags fail until this module follows.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+from collections.abc import Sequence
+
+import numpy as np
+
+from regard.transport.base import TransportError
+from regard.types import (
+    JOINTS,
+    Emotion,
+    GazeAngles,
+    GroundTruth,
+    HeadPose,
+    MotorFrame,
+    PersonObservation,
+    Skeleton,
+)
+
+__all__ = [
+    "FRAME_ID_BASE",
+    "FRAME_ID_CAMERA",
+    "decode_frame",
+    "decode_motor",
+    "encode_frame",
+    "encode_motor",
+    "is_little_endian",
+]
+
+FRAME_ID_CAMERA = "camera"
+"""The header ``frame_id`` of observation frames (as :func:`regard.transport.codecs.
+frame_to_msg` writes it)."""
+
+FRAME_ID_BASE = "base_link"
+"""The header ``frame_id`` of motor frames."""
+
+_LE_HEADER = b"\x00\x01\x00\x00"
+_STAMP = struct.Struct("<iI")
+_U32 = struct.Struct("<I")
+_F64 = struct.Struct("<d")
+_F64x2 = struct.Struct("<2d")
+_F64x3 = struct.Struct("<3d")
+_BOOL = struct.Struct("<?")
+_BOOLx3 = struct.Struct("<3?")
+_ZEROS = b"\x00" * 8
+_N_SKELETON = len(JOINTS) * 3
+_NAN = math.nan
+
+
+def is_little_endian(data: bytes | bytearray | memoryview) -> bool:
+    """Whether ``data`` starts with the little-endian CDR encapsulation header."""
+    return bytes(data[:4]) == _LE_HEADER
+
+
+# ------------------------------------------------------------------------------ encoding
+#
+# ``buf`` holds the encapsulation header, so the CDR position is ``len(buf) - 4`` and the
+# padding before an ``a``-aligned field is ``(4 - len(buf)) & (a - 1)``.
+
+
+def _string(buf: bytearray, text: str) -> None:
+    buf += _ZEROS[: (4 - len(buf)) & 3]
+    raw = text.encode()
+    buf += _U32.pack(len(raw) + 1)
+    buf += raw
+    buf += b"\x00"
+
+
+def _header(buf: bytearray, stamp_ns: int, frame_id: str) -> None:
+    try:
+        buf += _STAMP.pack(int(stamp_ns // 1_000_000_000), int(stamp_ns % 1_000_000_000))
+    except struct.error as exc:
+        raise TransportError(f"header stamp {stamp_ns} ns does not fit ROS time: {exc}") from None
+    _string(buf, frame_id)
+
+
+def _observation(buf: bytearray, o: PersonObservation) -> None:
+    buf += _ZEROS[: (4 - len(buf)) & 7]
+    buf += _F64.pack(float(o.t))
+    _string(buf, o.person_id)
+    skeleton = o.skeleton
+    buf += _BOOL.pack(skeleton is not None)
+    buf += _ZEROS[: (4 - len(buf)) & 3]
+    if skeleton is None:
+        buf += _U32.pack(0)
+    else:
+        values = np.ascontiguousarray(skeleton.positions, dtype="<f8").reshape(-1)
+        buf += _U32.pack(values.size)
+        if values.size:
+            buf += _ZEROS[: (4 - len(buf)) & 7]
+            buf += values.tobytes()
+    head = o.head_pose
+    buf += _BOOL.pack(head is not None)
+    buf += _ZEROS[: (4 - len(buf)) & 7]
+    if head is None:
+        buf += _F64x3.pack(_NAN, _NAN, _NAN)
+    else:
+        buf += _F64x3.pack(float(head.yaw), float(head.pitch), float(head.roll))
+    gaze = o.gaze
+    buf += _BOOL.pack(gaze is not None)
+    buf += _ZEROS[: (4 - len(buf)) & 7]
+    if gaze is None:
+        buf += _F64x2.pack(_NAN, _NAN)
+    else:
+        buf += _F64x2.pack(float(gaze.yaw), float(gaze.pitch))
+    actions = sorted(o.actions)
+    buf += _ZEROS[: (4 - len(buf)) & 3]
+    buf += _U32.pack(len(actions))
+    for action in actions:
+        _string(buf, action)
+    _string(buf, "" if o.emotion is None else o.emotion.value)
+    buf += _BOOL.pack(o.utterance is not None)
+    _string(buf, o.utterance or "")
+    truth = o.truth
+    buf += _BOOLx3.pack(
+        truth is not None,
+        bool(truth and truth.engaged),
+        truth is not None and truth.intention is not None,
+    )
+    _string(buf, (truth.intention or "") if truth is not None else "")
+
+
+def encode_frame(
+    t: float,
+    observations: Sequence[PersonObservation],
+    stamp_ns: int,
+    frame_id: str = FRAME_ID_CAMERA,
+) -> bytes:
+    """The CDR bytes of the ``regard_msgs/msg/ObservationFrame`` of everyone seen at ``t``.
+
+    Parameters
+    ----------
+    t
+        The frame's time, s (publisher's session clock).
+    observations
+        Everyone in the frame.
+    stamp_ns
+        Header stamp, ns since the Unix epoch.
+    frame_id
+        Header frame.
+
+    Raises
+    ------
+    TransportError
+        If the stamp does not fit ROS time.
+    """
+    buf = bytearray(_LE_HEADER)
+    _header(buf, stamp_ns, frame_id)
+    buf += _ZEROS[: (4 - len(buf)) & 7]
+    buf += _F64.pack(float(t))
+    buf += _U32.pack(len(observations))
+    for o in observations:
+        _observation(buf, o)
+    return bytes(buf)
+
+
+def encode_motor(frame: MotorFrame, stamp_ns: int, frame_id: str = FRAME_ID_BASE) -> bytes:
+    """The CDR bytes of the ``regard_msgs/msg/MotorFrame`` of ``frame`` (DOFs in its order)."""
+    buf = bytearray(_LE_HEADER)
+    _header(buf, stamp_ns, frame_id)
+    buf += _ZEROS[: (4 - len(buf)) & 7]
+    buf += _F64.pack(float(frame.t))
+    names = list(frame.positions)
+    buf += _U32.pack(len(names))
+    for name in names:
+        _string(buf, name)
+    buf += _ZEROS[: (4 - len(buf)) & 3]
+    buf += _U32.pack(len(names))
+    if names:
+        buf += _ZEROS[: (4 - len(buf)) & 7]
+        buf += struct.pack(f"<{len(names)}d", *(float(frame.positions[n]) for n in names))
+    return bytes(buf)
+
+
+# ------------------------------------------------------------------------------ decoding
+
+
+_U32_AT = _U32.unpack_from
+_F64_AT = _F64.unpack_from
+_F64x2_AT = _F64x2.unpack_from
+_F64x3_AT = _F64x3.unpack_from
+_BOOLx3_AT = _BOOLx3.unpack_from
+
+
+def _truncated(pos: int) -> TransportError:
+    return TransportError(f"truncated CDR at byte {pos - 4} (after the header)")
+
+
+def _read_string(data: bytes, pos: int, end: int) -> tuple[str, int]:
+    """The string at ``pos`` (aligned here) and the position after it."""
+    pos += (4 - pos) & 3
+    if pos + 4 > end:
+        raise _truncated(pos)
+    (n,) = _U32_AT(data, pos)
+    pos += 4
+    if n == 0 or pos + n > end:
+        raise TransportError(f"CDR string of length {n} at byte {pos - 8} is not valid")
+    try:
+        return data[pos : pos + n - 1].decode(), pos + n
+    except UnicodeDecodeError as exc:
+        raise TransportError(f"CDR string is not UTF-8: {exc}") from None
+
+
+def _read_count(data: bytes, pos: int, end: int, item_bytes: int) -> tuple[int, int]:
+    pos += (4 - pos) & 3
+    if pos + 4 > end:
+        raise _truncated(pos)
+    (n,) = _U32_AT(data, pos)
+    pos += 4
+    if n * item_bytes > end - pos:
+        raise TransportError(f"CDR sequence of {n} items at byte {pos - 8} overruns the message")
+    return n, pos
+
+
+def _read_header(data: bytes, end: int) -> int:
+    if end < 12:
+        raise _truncated(end)
+    _, pos = _read_string(data, 12, end)
+    return pos
+
+
+def _read_observation(data: bytes, pos: int, end: int) -> tuple[PersonObservation, int]:
+    # every fixed-size run is bounds-checked once; strings and sequences check themselves
+    pos += (4 - pos) & 7
+    if pos + 8 > end:
+        raise _truncated(pos)
+    (t,) = _F64_AT(data, pos)
+    person_id, pos = _read_string(data, pos + 8, end)
+    if pos + 1 > end:
+        raise _truncated(pos)
+    has_skeleton = data[pos] != 0
+    n, pos = _read_count(data, pos + 1, end, 8)
+    skeleton = None
+    if n:
+        pos += (4 - pos) & 7
+        if pos + 8 * n > end:
+            raise _truncated(pos)
+        if has_skeleton:
+            if n != _N_SKELETON:
+                raise TransportError(f"a skeleton has {n} values, expected {_N_SKELETON}")
+            values = np.frombuffer(data, dtype="<f8", count=n, offset=pos)
+            skeleton = Skeleton(values.reshape(len(JOINTS), 3))
+        pos += 8 * n
+    elif has_skeleton:
+        raise TransportError(f"a skeleton has 0 values, expected {_N_SKELETON}")
+    if pos + 1 > end:
+        raise _truncated(pos)
+    has_head = data[pos] != 0
+    pos += 1
+    pos += (4 - pos) & 7
+    if pos + 24 > end:
+        raise _truncated(pos)
+    head = _F64x3_AT(data, pos)
+    pos += 24
+    has_gaze = data[pos] != 0 if pos < end else False
+    pos += 1
+    pos += (4 - pos) & 7
+    if pos + 16 > end:
+        raise _truncated(pos)
+    gaze = _F64x2_AT(data, pos)
+    n, pos = _read_count(data, pos + 16, end, 5)
+    actions = []
+    for _ in range(n):
+        action, pos = _read_string(data, pos, end)
+        actions.append(action)
+    emotion, pos = _read_string(data, pos, end)
+    if pos + 1 > end:
+        raise _truncated(pos)
+    has_utterance = data[pos] != 0
+    utterance, pos = _read_string(data, pos + 1, end)
+    if pos + 3 > end:
+        raise _truncated(pos)
+    has_truth, engaged, has_intention = _BOOLx3_AT(data, pos)
+    intention, pos = _read_string(data, pos + 3, end)
+    try:
+        feeling = Emotion(emotion) if emotion else None
+    except ValueError:
+        raise TransportError(f"unknown emotion {emotion!r} of {person_id!r}") from None
+    observation = PersonObservation(
+        t=t,
+        person_id=person_id,
+        skeleton=skeleton,
+        head_pose=HeadPose(*head) if has_head else None,
+        gaze=GazeAngles(*gaze) if has_gaze else None,
+        actions=frozenset(actions),
+        emotion=feeling,
+        utterance=utterance if has_utterance else None,
+        truth=GroundTruth(bool(engaged), intention if has_intention else None)
+        if has_truth
+        else None,
+    )
+    return observation, pos
+
+
+def decode_frame(data: bytes) -> tuple[float, tuple[PersonObservation, ...]]:
+    """The time (s) and observations of an ``ObservationFrame`` in little-endian CDR.
+
+    Raises
+    ------
+    TransportError
+        If ``data`` is not one (big-endian data included: decode that with rosbags).
+    """
+    if not is_little_endian(data):
+        raise TransportError("not little-endian CDR (header 00 01 00 00)")
+    data = bytes(data)
+    end = len(data)
+    try:
+        pos = _read_header(data, end)
+        pos += (4 - pos) & 7
+        if pos + 8 > end:
+            raise _truncated(pos)
+        (t,) = _F64_AT(data, pos)
+        n, pos = _read_count(data, pos + 8, end, 8)
+        people = []
+        for _ in range(n):
+            person, pos = _read_observation(data, pos, end)
+            people.append(person)
+    except (ValueError, TypeError) as exc:  # a value regard's types refuse
+        raise TransportError(f"bad ObservationFrame: {exc}") from exc
+    return float(t), tuple(people)
+
+
+def decode_motor(data: bytes) -> MotorFrame:
+    """The :class:`~regard.types.MotorFrame` of a ``MotorFrame`` in little-endian CDR.
+
+    Raises
+    ------
+    TransportError
+        If ``data`` is not one, or its names and positions differ in number.
+    """
+    if not is_little_endian(data):
+        raise TransportError("not little-endian CDR (header 00 01 00 00)")
+    data = bytes(data)
+    end = len(data)
+    pos = _read_header(data, end)
+    pos += (4 - pos) & 7
+    if pos + 8 > end:
+        raise _truncated(pos)
+    (t,) = _F64_AT(data, pos)
+    n, pos = _read_count(data, pos + 8, end, 5)
+    names = []
+    for _ in range(n):
+        name, pos = _read_string(data, pos, end)
+        names.append(name)
+    count, pos = _read_count(data, pos, end, 8)
+    if count != n:
+        raise TransportError(f"a MotorFrame has {n} names and {count} positions")
+    if n:
+        pos += (4 - pos) & 7
+    if pos + 8 * n > end:
+        raise _truncated(pos)
+    values = struct.unpack_from(f"<{n}d", data, pos)
+    return MotorFrame(float(t), dict(zip(names, values, strict=True)))
