@@ -214,6 +214,17 @@ def _with_zenoh(
     return cfg.replace(zenoh=dataclasses.replace(cfg.zenoh, **changes))
 
 
+def _console_relay(session: Any) -> Any:
+    """With ``--publish zenoh``, what a console on another machine needs (``regard ui
+    --zenoh-connect``), sent beside the session's streams."""
+    if session.config.publish != "zenoh" or session.transport is None:
+        return None
+    from regard.console.relay import ConsoleRelay
+
+    node = session.config.zenoh.node_name
+    return ConsoleRelay(session, session.transport, node=node).start()
+
+
 def register(app: typer.Typer) -> None:
     """Add this module's commands to ``app``."""
 
@@ -301,7 +312,8 @@ def register(app: typer.Typer) -> None:
             str | None,
             typer.Option(
                 help="none (default) or zenoh: also send the session's streams on Zenoh "
-                "(REP-155 /humans/... topics and /regard/...)."
+                "(REP-155 /humans/... topics and /regard/...), and serve a console on another "
+                "machine (regard ui --zenoh-connect)."
             ),
         ] = None,
         zenoh_listen: Annotated[
@@ -412,6 +424,7 @@ def register(app: typer.Typer) -> None:
                 check_output_dir(Path(cfg.out_dir), "recording folder")
             session = Session(cfg, camera=camera)
             server = None
+            relay = _console_relay(session)
             if ui:
                 from regard.console.launch import serve_session
 
@@ -426,6 +439,8 @@ def register(app: typer.Typer) -> None:
             finally:
                 if server is not None:
                     server.stop()
+                if relay is not None:
+                    relay.close()
         except RegardError as exc:
             fail(exc)
         _print_summary(console, summary)

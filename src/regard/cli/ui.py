@@ -1,4 +1,4 @@
-"""``regard ui``: the operator console on a recorded session."""
+"""``regard ui``: the operator console on a recorded session, or on a live one over Zenoh."""
 
 from __future__ import annotations
 
@@ -17,7 +17,12 @@ def register(app: typer.Typer) -> None:
 
     @app.command("ui")
     def ui(
-        session: Annotated[Path, typer.Argument(help="A recording (.mcap) written by regard.")],
+        session: Annotated[
+            Path | None,
+            typer.Argument(
+                help="A recording (.mcap) written by regard; leave it out with --zenoh-connect."
+            ),
+        ] = None,
         speed: Annotated[
             float, typer.Option(help="Playback speed, session seconds per wall second.")
         ] = 1.0,
@@ -28,9 +33,44 @@ def register(app: typer.Typer) -> None:
         token: Annotated[
             str | None, typer.Option(help="Token (made up and printed when --host needs one).")
         ] = None,
+        zenoh_connect: Annotated[
+            list[str] | None,
+            typer.Option(
+                help="Watch and steer a live session on another machine instead: the Zenoh "
+                "endpoint of the session (regard run --publish zenoh) or a router (repeat)."
+            ),
+        ] = None,
+        zenoh_listen: Annotated[
+            list[str] | None,
+            typer.Option(help="Zenoh endpoint this console listens on (default: loopback)."),
+        ] = None,
+        zenoh_config: Annotated[
+            Path | None,
+            typer.Option(help="A Zenoh JSON5 configuration file (router, TLS, access control)."),
+        ] = None,
+        node: Annotated[
+            str, typer.Option(help="The live session's node name (regard run --node).")
+        ] = "regard",
+        wait: Annotated[
+            float, typer.Option(help="Seconds to wait for the live session to answer.")
+        ] = 10.0,
     ) -> None:
         """Watch a recorded session in the operator console: the same page as ``regard run
-        --ui``, played back in session time (pause and resume it from the page). Ctrl-C ends."""
+        --ui``, played back in session time (pause and resume it from the page). With
+        ``--zenoh-connect``, watch and steer a live session running on another machine with
+        ``--publish zenoh`` instead. Ctrl-C ends."""
+        if zenoh_connect or zenoh_config is not None:
+            if session is not None:
+                fail("give a recording or --zenoh-connect, not both")
+            from regard.cli.ui_remote import serve_live
+
+            serve_live(
+                zenoh_connect or [], zenoh_listen or [], zenoh_config, node, wait,
+                host=host, port=port, token=token,
+            )  # fmt: skip
+            return
+        if session is None:
+            fail("give a recording to play, or --zenoh-connect ENDPOINT to watch a live session")
         from regard.console.launch import serve_recording
 
         try:

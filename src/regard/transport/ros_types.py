@@ -31,7 +31,7 @@ HRI_MSGS = (
 
 REGARD_MSGS = (
     "GazeSample", "PersonObservation", "ObservationFrame", "BehaviorLevels", "MotorFrame",
-    "DGEIScore", "SelectionState", "Guest", "GuestList",
+    "DGEIScore", "SelectionState", "Guest", "GuestList", "BusMessage", "SessionStatus",
 )  # fmt: skip
 """regard's own messages (``regard_msgs/msg/...``), in dependency order."""
 

@@ -234,6 +234,7 @@ function onUpdate(u) {
   const status = $("status");
   status.className = "pill" + (u.facts.robot_stopped ? " stopped" : u.facts.paused ? " paused" : "");
   status.textContent = u.facts.robot_stopped ? "robot stopped" : u.facts.paused ? "paused" : (u.facts.finished ? "finished" : "live");
+  if (u.facts.remote && !u.facts.remote.connected) { status.className = "pill stopped"; status.textContent = "session lost"; }
   $("pause").textContent = u.facts.paused ? "Resume" : "Pause";
   const rs = $("robot-stop");
   rs.textContent = u.facts.robot_stopped ? "Release robot" : "ROBOT STOP";
