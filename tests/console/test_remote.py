@@ -203,3 +203,45 @@ def test_undecodable_messages_are_dropped_and_counted() -> None:
     transport.publisher(BUS_TOPIC, BUS_TYPE).put(types.serialize(message, BUS_TYPE))
     assert remote.undecodable == 2 and remote.bus.latest("/levels") is None
     assert transport.query(info_key("hall")) == []
+
+
+@pytest.mark.slow
+def test_on_zenoh_the_relay_sends_only_while_a_console_listens(tmp_path: Path) -> None:
+    pytest.importorskip("zenoh")
+    import socket
+    import time
+
+    from regard.transport.zenoh_transport import ZenohConfig, ZenohTransport
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    session = _session(tmp_path, record=False)
+    session.bus.publish("/levels", 0.5, {"head": 2, "navigation": 2, "gesture": 1, "volume": 3})
+    here = ZenohTransport(ZenohConfig(listen=(f"tcp/127.0.0.1:{port}",), node_name="session"))
+    there = ZenohTransport(ZenohConfig(connect=(f"tcp/127.0.0.1:{port}",), node_name="console"))
+    try:
+        relay = ConsoleRelay(session, here, node="hall")
+        relay.tick()
+        assert not relay.watched and relay.messages == 0
+        remote = RemoteSession(there, "hall")
+        deadline = time.monotonic() + 20
+        while not relay.watched and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert relay.watched
+        relay.tick()
+        assert relay.messages == 1
+        while remote.bus.latest("/levels") is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        levels = remote.bus.latest("/levels")
+        assert levels is not None and levels.payload["volume"] == 3 and levels.t == 0.5
+        assert levels.publish_ns is not None  # the session's timestamp travels with it
+        remote.close()
+        while relay.watched and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not relay.watched  # the console left: the relay goes quiet again
+        relay.close()
+    finally:
+        there.close()
+        here.close()
+        session.close()

@@ -26,9 +26,10 @@ It answers two queries:
   robot stage) and recorded on ``/runtime/control`` with the console's name; the answer is the
   page's ``ack`` or ``error`` object as JSON.
 
-Like the local console, the relay reads the bus's latest values and three bounded event queues
-and never taps the bus, so the session's loop pays nothing for it; a slow network slows the
-relay's thread, never the session.
+Like the local console, the relay reads the bus's latest values and bounded event queues and
+never taps the bus, so the session's loop pays nothing for it; a slow network slows the relay's
+thread, never the session. While no console listens (the subscriptions' liveliness tokens say
+so), a round only empties the event queues.
 
 Anyone who reaches the session's Zenoh endpoints can send commands: they are loopback-only by
 default; open them to a lab's network with Zenoh's own TLS and access control (see the
@@ -154,6 +155,14 @@ class ConsoleRelay:
             transport.queryable(command_key(node), self._answer_command),
             transport.queryable(info_key(node), self._answer_info),
         ]
+        self._watchers: set[str] | None = None
+        self._watch_lock = threading.Lock()
+        pattern = getattr(transport, "publisher_tokens", None)
+        if callable(pattern):  # who listens: rounds are skipped while nobody does
+            self._watchers = set()
+            self._handles.append(
+                transport.watch(pattern(STATUS_TOPIC, STATUS_TYPE, "MS"), self._on_watcher)
+            )
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self.rounds = 0
@@ -182,9 +191,28 @@ class ConsoleRelay:
         self._bus.put(self.types.serialize(message, BUS_TYPE), timestamp_ns=stamp)
         self.messages += 1
 
+    def _on_watcher(self, name: str, alive: bool) -> None:
+        # its own lock: a round holds the relay's while it sends, and Zenoh's threads must
+        # never wait on a send
+        with self._watch_lock:
+            assert self._watchers is not None
+            if alive:
+                self._watchers.add(name)
+                self._refreshed_at = -float("inf")  # a new console: send everything
+            else:
+                self._watchers.discard(name)
+
+    @property
+    def watched(self) -> bool:
+        """Whether a console (or any subscriber of the status) listens; always ``True`` on a
+        transport without liveliness."""
+        with self._watch_lock:
+            return self._watchers is None or bool(self._watchers)
+
     def tick(self) -> None:
-        """One round: what changed on the bus (every value, once per :attr:`refresh_s`),
-        every new event, then the status."""
+        """One round: what changed on the bus (every value, once per :attr:`refresh_s` and
+        when a console joins), every new event, then the status; nothing while nobody
+        listens."""
         with self._lock:
             bus = self.session.bus
             now = time.monotonic()
@@ -194,6 +222,8 @@ class ConsoleRelay:
             events: list[tuple[str, float, object]] = []
             for topic, subscription in self._events.items():
                 events += [(topic, e.t, e.payload) for e in subscription.drain()]
+            if not self.watched:  # nobody to send to: the queues are drained, nothing encoded
+                return
             for topic in list(bus.counts):
                 if topic in self._events:
                     continue
