@@ -39,7 +39,7 @@ typecheck: $(STAMP)
 unit: $(STAMP)
 	$(BIN)/pytest -n $(PYTEST_WORKERS)
 
-BENCHMARKS := dgei sim gcrl hmm attention animation runtime perception latency intents speech console transport
+BENCHMARKS := dgei sim gcrl hmm attention animation runtime perception latency intents speech console transport remote_console
 
 bench: $(STAMP)
 	for b in $(BENCHMARKS); do $(BIN)/python -m bench.$$b || exit 1; done
