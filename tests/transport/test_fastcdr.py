@@ -223,3 +223,25 @@ def test_a_sequence_longer_than_the_message_is_refused(types: RosTypes) -> None:
     with pytest.raises(TransportError, match="overruns the message"):
         fastcdr.decode_frame(bytes(data))
     assert math.isfinite(fastcdr.decode_frame(_frame_bytes(types))[0])
+
+
+@pytest.mark.slow
+@SETTINGS
+@given(
+    body=st.binary(max_size=400),
+    flips=st.lists(st.tuples(st.integers(0, 10_000), st.integers(0, 255)), max_size=6),
+)
+def test_any_bytes_decode_or_raise_a_transport_error(
+    types: RosTypes, body: bytes, flips: list[tuple[int, int]]
+) -> None:
+    """Whatever arrives (noise, or a real frame with bytes changed), the decoder answers with
+    values or a TransportError, never another exception."""
+    damaged = bytearray(_frame_bytes(types))
+    for where, value in flips:
+        damaged[where % len(damaged)] = value
+    for data in (b"\x00\x01\x00\x00" + body, bytes(damaged)):
+        for decode in (fastcdr.decode_frame, fastcdr.decode_motor):
+            try:
+                decode(data)
+            except TransportError:
+                pass

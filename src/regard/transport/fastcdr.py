@@ -28,6 +28,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from regard.errors import RegardError
 from regard.transport.base import TransportError
 from regard.types import (
     JOINTS,
@@ -338,7 +339,9 @@ def decode_frame(data: bytes) -> tuple[float, tuple[PersonObservation, ...]]:
         for _ in range(n):
             person, pos = _read_observation(data, pos, end)
             people.append(person)
-    except (ValueError, TypeError) as exc:  # a value regard's types refuse
+    except TransportError:
+        raise
+    except (ValueError, TypeError, RegardError) as exc:  # a value regard's types refuse
         raise TransportError(f"bad ObservationFrame: {exc}") from exc
     return float(t), tuple(people)
 
