@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 import struct
 from typing import Any
@@ -241,7 +242,5 @@ def test_any_bytes_decode_or_raise_a_transport_error(
         damaged[where % len(damaged)] = value
     for data in (b"\x00\x01\x00\x00" + body, bytes(damaged)):
         for decode in (fastcdr.decode_frame, fastcdr.decode_motor):
-            try:
+            with contextlib.suppress(TransportError):
                 decode(data)
-            except TransportError:
-                pass
