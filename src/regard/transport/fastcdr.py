@@ -3,9 +3,11 @@
 Camera frames of people (``regard_msgs/msg/ObservationFrame``, 30 fps with 10 people and more)
 and motor frames (``regard_msgs/msg/MotorFrame``, 100 Hz) cross a process on every tick. The
 general path builds rosbags message objects (:mod:`regard.transport.codecs`) and lets rosbags'
-typestore serialise them; that costs most of the latency a Zenoh hop adds (about 0.75 ms for a
-frame of 10 people). This module writes and reads the same bytes directly with precompiled
-:mod:`struct` layouts and NumPy for the skeletons, without intermediate message objects.
+typestore serialise them; that costs a large part of the latency a Zenoh hop adds. This module
+writes and reads the same bytes directly with precompiled :mod:`struct` layouts and NumPy for
+the skeletons, without intermediate message objects, and caches the parts of a person's
+encoding that do not change from frame to frame (id, actions, emotion: bytes that, by the
+layout's alignment, never depend on where the person sits in the frame).
 
 The output is byte-identical to ``RosTypes.serialize(frame_to_msg(...))`` (little-endian CDR,
 XCDR1 as ROS 2 writes it: the 4-byte encapsulation header ``00 01 00 00``, then each primitive
@@ -24,7 +26,8 @@ from __future__ import annotations
 
 import math
 import struct
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from functools import lru_cache
 
 import numpy as np
 
@@ -98,50 +101,85 @@ def _header(buf: bytearray, stamp_ns: int, frame_id: str) -> None:
     _string(buf, frame_id)
 
 
+def _segment(build: Callable[[bytearray], None]) -> bytes:
+    """The bytes ``build`` writes from an 8-aligned position (the alignment they were cached
+    at)."""
+    buf = bytearray(_LE_HEADER)
+    build(buf)
+    return bytes(buf[4:])
+
+
+# An observation starts 8-aligned (its first field is a float64), its skeleton's values are
+# 8-aligned and 576 bytes long, and its gaze ends 8-aligned; so the bytes from ``person_id`` to
+# the skeleton's values, and from ``actions`` to the end, depend on their values only, never on
+# where the observation sits, and are cached (people keep their ids, actions and emotions from
+# frame to frame). Between the two, the head pose and gaze take one packed layout per possible
+# alignment.
+_MIDDLE = {
+    0: struct.Struct("<?7x3d?7x2d"),  # has_head_pose at an 8-aligned position
+    4: struct.Struct("<?3x3d?7x2d"),  # ... at 4 mod 8 (no skeleton values before it)
+}
+
+
+@lru_cache(maxsize=4096)
+def _prefix(person_id: str, has_skeleton: bool) -> tuple[bytes, struct.Struct]:
+    """``person_id`` to the skeleton's values, and the layout of the head pose and gaze."""
+
+    def build(buf: bytearray) -> None:
+        _string(buf, person_id)
+        buf += _BOOL.pack(has_skeleton)
+        buf += _ZEROS[: (4 - len(buf)) & 3]
+        buf += _U32.pack(_N_SKELETON if has_skeleton else 0)
+        if has_skeleton:
+            buf += _ZEROS[: (4 - len(buf)) & 7]
+
+    segment = _segment(build)
+    return segment, _MIDDLE[len(segment) % 8]
+
+
+@lru_cache(maxsize=4096)
+def _tail(
+    actions: frozenset[str],
+    emotion: Emotion | None,
+    utterance: str | None,
+    truth: GroundTruth | None,
+) -> bytes:
+    """``actions`` to the end of an observation."""
+
+    def build(buf: bytearray) -> None:
+        ordered = sorted(actions)
+        buf += _U32.pack(len(ordered))
+        for action in ordered:
+            _string(buf, action)
+        _string(buf, "" if emotion is None else emotion.value)
+        buf += _BOOL.pack(utterance is not None)
+        _string(buf, utterance or "")
+        buf += _BOOLx3.pack(
+            truth is not None,
+            bool(truth and truth.engaged),
+            truth is not None and truth.intention is not None,
+        )
+        _string(buf, (truth.intention or "") if truth is not None else "")
+
+    return _segment(build)
+
+
 def _observation(buf: bytearray, o: PersonObservation) -> None:
     buf += _ZEROS[: (4 - len(buf)) & 7]
     buf += _F64.pack(float(o.t))
-    _string(buf, o.person_id)
     skeleton = o.skeleton
-    buf += _BOOL.pack(skeleton is not None)
-    buf += _ZEROS[: (4 - len(buf)) & 3]
-    if skeleton is None:
-        buf += _U32.pack(0)
-    else:
-        values = np.ascontiguousarray(skeleton.positions, dtype="<f8").reshape(-1)
-        buf += _U32.pack(values.size)
-        if values.size:
-            buf += _ZEROS[: (4 - len(buf)) & 7]
-            buf += values.tobytes()
-    head = o.head_pose
-    buf += _BOOL.pack(head is not None)
-    buf += _ZEROS[: (4 - len(buf)) & 7]
-    if head is None:
-        buf += _F64x3.pack(_NAN, _NAN, _NAN)
-    else:
-        buf += _F64x3.pack(float(head.yaw), float(head.pitch), float(head.roll))
-    gaze = o.gaze
-    buf += _BOOL.pack(gaze is not None)
-    buf += _ZEROS[: (4 - len(buf)) & 7]
-    if gaze is None:
-        buf += _F64x2.pack(_NAN, _NAN)
-    else:
-        buf += _F64x2.pack(float(gaze.yaw), float(gaze.pitch))
-    actions = sorted(o.actions)
-    buf += _ZEROS[: (4 - len(buf)) & 3]
-    buf += _U32.pack(len(actions))
-    for action in actions:
-        _string(buf, action)
-    _string(buf, "" if o.emotion is None else o.emotion.value)
-    buf += _BOOL.pack(o.utterance is not None)
-    _string(buf, o.utterance or "")
-    truth = o.truth
-    buf += _BOOLx3.pack(
-        truth is not None,
-        bool(truth and truth.engaged),
-        truth is not None and truth.intention is not None,
+    prefix, middle = _prefix(o.person_id, skeleton is not None)
+    buf += prefix
+    if skeleton is not None:
+        buf += np.ascontiguousarray(skeleton.positions, dtype="<f8").tobytes()
+    head, gaze = o.head_pose, o.gaze
+    buf += middle.pack(
+        head is not None,
+        *((_NAN, _NAN, _NAN) if head is None else (head.yaw, head.pitch, head.roll)),
+        gaze is not None,
+        *((_NAN, _NAN) if gaze is None else (gaze.yaw, gaze.pitch)),
     )
-    _string(buf, (truth.intention or "") if truth is not None else "")
+    buf += _tail(frozenset(o.actions), o.emotion, o.utterance, o.truth)
 
 
 def encode_frame(
