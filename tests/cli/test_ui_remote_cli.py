@@ -49,3 +49,11 @@ def test_no_session_answering_is_a_clear_error() -> None:
     result = runner.invoke(build_app(), [*args, "--port", "0"])
     assert result.exit_code == 2, result.output
     assert "no session 'hall' answered on regard/hall/console/info" in _said(result.output)
+
+
+def test_a_bad_namespace_is_a_usage_error() -> None:
+    pytest.importorskip("zenoh")
+    args = ["ui", "--zenoh-connect", "tcp/127.0.0.1:7447", "--zenoh-namespace", "bad ns"]
+    result = runner.invoke(build_app(), args)
+    assert result.exit_code == 2
+    assert "'bad ns' is not a valid ROS topic name" in _said(result.output)

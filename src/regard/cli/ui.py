@@ -51,6 +51,13 @@ def register(app: typer.Typer) -> None:
         node: Annotated[
             str, typer.Option(help="The live session's node name (regard run --node).")
         ] = "regard",
+        zenoh_namespace: Annotated[
+            str,
+            typer.Option(
+                help="The live session's ROS namespace (its \\[session.zenoh] namespace, "
+                "e.g. /robot1)."
+            ),
+        ] = "",
         wait: Annotated[
             float, typer.Option(help="Seconds to wait for the live session to answer.")
         ] = 10.0,
@@ -66,7 +73,7 @@ def register(app: typer.Typer) -> None:
 
             serve_live(
                 zenoh_connect or [], zenoh_listen or [], zenoh_config, node, wait,
-                host=host, port=port, token=token,
+                host=host, port=port, token=token, namespace=zenoh_namespace,
             )  # fmt: skip
             return
         if session is None:

@@ -19,6 +19,7 @@ def serve_live(
     host: str,
     port: int,
     token: str | None,
+    namespace: str = "",
 ) -> None:
     """Serve the console of the session ``node`` reached on Zenoh until Ctrl-C."""
     from regard.console.remote_feed import serve_remote
@@ -26,7 +27,7 @@ def serve_live(
 
     transport = None
     try:
-        changes: dict[str, object] = {"node_name": "regard_console"}
+        changes: dict[str, object] = {"node_name": "regard_console", "namespace": namespace}
         if connect:
             changes["connect"] = tuple(connect)
         if listen:
