@@ -87,6 +87,7 @@ def test_the_bridge_sends_rep155_and_regard_topics() -> None:
         "/humans/persons/p1/face_id",
         "/humans/persons/p1/body_id",
         "/humans/persons/p1/engagement_status",
+        "/regard/engagement",
         "/regard/levels",
         "/regard/motor",
     }
@@ -94,6 +95,11 @@ def test_the_bridge_sends_rep155_and_regard_topics() -> None:
         got["/humans/persons/p1/engagement_status"][0].data, "hri_msgs/msg/EngagementLevel"
     )
     assert level.level == 3
+    state = types.deserialize(got["/regard/engagement"][0].data, "regard_msgs/msg/EngagementState")
+    (person,) = state.people
+    assert (person.person_id, person.state, person.p_engaged, person.visible) == (
+        "p1", "engaged", 0.9, True,
+    )  # fmt: skip
     motor = types.deserialize(got["/regard/motor"][0].data, "regard_msgs/msg/MotorFrame")
     assert list(motor.names) == ["HeadYaw"] and motor.header.stamp.nanosec == 10_000_000
     bridge.close()
@@ -198,3 +204,32 @@ def test_the_recorder_keeps_the_publishers_timestamp(tmp_path) -> None:  # type:
     assert (first.t, first.publish_ns) == (1.5, 1_700_000_000_000_000_123)
     assert first.data["t"] == 0.2  # the publisher's session time stays in the message
     assert second.publish_ns == 1_600_000_000  # a local message: its log time
+
+
+@pytest.mark.slow
+def test_attention_and_engagement_of_a_session_in_regard_msgs() -> None:
+    from regard.runtime.config import SessionConfig
+    from regard.runtime.remote import bus_messages
+    from regard.runtime.session import Session
+
+    session = Session(
+        SessionConfig(source="sim:shop", duration_s=6.0, seed=1, policy="heuristic", record=False)
+    )
+    attentions = session.bus.subscribe("/attention", maxlen=1000)
+    engagements = session.bus.subscribe("/engagement", maxlen=1000)
+    session.run()
+    types = ros_types()
+    attention = [e for e in attentions.drain() if e.payload.people][-1]
+    ((topic, type_name, message),) = bus_messages(types, "/attention", attention.payload, 5)
+    assert (topic, type_name) == ("/regard/attention", "regard_msgs/msg/AttentionState")
+    back = types.deserialize(types.serialize(message, type_name), type_name)
+    assert back.t == attention.payload.t
+    assert [(p.person_id, p.phi, p.theta, p.present) for p in back.people] == [
+        (p.person_id, p.phi, p.theta, p.present) for p in attention.payload.people
+    ]
+    engagement = [e for e in engagements.drain() if e.payload.people][-1]
+    *_, (topic, type_name, message) = bus_messages(types, "/engagement", engagement.payload, 5)
+    assert topic == "/regard/engagement"
+    assert [(p.person_id, p.state, p.p_engaged, p.since) for p in message.people] == [
+        (p.person_id, p.state.value, p.p_engaged, p.since) for p in engagement.payload.people
+    ]

@@ -40,7 +40,9 @@ def test_the_bag_holds_rep155_and_regard_topics(recording: Path, tmp_path: Path)
     assert result.messages["/regard/observations"] == recorded["/observations"]
     assert result.messages["/humans/persons/tracked"] == recorded["/observations"]
     assert any(t.endswith("/engagement_status") for t in result.messages)
-    assert "/attention" in result.skipped
+    assert result.messages["/regard/attention"] == recorded["/attention"]
+    assert result.messages["/regard/engagement"] == recorded["/engagement"]
+    assert "/comfort" in result.skipped
     # rosbags reads it back with the schemas embedded in the bag only
     with Reader(bag) as reader:
         assert reader.message_count == sum(result.messages.values())

@@ -9,10 +9,10 @@ liveliness token disappears, a killed process included) is reported on ``/runtim
 silence then stalls the source as any other source's would.
 
 :class:`Bridge` is ``--publish zenoh``: it taps the bus and sends the session's streams under
-``/regard/`` (DGEI 2.0, behaviour levels, selection state, motor frames, the goal) in
-``regard_msgs``, and the people of every frame and their engagement as REP-155 (``/humans/...``,
-``hri_msgs/EngagementLevel`` from 002's HMM), so a ROS 4 HRI stack or another regard process sees
-the session.
+``/regard/`` (DGEI 2.0, behaviour levels, selection state, motor frames, the goal, everyone's
+engagement and attention) in ``regard_msgs``, and the people of every frame and their
+engagement as REP-155 (``/humans/...``, ``hri_msgs/EngagementLevel`` from 002's HMM), so a
+ROS 4 HRI stack or another regard process sees the session.
 
 :class:`GoalService` answers queries for the current goal and sets it on request.
 
@@ -23,6 +23,7 @@ too, on recorded messages.
 from __future__ import annotations
 
 import logging
+import math
 import threading
 import time
 from collections import deque
@@ -64,6 +65,7 @@ PUBLISHED = (
     "/observations",
     "/gaze",
     "/engagement",
+    "/attention",
     "/dgei",
     "/levels",
     "/selection",
@@ -72,7 +74,9 @@ PUBLISHED = (
 )
 """The bus topics a :class:`Bridge` sends by default."""
 
-CONVERTED = frozenset({"/engagement", "/dgei", "/levels", "/motor", "/selection", "/goal"})
+CONVERTED = frozenset(
+    {"/engagement", "/attention", "/dgei", "/levels", "/motor", "/selection", "/goal"}
+)
 """The bus topics :func:`bus_messages` converts."""
 
 ENGAGEMENT_TYPE = "hri_msgs/msg/EngagementLevel"
@@ -85,6 +89,11 @@ def _get(value: Any, name: str, default: Any = None) -> Any:
     if isinstance(value, dict):
         return value.get(name, default)
     return getattr(value, name, default)
+
+
+def _number(value: Any) -> float:
+    """A float field (NaN where the recorded JSON has ``null`` or nothing)."""
+    return math.nan if value is None else float(value)
 
 
 def _text(value: Any) -> str:
@@ -108,17 +117,57 @@ def bus_messages(
     header = types.header(stamp_ns, "base_link")
     if topic == "/engagement":
         out = []
+        people = []
         for person in _get(payload, "people", ()):
             visible = bool(_get(person, "visible", True))
             state = _text(_get(person, "state"))
             engaged = None if not visible else state == "engaged"
-            level = engagement_level(engaged, float(_get(person, "p_engaged", 0.0)), levels)
+            p_engaged = float(_get(person, "p_engaged", 0.0))
+            level = engagement_level(engaged, p_engaged, levels)
             message = types.new(ENGAGEMENT_TYPE, header=header, level=level)
             person_id = str(_get(person, "person_id"))
             out.append(
                 (hri_topic("persons", person_id, "engagement_status"), ENGAGEMENT_TYPE, message)
             )
+            people.append(
+                types.new(
+                    "regard_msgs/msg/PersonEngagement",
+                    person_id=person_id,
+                    state=state,
+                    p_engaged=p_engaged,
+                    since=_number(_get(person, "since")),
+                    visible=visible,
+                )
+            )
+        state_message = types.new(
+            "regard_msgs/msg/EngagementState",
+            header=header,
+            t=_number(_get(payload, "t")),
+            people=people,
+        )
+        out.append(("/regard/engagement", "regard_msgs/msg/EngagementState", state_message))
         return out
+    if topic == "/attention":
+        guests = [
+            types.new(
+                "regard_msgs/msg/PersonAttention",
+                person_id=str(_get(person, "person_id")),
+                phi=_number(_get(person, "phi")),
+                theta=_number(_get(person, "theta")),
+                present=bool(_get(person, "present", False)),
+                familiar=bool(_get(person, "familiar", False)),
+                been_person_of_interest=bool(_get(person, "been_person_of_interest", False)),
+                distance_m=_number(_get(person, "distance_m")),
+            )
+            for person in _get(payload, "people", ())
+        ]
+        message = types.new(
+            "regard_msgs/msg/AttentionState",
+            header=header,
+            t=_number(_get(payload, "t")),
+            people=guests,
+        )
+        return [("/regard/attention", "regard_msgs/msg/AttentionState", message)]
     if topic == "/dgei":
         message = types.new(
             "regard_msgs/msg/DGEIScore",

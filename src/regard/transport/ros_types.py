@@ -32,6 +32,7 @@ HRI_MSGS = (
 REGARD_MSGS = (
     "GazeSample", "PersonObservation", "ObservationFrame", "BehaviorLevels", "MotorFrame",
     "DGEIScore", "SelectionState", "Guest", "GuestList", "BusMessage", "SessionStatus",
+    "PersonEngagement", "EngagementState", "PersonAttention", "AttentionState",
 )  # fmt: skip
 """regard's own messages (``regard_msgs/msg/...``), in dependency order."""
 
