@@ -316,7 +316,7 @@ def serve_remote(
     token: str | None = None,
     rate_hz: float = 10.0,
     wait_s: float = 10.0,
-    command_timeout_s: float = 2.0,
+    command_timeout_s: float = 5.0,
 ) -> tuple[Any, RemoteSession]:
     """Start a console on the session ``node`` reached through ``transport``; returns the
     started :class:`~regard.console.server.ConsoleServer` and the :class:`RemoteSession`.
