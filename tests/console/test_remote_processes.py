@@ -204,3 +204,42 @@ def test_a_console_on_another_process_shows_and_steers_the_session(
     assert [m.data["note"] for m in rec.of("/events/mark")] == ["from the hall"]
     goals = [m.data["goal"] for m in rec.of("/goal")]
     assert goals[-1] == "high"
+
+
+def test_a_crashed_session_is_shown_lost(
+    tmp_path: Path, procs: list[subprocess.Popen[bytes]]
+) -> None:
+    zenoh_port = _free_port()
+    cli = [sys.executable, "-c", "from regard.cli.main import main; main()"]
+    _spawn(
+        procs,
+        [*cli, "run", "--source", "sim:seated", "--clock", "wall", "--duration", str(LIMIT_S),
+         "--policy", "heuristic", "--no-record", "--publish", "zenoh",
+         "--zenoh-listen", f"tcp/127.0.0.1:{zenoh_port}"],
+        tmp_path / "session.log",
+    )  # fmt: skip
+    console_log = tmp_path / "console.log"
+    _spawn(
+        procs,
+        [*cli, "ui", "--zenoh-connect", f"tcp/127.0.0.1:{zenoh_port}", "--port", "0",
+         "--wait", str(LIMIT_S)],
+        console_log,
+    )  # fmt: skip
+    base = _until(
+        "the console's address",
+        lambda: (
+            (m := re.search(r"console: (http://127\.0\.0\.1:\d+/)", console_log.read_text()))
+            and m.group(1)
+        ),
+    )
+    _until(
+        "the session on the console",
+        lambda: _get(f"{base}api/state").get("facts", {}).get("remote", {}).get("connected"),
+    )
+    procs[0].send_signal(signal.SIGKILL)  # no goodbye: the link drops with the process
+    procs[0].wait(timeout=10)
+    _until("the session lost", lambda: not _get(f"{base}api/state")["facts"]["remote"]["connected"])
+    events = _get(f"{base}api/history")["events"]
+    kinds = [e["data"]["kind"] for e in events if e["topic"] == "/runtime/health"]
+    assert kinds[:1] == ["peer-joined"] and "peer-lost" in kinds, kinds
+    assert procs[1].poll() is None  # the console stays up for the operator

@@ -95,11 +95,18 @@ class RemoteSession:
             transport.subscribe(BUS_TOPIC, BUS_TYPE, self._on_bus, COMPLETE),
             transport.subscribe(STATUS_TOPIC, STATUS_TYPE, self._on_status),
         ]
-        pattern = getattr(transport, "publisher_tokens", None)
-        if callable(pattern):
+        self._watching = False
+
+    def watch(self) -> RemoteSession:
+        """Follow the session's liveliness from now on (``peer-joined``/``peer-lost`` events on
+        the local bus: call it once whatever reads those events has subscribed)."""
+        pattern = getattr(self.transport, "publisher_tokens", None)
+        if callable(pattern) and not self._watching:
+            self._watching = True
             self._handles.append(
-                transport.watch(pattern(STATUS_TOPIC, STATUS_TYPE), self._on_token)
+                self.transport.watch(pattern(STATUS_TOPIC, STATUS_TYPE), self._on_token)
             )
+        return self
 
     # ---------------------------------------------------------------- receiving
 
@@ -158,13 +165,11 @@ class RemoteSession:
 
     @property
     def connected(self) -> bool:
-        """Whether the session's status arrives (and, where the transport has liveliness, its
-        publisher is alive)."""
+        """Whether the session's status arrives (and, once :meth:`watch` follows its
+        liveliness, its publisher is alive)."""
         with self._lock:
             fresh = self._clock() - self._status_at <= self.stale_after_s
-            alive = bool(self._publishers) or not callable(
-                getattr(self.transport, "publisher_tokens", None)
-            )
+            alive = bool(self._publishers) or not self._watching
         return fresh and alive
 
     def facts(self) -> dict[str, Any]:
@@ -297,7 +302,7 @@ class RemoteControls:
 def remote_feed(remote: RemoteSession, info: Mapping[str, Any]) -> ConsoleFeed:
     """The console's feed over a mirrored session."""
     shown = {**info, "remote": remote.node}
-    return ConsoleFeed(
+    feed = ConsoleFeed(
         remote.bus,
         person_id=str(info.get("person_id", "p0")),
         info=shown,
@@ -305,6 +310,8 @@ def remote_feed(remote: RemoteSession, info: Mapping[str, Any]) -> ConsoleFeed:
         layers=remote.layers,
         positions=remote.positions,
     )
+    remote.watch()  # now that the feed lists health events, the session's arrival among them
+    return feed
 
 
 def serve_remote(
