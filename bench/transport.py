@@ -91,11 +91,12 @@ def subscriber(endpoint: str, expected: int, out: str, codec: str = "fast") -> N
 
     from regard.transport.base import Sample
     from regard.transport.codecs import frame_from_msg, motor_from_msg
-    from regard.transport.fastcdr import decode_frame, decode_motor
+    from regard.transport.fastcdr import FrameDecoder, decode_motor
     from regard.transport.zenoh_transport import ZenohConfig, ZenohTransport
 
     transport = ZenohTransport(ZenohConfig(connect=(endpoint,), node_name="bench_sub"))
     types = transport.types
+    decode_frame = FrameDecoder()  # as a session's remote source decodes its stream
     got: list[tuple[str, int, int, int]] = []
     lock = threading.Lock()
     done = threading.Event()

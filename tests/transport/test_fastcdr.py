@@ -244,3 +244,31 @@ def test_any_bytes_decode_or_raise_a_transport_error(
         for decode in (fastcdr.decode_frame, fastcdr.decode_motor):
             with contextlib.suppress(TransportError):
                 decode(data)
+
+
+@pytest.mark.slow
+@SETTINGS
+@given(data=st.data())
+def test_a_stream_decoder_gives_what_rosbags_gives_frame_after_frame(
+    types: RosTypes, data: st.DataObject
+) -> None:
+    """The decoder that remembers each person's last tail bytes decodes a stream of frames (the
+    same few ids, tails that change or repeat) exactly as rosbags does, frame by frame."""
+    decoder = fastcdr.FrameDecoder()
+    for _ in range(data.draw(st.integers(1, 5))):
+        people = data.draw(st.lists(raw_observations(types), max_size=3))
+        for person in people:
+            person.person_id = data.draw(st.sampled_from(["a", "b"]))
+            if data.draw(st.booleans()):  # a frequent tail, to be remembered
+                person.actions, person.emotion, person.has_utterance = ["wave"], "happy", False
+                person.has_truth = False
+        message = types.new(FRAME, header=types.header(0, "cam"), t=0.0, observations=people)
+        raw = types.serialize(message, FRAME)
+        try:
+            expected: Any = frame_from_msg(types.deserialize(raw, FRAME))
+        except (RegardError, ValueError):
+            with pytest.raises(TransportError):
+                decoder(raw)
+            continue
+        got = decoder(raw)
+        assert [_key(o) for o in got[1]] == [_key(o) for o in expected[1]]

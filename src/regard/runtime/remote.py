@@ -39,7 +39,7 @@ from regard.transport.codecs import (
     levels_to_msg,
     motor_to_msg,
 )
-from regard.transport.fastcdr import decode_frame, encode_motor, is_little_endian
+from regard.transport.fastcdr import FrameDecoder, encode_motor, is_little_endian
 from regard.transport.hri import (
     CameraModel,
     EngagementLevels,
@@ -330,6 +330,7 @@ class RemoteSource:
         self.types = types or ros_types()
         self._on_data = on_data
         self._inbox: deque[Sample] = deque(maxlen=maxlen)
+        self._decode = FrameDecoder()  # decoded on the session's thread only (step)
         self._events: deque[tuple[str, bool]] = deque(maxlen=256)
         self._lock = threading.Lock()
         self.received = 0
@@ -399,7 +400,7 @@ class RemoteSource:
     def _frame(self, data: bytes) -> tuple[float, tuple[PersonObservation, ...]]:
         """A frame's people: the hot path for little-endian CDR, rosbags for anything else."""
         if is_little_endian(data):
-            return decode_frame(data)
+            return self._decode(data)
         return frame_from_msg(self.types.deserialize(data, FRAME_TYPE))
 
     def close(self) -> None:

@@ -47,6 +47,7 @@ from regard.types import (
 __all__ = [
     "FRAME_ID_BASE",
     "FRAME_ID_CAMERA",
+    "FrameDecoder",
     "decode_frame",
     "decode_motor",
     "encode_frame",
@@ -281,7 +282,41 @@ def _read_header(data: bytes, end: int) -> int:
     return pos
 
 
-def _read_observation(data: bytes, pos: int, end: int) -> tuple[PersonObservation, int]:
+_MEMO_SIZE = 1024
+"""People whose last tail a :class:`FrameDecoder` remembers (all forgotten beyond)."""
+
+_Tail = tuple[frozenset[str], Emotion | None, str | None, GroundTruth | None]
+
+
+def _read_tail(
+    data: bytes, pos: int, end: int, person_id: str
+) -> tuple[frozenset[str], Emotion | None, str | None, GroundTruth | None, int]:
+    """``actions`` to the end of an observation, and the position after it."""
+    n, pos = _read_count(data, pos, end, 5)
+    actions = []
+    for _ in range(n):
+        action, pos = _read_string(data, pos, end)
+        actions.append(action)
+    emotion, pos = _read_string(data, pos, end)
+    if pos + 1 > end:
+        raise _truncated(pos)
+    has_utterance = data[pos] != 0
+    utterance, pos = _read_string(data, pos + 1, end)
+    if pos + 3 > end:
+        raise _truncated(pos)
+    has_truth, engaged, has_intention = _BOOLx3_AT(data, pos)
+    intention, pos = _read_string(data, pos + 3, end)
+    try:
+        feeling = Emotion(emotion) if emotion else None
+    except ValueError:
+        raise TransportError(f"unknown emotion {emotion!r} of {person_id!r}") from None
+    truth = GroundTruth(bool(engaged), intention if has_intention else None) if has_truth else None
+    return frozenset(actions), feeling, utterance if has_utterance else None, truth, pos
+
+
+def _read_observation(
+    data: bytes, pos: int, end: int, tails: dict[str, tuple[bytes, _Tail]] | None
+) -> tuple[PersonObservation, int]:
     # every fixed-size run is bounds-checked once; strings and sequences check themselves
     pos += (4 - pos) & 7
     if pos + 8 > end:
@@ -320,48 +355,36 @@ def _read_observation(data: bytes, pos: int, end: int) -> tuple[PersonObservatio
     if pos + 16 > end:
         raise _truncated(pos)
     gaze = _F64x2_AT(data, pos)
-    n, pos = _read_count(data, pos + 16, end, 5)
-    actions = []
-    for _ in range(n):
-        action, pos = _read_string(data, pos, end)
-        actions.append(action)
-    emotion, pos = _read_string(data, pos, end)
-    if pos + 1 > end:
-        raise _truncated(pos)
-    has_utterance = data[pos] != 0
-    utterance, pos = _read_string(data, pos + 1, end)
-    if pos + 3 > end:
-        raise _truncated(pos)
-    has_truth, engaged, has_intention = _BOOLx3_AT(data, pos)
-    intention, pos = _read_string(data, pos + 3, end)
-    try:
-        feeling = Emotion(emotion) if emotion else None
-    except ValueError:
-        raise TransportError(f"unknown emotion {emotion!r} of {person_id!r}") from None
+    pos += 16
+    # the tail (actions .. truth) starts 8-aligned: bytes seen before decode as they did
+    known = tails.get(person_id) if tails is not None else None
+    if known is not None and data.startswith(known[0], pos):
+        actions, feeling, utterance, truth = known[1]
+        pos += len(known[0])
+    else:
+        start = pos
+        actions, feeling, utterance, truth, pos = _read_tail(data, pos, end, person_id)
+        if tails is not None:
+            if len(tails) >= _MEMO_SIZE:
+                tails.clear()
+            tails[person_id] = (data[start:pos], (actions, feeling, utterance, truth))
     observation = PersonObservation(
         t=t,
         person_id=person_id,
         skeleton=skeleton,
         head_pose=HeadPose(*head) if has_head else None,
         gaze=GazeAngles(*gaze) if has_gaze else None,
-        actions=frozenset(actions),
+        actions=actions,
         emotion=feeling,
-        utterance=utterance if has_utterance else None,
-        truth=GroundTruth(bool(engaged), intention if has_intention else None)
-        if has_truth
-        else None,
+        utterance=utterance,
+        truth=truth,
     )
     return observation, pos
 
 
-def decode_frame(data: bytes) -> tuple[float, tuple[PersonObservation, ...]]:
-    """The time (s) and observations of an ``ObservationFrame`` in little-endian CDR.
-
-    Raises
-    ------
-    TransportError
-        If ``data`` is not one (big-endian data included: decode that with rosbags).
-    """
+def _decode_frame(
+    data: bytes, tails: dict[str, tuple[bytes, _Tail]] | None
+) -> tuple[float, tuple[PersonObservation, ...]]:
     if not is_little_endian(data):
         raise TransportError("not little-endian CDR (header 00 01 00 00)")
     data = bytes(data)
@@ -375,13 +398,38 @@ def decode_frame(data: bytes) -> tuple[float, tuple[PersonObservation, ...]]:
         n, pos = _read_count(data, pos + 8, end, 8)
         people = []
         for _ in range(n):
-            person, pos = _read_observation(data, pos, end)
+            person, pos = _read_observation(data, pos, end, tails)
             people.append(person)
     except TransportError:
         raise
     except (ValueError, TypeError, RegardError) as exc:  # a value regard's types refuse
         raise TransportError(f"bad ObservationFrame: {exc}") from exc
     return float(t), tuple(people)
+
+
+def decode_frame(data: bytes) -> tuple[float, tuple[PersonObservation, ...]]:
+    """The time (s) and observations of an ``ObservationFrame`` in little-endian CDR.
+
+    Raises
+    ------
+    TransportError
+        If ``data`` is not one (big-endian data included: decode that with rosbags).
+    """
+    return _decode_frame(data, None)
+
+
+class FrameDecoder:
+    """:func:`decode_frame` for a stream of frames: each person's actions, emotion, utterance
+    and ground truth are decoded once while their bytes stay the same from frame to frame
+    (they usually do), and taken from memory after that. Give each stream its own decoder;
+    not thread-safe."""
+
+    def __init__(self) -> None:
+        self._tails: dict[str, tuple[bytes, _Tail]] = {}
+
+    def __call__(self, data: bytes) -> tuple[float, tuple[PersonObservation, ...]]:
+        """The time (s) and observations of a frame (see :func:`decode_frame`)."""
+        return _decode_frame(data, self._tails)
 
 
 def decode_motor(data: bytes) -> MotorFrame:
