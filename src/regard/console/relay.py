@@ -46,6 +46,7 @@ from typing import TYPE_CHECKING, Any
 
 from regard.console.commands import CommandError, execute, parse_command
 from regard.console.feed import EVENT_TOPICS
+from regard.errors import ConfigError
 from regard.runtime.control import SessionControls
 from regard.runtime.encoding import to_json
 from regard.transport.base import COMPLETE, DEFAULT_QOS, Handle, Publisher, Transport
@@ -130,8 +131,6 @@ class ConsoleRelay:
         rate_hz: float = 10.0,
         types: RosTypes | None = None,
     ) -> None:
-        from regard.errors import ConfigError
-
         if not 0.5 <= rate_hz <= 60.0:
             raise ConfigError(f"console relay rate {rate_hz} Hz is not in 0.5-60 Hz")
         self.session = session

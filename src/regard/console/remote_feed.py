@@ -45,7 +45,7 @@ from regard.runtime.bus import Bus
 from regard.transport.base import COMPLETE, Handle, Sample, Transport
 from regard.transport.ros_types import RosTypes, ros_types
 
-__all__ = ["RemoteControls", "RemoteSession", "serve_remote"]
+__all__ = ["RemoteControls", "RemoteSession", "remote_feed", "serve_remote"]
 
 logger = logging.getLogger(__name__)
 
