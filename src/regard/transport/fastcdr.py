@@ -15,11 +15,14 @@ aligned to its size relative to the end of that header, strings as a ``uint32`` 
 including the terminating NUL, sequences as a ``uint32`` count with their elements aligned
 only when there are any, as rosbags does), and decoding gives the values
 ``frame_from_msg(RosTypes.deserialize(...))`` gives; a property test checks both against
-rosbags on random messages. rosbags stays the reference and the general path (every other
-type, and big-endian data, which :func:`decode_frame` and :func:`decode_motor` hand to it).
+rosbags on random messages. rosbags stays the reference and the general path: every other
+type, and big-endian data, which :func:`decode_frame` and :func:`decode_motor` refuse and the
+session's remote source hands to rosbags.
 
-Not a general CDR library: each function knows one ``.msg`` layout of ``regard/data``; change
-the definition and the tests against rosbags fail until this module follows.
+Written here because the CDR libraries on PyPI (rosbags, pycdr2, cyclonedds' ``IdlStruct``)
+all go through message objects of their own, which is the cost to avoid. Not a general CDR
+library: each function knows one ``.msg`` layout of ``regard/data``; change the definition and
+the tests against rosbags fail until this module follows.
 """
 
 from __future__ import annotations
