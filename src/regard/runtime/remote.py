@@ -9,10 +9,10 @@ liveliness token disappears, a killed process included) is reported on ``/runtim
 silence then stalls the source as any other source's would.
 
 :class:`Bridge` is ``--publish zenoh``: it taps the bus and sends the session's streams under
-``/regard/`` (DGEI 2.0, behaviour levels, selection state, motor frames, the goal) in
-``regard_msgs``, and the people of every frame and their engagement as REP-155 (``/humans/...``,
-``hri_msgs/EngagementLevel`` from 002's HMM), so a ROS 4 HRI stack or another regard process sees
-the session.
+``/regard/`` (DGEI 2.0, behaviour levels, selection state, motor frames, the goal, everyone's
+engagement and attention) in ``regard_msgs``, and the people of every frame and their
+engagement as REP-155 (``/humans/...``, ``hri_msgs/EngagementLevel`` from 002's HMM), so a
+ROS 4 HRI stack or another regard process sees the session.
 
 :class:`GoalService` answers queries for the current goal and sets it on request.
 
@@ -23,6 +23,7 @@ too, on recorded messages.
 from __future__ import annotations
 
 import logging
+import math
 import threading
 import time
 from collections import deque
@@ -38,6 +39,7 @@ from regard.transport.codecs import (
     levels_to_msg,
     motor_to_msg,
 )
+from regard.transport.fastcdr import FrameDecoder, encode_motor, is_little_endian
 from regard.transport.hri import (
     CameraModel,
     EngagementLevels,
@@ -53,7 +55,7 @@ from regard.transport.publish import (
     TopicPublishers,
 )
 from regard.transport.ros_types import RosTypes, ros_types
-from regard.types import BehaviorLevels, MotorFrame
+from regard.types import BehaviorLevels, MotorFrame, PersonObservation
 
 __all__ = ["CONVERTED", "PUBLISHED", "Bridge", "GoalService", "RemoteSource", "bus_messages"]
 
@@ -63,6 +65,7 @@ PUBLISHED = (
     "/observations",
     "/gaze",
     "/engagement",
+    "/attention",
     "/dgei",
     "/levels",
     "/selection",
@@ -71,10 +74,13 @@ PUBLISHED = (
 )
 """The bus topics a :class:`Bridge` sends by default."""
 
-CONVERTED = frozenset({"/engagement", "/dgei", "/levels", "/motor", "/selection", "/goal"})
+CONVERTED = frozenset(
+    {"/engagement", "/attention", "/dgei", "/levels", "/motor", "/selection", "/goal"}
+)
 """The bus topics :func:`bus_messages` converts."""
 
 ENGAGEMENT_TYPE = "hri_msgs/msg/EngagementLevel"
+MOTOR_TYPE = "regard_msgs/msg/MotorFrame"
 STRING = "std_msgs/msg/String"
 
 
@@ -83,6 +89,11 @@ def _get(value: Any, name: str, default: Any = None) -> Any:
     if isinstance(value, dict):
         return value.get(name, default)
     return getattr(value, name, default)
+
+
+def _number(value: Any) -> float:
+    """A float field (NaN where the recorded JSON has ``null`` or nothing)."""
+    return math.nan if value is None else float(value)
 
 
 def _text(value: Any) -> str:
@@ -106,17 +117,57 @@ def bus_messages(
     header = types.header(stamp_ns, "base_link")
     if topic == "/engagement":
         out = []
+        people = []
         for person in _get(payload, "people", ()):
             visible = bool(_get(person, "visible", True))
             state = _text(_get(person, "state"))
             engaged = None if not visible else state == "engaged"
-            level = engagement_level(engaged, float(_get(person, "p_engaged", 0.0)), levels)
+            p_engaged = float(_get(person, "p_engaged", 0.0))
+            level = engagement_level(engaged, p_engaged, levels)
             message = types.new(ENGAGEMENT_TYPE, header=header, level=level)
             person_id = str(_get(person, "person_id"))
             out.append(
                 (hri_topic("persons", person_id, "engagement_status"), ENGAGEMENT_TYPE, message)
             )
+            people.append(
+                types.new(
+                    "regard_msgs/msg/PersonEngagement",
+                    person_id=person_id,
+                    state=state,
+                    p_engaged=p_engaged,
+                    since=_number(_get(person, "since")),
+                    visible=visible,
+                )
+            )
+        state_message = types.new(
+            "regard_msgs/msg/EngagementState",
+            header=header,
+            t=_number(_get(payload, "t")),
+            people=people,
+        )
+        out.append(("/regard/engagement", "regard_msgs/msg/EngagementState", state_message))
         return out
+    if topic == "/attention":
+        guests = [
+            types.new(
+                "regard_msgs/msg/PersonAttention",
+                person_id=str(_get(person, "person_id")),
+                phi=_number(_get(person, "phi")),
+                theta=_number(_get(person, "theta")),
+                present=bool(_get(person, "present", False)),
+                familiar=bool(_get(person, "familiar", False)),
+                been_person_of_interest=bool(_get(person, "been_person_of_interest", False)),
+                distance_m=_number(_get(person, "distance_m")),
+            )
+            for person in _get(payload, "people", ())
+        ]
+        message = types.new(
+            "regard_msgs/msg/AttentionState",
+            header=header,
+            t=_number(_get(payload, "t")),
+            people=guests,
+        )
+        return [("/regard/attention", "regard_msgs/msg/AttentionState", message)]
     if topic == "/dgei":
         message = types.new(
             "regard_msgs/msg/DGEIScore",
@@ -226,6 +277,11 @@ class Bridge:
         if envelope.topic == "/gaze":
             self._observations.publish_gaze(payload)
             return
+        if envelope.topic == "/motor" and isinstance(payload, MotorFrame):  # 100 Hz: hot path
+            self._others.put_encoded(
+                "/regard/motor", MOTOR_TYPE, encode_motor(payload, stamp), stamp, COMPLETE
+            )
+            return
         for topic, type_name, message in bus_messages(self.types, envelope.topic, payload, stamp):
             # regard's own streams complete (a remote recorder holds every message); REP-155's
             # with ROS's default profile
@@ -274,6 +330,7 @@ class RemoteSource:
         self.types = types or ros_types()
         self._on_data = on_data
         self._inbox: deque[Sample] = deque(maxlen=maxlen)
+        self._decode = FrameDecoder()  # decoded on the session's thread only (step)
         self._events: deque[tuple[str, bool]] = deque(maxlen=256)
         self._lock = threading.Lock()
         self.received = 0
@@ -325,11 +382,11 @@ class RemoteSource:
         for sample in samples:
             payload: object
             try:
-                message = self.types.deserialize(sample.data, sample.type_name)
                 if sample.type_name == FRAME_TYPE:
-                    frame_t, observations = frame_from_msg(message)
+                    frame_t, observations = self._frame(sample.data)
                     topic, payload = "/observations", ObservationFrame(frame_t, observations)
                 else:
+                    message = self.types.deserialize(sample.data, sample.type_name)
                     topic, payload = "/gaze", gaze_from_msg(message)
             except Exception as exc:  # a bad sample is dropped and counted, never a crash
                 self.undecodable += 1
@@ -339,6 +396,12 @@ class RemoteSource:
             delivered = True
         if delivered and self._on_data is not None:
             self._on_data(t)
+
+    def _frame(self, data: bytes) -> tuple[float, tuple[PersonObservation, ...]]:
+        """A frame's people: the hot path for little-endian CDR, rosbags for anything else."""
+        if is_little_endian(data):
+            return self._decode(data)
+        return frame_from_msg(self.types.deserialize(data, FRAME_TYPE))
 
     def close(self) -> None:
         """Unsubscribe."""
