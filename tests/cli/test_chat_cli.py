@@ -34,7 +34,7 @@ def test_typed_chat_prints_intents_slots_and_replies() -> None:
     assert "robot> Follow me, I will show you the milk." in lines
     route = next(line for line in lines if "guiding to milk:" in line)
     assert route.strip().startswith("guiding to milk: (1.5, 1.2) -> ")
-    assert "robot> Here is the milk." in lines
+    assert "robot> Here we are: the milk." in lines
     assert any("intent time" in line for line in lines)
 
 

@@ -37,7 +37,7 @@ def test_a_follower_is_led_to_the_place(robot: SimulatedRobot) -> None:
     assert guide.start("milk", 0.0, FIELDS) == ["Follow me, I will show you the milk."]
     trip = robot.navigation_status().route.length_m / robot.navigation.speed_m_s
     said = _drive(robot, guide, 0.0, trip + 1.0, lambda t: True)
-    assert [line for _, line in said] == ["This way, it is not far.", "Here is the milk."]
+    assert [line for _, line in said] == ["This way, it is not far.", "Here we are: the milk."]
     assert said[0][0] == pytest.approx(GuideConfig().on_the_way_after_s, abs=0.25)
     assert said[-1][0] == pytest.approx(trip, abs=0.25)
     assert guide.state is GuideState.ARRIVED and not guide.active
@@ -56,7 +56,7 @@ def test_the_robot_waits_for_someone_who_stops_following(robot: SimulatedRobot) 
     assert robot.navigation_status().pose == stopped.pose  # it did not move while waiting
     said = _drive(robot, guide, 7.5, 40.0, lambda t: True)
     assert said[0] == (7.75, "There you are. This way.")
-    assert said[-1][1] == "Here is the milk."
+    assert said[-1][1] == "Here we are: the milk."
     assert [s.value for _, s in guide.history] == ["leading", "waiting", "leading", "arrived"]
 
 
@@ -75,15 +75,15 @@ def test_gives_directions_after_waiting_too_long(robot: SimulatedRobot) -> None:
     said = _drive(robot, guide, 0.0, 12.0, lambda t: False)
     assert [line for _, line in said] == [
         "I will wait for you here.",
-        "No problem. The milk is in aisle 3.",
+        "No problem: you will find the milk in aisle 3.",
     ]
     assert guide.state is GuideState.GAVE_UP
 
 
 def test_no_route_gives_directions(robot: SimulatedRobot) -> None:
     guide = Guide(robot)
-    assert guide.start("caviar", 0.0, {"name": "caviar", "location": "sold out"}) == [
-        "No problem. The caviar is sold out."
+    assert guide.start("caviar", 0.0, {"name": "caviar", "location": "at the deli"}) == [
+        "No problem: you will find the caviar at the deli."
     ]
     assert guide.state is GuideState.FAILED and "no place 'caviar'" in guide.message
 

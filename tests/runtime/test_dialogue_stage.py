@@ -108,9 +108,13 @@ def test_dialogue_states_follow_the_transition_table(shop: Run) -> None:
 def test_one_voice_every_dialogue_line_is_said_and_no_ladder_line_interrupts(shop: Run) -> None:
     robot, rec = shop.robot, shop.recording
     assert robot.cut == []  # no line ever started over another
-    said = [m.data for m in rec.of("/speech")]
+    every = [m.data for m in rec.of("/speech")]
+    said = [s for s in every if s["intent"] != "guiding"]
     assert [s["text"] for s in said] == [m.data["text"] for m in rec.of("/dialogue")]
     assert all(s["status"] == "said" for s in said)
+    # a guided trip's lines share the one voice: queued, said, never over another line
+    guided = [s["text"] for s in every if s["intent"] == "guiding"]
+    assert guided == [m.data["text"] for m in rec.of("/guiding/line")]
     dialogue_texts = {s["text"] for s in said}
     spoken = [(t, text) for t, text, _ in robot.utterances]
     assert [text for _, text in spoken if text in dialogue_texts]  # the robot said them
@@ -174,7 +178,7 @@ def test_export_writes_the_dialogue_tables(shop: Run, tmp_path: Path) -> None:
     for topic in ("/comfort", "/intention", "/dialogue", "/dialogue/state", "/speech"):
         assert written[topic].exists()
     header = written["/dialogue"].read_text(encoding="utf-8").splitlines()[0]
-    assert header == "log_time_s,t,person_id,text,intent,volume"
+    assert header.startswith("log_time_s,t,person_id,text,intent,volume,slots")
 
 
 @pytest.mark.parametrize(

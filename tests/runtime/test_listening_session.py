@@ -19,7 +19,11 @@ from regard.runtime.replay import replay_recording
 from regard.runtime.session import Session
 from tests.dialogue.speech.synthetic import RATE, speech_like
 
-BASE = {"source": "sim:shop", "policy": "heuristic", "duration_s": 40.0, "step_s": 1.0}
+# the person stays put: no guided trip (its own tests are in test_guiding_stage.py)
+BASE = {
+    "source": "sim:shop", "policy": "heuristic", "duration_s": 40.0, "step_s": 1.0,
+    "guide": False,
+}  # fmt: skip
 
 
 def _dialogue_stage(session: Session) -> DialogueStage:

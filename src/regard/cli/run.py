@@ -57,8 +57,8 @@ def _parse_outages(entries: list[str]) -> tuple[tuple[float, float], ...]:
 
 
 _KIND_ORDER = (
-    "greeted", "answered", "offered more", "apologised to", "wrapped up", "welcomed back",
-    "farewelled",
+    "greeted", "answered", "guided", "offered more", "apologised to", "wrapped up",
+    "welcomed back", "farewelled",
 )  # fmt: skip
 """The dialogue's line kinds in the order of a conversation, for the table."""
 

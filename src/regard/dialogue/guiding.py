@@ -80,8 +80,8 @@ class GuideConfig:
     on_the_way_line: str = "This way, it is not far."
     wait_line: str = "I will wait for you here."
     resume_line: str = "There you are. This way."
-    arrive_line: str = "Here is the {name}."
-    give_up_line: str = "No problem. The {name} is {location}."
+    arrive_line: str = "Here we are: the {name}."
+    give_up_line: str = "No problem: you will find the {name} {location}."
     on_the_way_after_s: float = 8.0
     """A reassuring line this long into a trip, s; >= 0 (``inf``: never)."""
 
@@ -188,6 +188,13 @@ class Guide:
             self._enter(GuideState.GAVE_UP, t)
             return [c.give_up_line.format(**self._fields)]
         return []
+
+    def cancel(self, t: float) -> None:
+        """End the trip under way at ``t`` without a word (an operator stopped the robot): the
+        base stops where it is; :attr:`state` becomes ``None``."""
+        if self.active:
+            self._stop(getattr(self.robot, "navigation", None), t)
+            self.state = None
 
     @staticmethod
     def _stop(navigation: Any, t: float) -> None:

@@ -149,6 +149,9 @@ class Utterance:
         answers (``"product_location"``, ``"fallback"``, ...).
     volume
         Voice volume in [0, 1].
+    slots
+        The answered request's slots (``{"product": "batteries"}``), for what follows the
+        answer (guiding there, :mod:`regard.dialogue.guiding`); empty for a prompt.
     """
 
     t: float
@@ -156,6 +159,7 @@ class Utterance:
     text: str
     intent: str
     volume: float
+    slots: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
 
 
 @dataclass(frozen=True, slots=True)
@@ -525,7 +529,8 @@ class DialogueManager:
             return []
         conv.agenda.pop(0)
         text, intent = self._render(item, t)
-        utterance = Utterance(t, item.person_id, text, intent, self._volume(person))
+        slots = MappingProxyType(dict(item.match.slots) if item.match is not None else {})
+        utterance = Utterance(t, item.person_id, text, intent, self._volume(person), slots)
         duration = len(text.split()) / self.config.words_per_s
         self._next_allowed_t = t + duration + self.config.min_gap_s
         self.utterances.append(utterance)

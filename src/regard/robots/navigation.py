@@ -42,6 +42,7 @@ from regard.errors import ConfigError
 from regard.types import CommandResult
 
 __all__ = [
+    "HOME",
     "NaoqiNavigator",
     "NavigationStatus",
     "Route",
@@ -56,6 +57,10 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 Point = tuple[float, float]
+
+HOME = "home"
+"""The place name of the map's ``home`` (where the robot waits; it returns there after guiding,
+and the simulated base ends a trip there facing +x, as it started)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -162,7 +167,8 @@ class SiteMap:
         return blocked
 
     def place(self, name: str) -> Point:
-        """The place called ``name`` (case-insensitive).
+        """The place called ``name`` (case-insensitive); ``"home"`` is :attr:`home` unless a
+        place has that name.
 
         Raises
         ------
@@ -174,6 +180,8 @@ class SiteMap:
         for key, value in self.places.items():
             if key.lower() == name.strip().lower():
                 return value
+        if name.strip().lower() == HOME:
+            return self.home
         raise ConfigError(
             f"{self.source}: no place {name!r} on the {self.name!r} map; known: "
             f"{', '.join(sorted(self.places))}"
@@ -464,6 +472,8 @@ class SimNavigator:
         (x, y), heading = route.point_at(travelled)
         remaining = max(0.0, route.length_m - travelled)
         if remaining <= 1e-9:
+            if self._location == HOME:
+                heading = 0.0  # back at its post, facing the shop as it started
             self._pose, self._state = (x, y, heading), "arrived"
             return NavigationStatus("arrived", self._location, self._pose, 0.0, route)
         return NavigationStatus("moving", self._location, (x, y, heading), remaining, route)

@@ -548,6 +548,7 @@ class PepperRobot:
         if not self.connected:
             return CommandResult(False, f"not connected: nothing restored ({self._message})")
         try:
+            self.navigation.stop()  # a guided trip under way ends here (stopNavigateTo)
             self.wait()
             self._tts.stopAll()
             if not math.isclose(self._base_offset_m, 0.0, abs_tol=1e-9):

@@ -56,6 +56,11 @@ class SimulatedRobot(WorldRobot):
         """Where the current trip stands at the robot's time."""
         return self.navigation.status(self._t)
 
+    def rest(self) -> CommandResult:
+        """Stop any trip where the base is, then rest (neutral pose, rest levels, silent)."""
+        self.navigation.stop(self._t)
+        return super().rest()
+
     def mute_ladder(self, muted: bool) -> None:
         """While ``muted``, hold the levels as usual but say no ladder line (one voice)."""
         self.ladder_muted = bool(muted)

@@ -122,6 +122,9 @@ class SessionConfig:
         the robot from talking over a person (``regard.dialogue.speech.listening.make_recognizer``).
     vosk_model
         The Vosk model folder for the words of what is heard (``""``: voice activity only).
+    guide
+        Whether an answered "where is X" makes the robot lead the way there on its site map
+        (``regard.runtime.guiding_stage``; robots that can ``navigate_to``, with the dialogue).
     """
 
     source: str = "sim:seated"
@@ -150,6 +153,7 @@ class SessionConfig:
     share_guestbase: bool = False
     listen: str = ""
     vosk_model: str = ""
+    guide: bool = True
 
     def __post_init__(self) -> None:
         _range("duration_s", self.duration_s, 1e-3, 86400.0, " s")

@@ -88,7 +88,8 @@ LINE_KINDS: dict[str, str] = {
     "go_on": "offered more",
 }
 """The robot's own prompts (:data:`regard.dialogue.domain.PROMPTS`) -> what they did to the
-person, for the demo's table and the report's timeline; any other intent is ``answered``."""
+person, for the demo's table and the report's timeline; any other intent is ``answered``
+(but ``guiding``, a guided trip's lines, :mod:`regard.runtime.guiding_stage`)."""
 
 
 def line_kind(intent: str) -> str:
@@ -101,7 +102,11 @@ def line_kind(intent: str) -> str:
     --------
     >>> line_kind("greeting_gentle"), line_kind("product_location"), line_kind("goodbye")
     ('greeted', 'answered', 'farewelled')
+    >>> line_kind("guiding")  # a guided trip's lines (regard.runtime.guiding_stage)
+    'guided'
     """
+    if intent == "guiding":
+        return "guided"
     return LINE_KINDS.get(intent, "answered")
 
 

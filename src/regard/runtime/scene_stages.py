@@ -14,6 +14,7 @@ time, so a replay of the recorded frames reproduces the outputs exactly.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -42,6 +43,10 @@ __all__ = [
     "frame_from_json",
     "observation_from_json",
 ]
+
+
+_TRIP_ENDS = frozenset({"arrived", "gave_up", "failed", "stopped"})
+"""The ``/guiding`` states that end a guided trip."""
 
 
 class SceneSource:
@@ -85,13 +90,31 @@ class SceneSource:
         self.outages = tuple(outages)
         self._on_data = on_data
         self.frames = 0
+        self._guiding = bus.subscribe("/guiding", maxlen=64)
 
     def reset(self) -> None:
         """The scene keeps running: nothing to reset."""
 
+    def _view(self) -> Any:
+        """What the people see of the robot, standing where its base is on the site map while
+        it guides (``regard.runtime.guiding_stage``): the guided person follows it."""
+        from regard.runtime.guiding_stage import scene_pose
+
+        view = self._view_of(self.robot.state())
+        for envelope in self._guiding.drain():
+            event = envelope.payload
+            if event.state == "started" and hasattr(self.scene, "guide"):
+                self.scene.guide(event.person_id)
+            elif event.state in _TRIP_ENDS and hasattr(self.scene, "end_guide"):
+                self.scene.end_guide()
+        pose = scene_pose(self.robot)
+        if pose != (0.0, 0.0, 0.0):
+            view = dataclasses.replace(view, pose=pose)
+        return view
+
     def step(self, t: float) -> None:
         """Advance the scene one frame and publish what the camera saw."""
-        observations = self.scene.step(self._view_of(self.robot.state()))
+        observations = self.scene.step(self._view())
         if any(a <= t < b for a, b in self.outages):
             return
         self.frames += 1

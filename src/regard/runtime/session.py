@@ -76,6 +76,7 @@ from regard.transport.base import Transport
 from regard.types import Clock, CommandResult, Participant, Robot
 
 if TYPE_CHECKING:
+    from regard.runtime.guiding_stage import GuidedRoute, GuidingStage
     from regard.runtime.remote import Bridge, GoalService, RemoteSource
     from regard.transport.guestbase import SharedGuestbase
 
@@ -137,6 +138,9 @@ class SessionSummary:
         Stages disabled after failing repeatedly: the session did not run as configured.
     invalid_inputs
         Recorded input messages (``--source FILE.mcap``) skipped as malformed.
+    routes
+        Every guided trip (``regard.runtime.guiding_stage``): from, to, waypoints, length,
+        duration, whether the person followed and how far they trailed.
     """
 
     duration_s: float = 0.0
@@ -160,6 +164,7 @@ class SessionSummary:
     interrupted: bool = False
     disabled: list[str] = field(default_factory=list)
     invalid_inputs: int = 0
+    routes: list[GuidedRoute] = field(default_factory=list)
 
 
 class _Monitor:
@@ -286,6 +291,7 @@ class Session:
         period = 1.0 / cfg.camera_hz
         self.transport, self.guestbase = self._open_transport()
         self._remote: list[RemoteSource] = []
+        self.guiding: GuidingStage | None = None
         self.bridge: Bridge | None = None
         self.goal_service: GoalService | None = None
         sources, watchers, person_id = self._sources(participants, period)
@@ -509,6 +515,14 @@ class Session:
                 self.bus, cfg.dialogue_config, dialogue_rng, period_s=period, recognizer=listener
             )
             watchers.append(stage)
+            if cfg.guide and callable(getattr(self.robot, "navigate_to", None)):
+                from regard.runtime.guiding_stage import GuidingStage
+
+                self.guiding = GuidingStage(
+                    self.bus, self.robot, stage.manager.domain, period_s=period,
+                    is_halted=lambda: self.robot_stage.halted,
+                )  # fmt: skip
+                watchers.append(self.guiding)
         return watchers
 
     def _robot_model(self) -> RobotModel:
@@ -642,6 +656,8 @@ class Session:
             for stage in self.stages:
                 if isinstance(stage, DialogueStage):
                     stage.close()  # the microphone
+            if self.guiding is not None:
+                self.guiding.close(t)  # a trip under way is recorded as unfinished
             self._close_transport()
             if self.recorder is not None:
                 self.recorder.close()
@@ -750,6 +766,7 @@ class Session:
             interrupted=self._stop.is_set(),
             disabled=[n for n, h in self.supervisor.health.items() if h.disabled],
             invalid_inputs=sum(s.invalid for s in self.stages if isinstance(s, RecordedSource)),
+            routes=[] if self.guiding is None else list(self.guiding.routes),
         )
 
     def _states(self, t: float) -> dict[str, float]:

@@ -461,9 +461,9 @@ class RobotStage:
 
     The voice is shared through ``voice`` (:class:`regard.runtime.voice.VoiceArbiter`): the
     dialogue's ``/dialogue/state`` says whether a conversation is held, its ``/dialogue``
-    lines are said when the voice is free, and the outcome of each is published on
-    ``/speech``; while the dialogue has the voice the robot's volume ladder is muted (robots
-    that implement :class:`regard.runtime.voice.LadderMute`).
+    lines (and a guided trip's, ``/guiding/line``) are said when the voice is free, and the
+    outcome of each is published on ``/speech``; while the dialogue has the voice the robot's
+    volume ladder is muted (robots that implement :class:`regard.runtime.voice.LadderMute`).
     """
 
     name = "robot"
@@ -483,6 +483,7 @@ class RobotStage:
         self._is_stalled = is_stalled
         self.voice = voice if voice is not None else VoiceArbiter()
         self._lines = bus.subscribe("/dialogue", maxlen=64)
+        self._guide_lines = bus.subscribe("/guiding/line", maxlen=64)  # a guided trip's lines
         self._states = bus.subscribe("/dialogue/state", maxlen=256)
         self._sent_levels: object = None
         self._sent_frame: MotorFrame | None = None
@@ -514,7 +515,7 @@ class RobotStage:
         voice = self.voice
         for envelope in self._states.drain():
             voice.set_conversation(envelope.payload.target.value != "idle")
-        for envelope in self._lines.drain():
+        for envelope in (*self._lines.drain(), *self._guide_lines.drain()):
             u = envelope.payload
             voice.queue(envelope.t, u.person_id, u.intent, u.text, u.volume)
         for record in voice.expired(t):

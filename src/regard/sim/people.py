@@ -47,6 +47,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
@@ -54,6 +55,9 @@ import numpy.typing as npt
 from regard.errors import ConfigError
 from regard.sim.robot import RobotView
 from regard.types import JOINTS, Emotion, GroundTruth
+
+if TYPE_CHECKING:  # pragma: no cover
+    from regard.sim.following import Follow
 
 __all__ = [
     "ANNOTATOR_FACING_RAD",
@@ -432,6 +436,9 @@ class SyntheticPerson:
     _away_dir: tuple[float, float] = field(init=False, default=(0.6, -0.1))
     _bouts_started: bool = field(init=False, default=False)
     _t: float | None = field(init=False, default=None)
+    follow: Follow | None = field(init=False, default=None)
+    """While set, the person follows the guiding robot instead of their script
+    (:mod:`regard.sim.following`)."""
 
     def __post_init__(self) -> None:
         self.position = self.script.start
@@ -457,6 +464,8 @@ class SyntheticPerson:
         if self._t is None:
             dt = 0.0
         self._t = t
+        if self.follow is not None:
+            return self.follow.step(self, t, dt, robot)
         wp = script.waypoints[self._leg.index]
         walking, utterance = self._walk(t, dt, wp)
         head_z = HEAD_HEIGHT_M * script.height_m / TEMPLATE_HEIGHT_M

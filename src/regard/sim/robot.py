@@ -64,6 +64,11 @@ class RobotView:
         How much the robot moves, in [0, 1] (gestures, head motion).
     speaking
         What it is saying now, if anything.
+    pose
+        Where the base stands in the scene, (x, y, heading), m, m, rad: (0, 0, 0) at its rest
+        place, where the scene's frame is the robot frame; elsewhere while it drives (guiding,
+        :mod:`regard.sim.following`). ``head_yaw`` and ``head_position`` stay relative to
+        the base.
     """
 
     head_yaw: float = 0.0
@@ -73,12 +78,15 @@ class RobotView:
     volume: float = 0.0
     motion: float = 0.0
     speaking: str | None = None
+    pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         for name in ("head_yaw", "head_pitch", "base_x", "volume", "motion"):
             value = getattr(self, name)
             if not math.isfinite(value):
                 raise ConfigError(f"RobotView.{name}={value!r} must be finite")
+        if len(self.pose) != 3 or not all(math.isfinite(v) for v in self.pose):
+            raise ConfigError(f"RobotView.pose={self.pose!r} must be 3 finite numbers")
         if not (0.0 <= self.volume <= 1.0 and 0.0 <= self.motion <= 1.0):
             raise ConfigError(
                 f"RobotView volume={self.volume} and motion={self.motion} must lie in [0, 1]"
@@ -86,9 +94,14 @@ class RobotView:
 
     @property
     def eyes(self) -> tuple[float, float, float]:
-        """The robot's head point including the base offset, metres."""
+        """The robot's head point including the base offset (and pose), metres."""
         x, y, z = self.head_position
-        return (x + self.base_x, y, z)
+        if self.pose == (0.0, 0.0, 0.0):
+            return (x + self.base_x, y, z)
+        px, py, heading = self.pose
+        c, s = math.cos(heading), math.sin(heading)
+        forward = x + self.base_x
+        return (px + c * forward - s * y, py + s * forward + c * y, z)
 
     def looks_at(self, point: tuple[float, float, float]) -> float:
         """Angle, radians, between the robot's gaze and the direction to ``point``."""
@@ -98,8 +111,9 @@ class RobotView:
         if norm == 0:
             return 0.0
         cp = math.cos(self.head_pitch)
-        gx = cp * math.cos(self.head_yaw)
-        gy = cp * math.sin(self.head_yaw)
+        yaw = self.head_yaw + self.pose[2]
+        gx = cp * math.cos(yaw)
+        gy = cp * math.sin(yaw)
         gz = math.sin(self.head_pitch)
         cosine = (gx * dx + gy * dy + gz * dz) / norm
         return math.acos(max(-1.0, min(1.0, cosine)))

@@ -32,6 +32,7 @@ to leave, glances down during the interaction included; otherwise ``"unawareness
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -42,6 +43,7 @@ import numpy as np
 
 from regard.errors import ConfigError
 from regard.sim.casting import ReadingCasting, ShopCasting, reading_cast, shop_cast
+from regard.sim.following import Follow, FollowConfig, facing, to_robot_frame
 from regard.sim.people import PersonScript, PersonTruth, SyntheticPerson, Waypoint
 from regard.sim.robot import RobotView
 from regard.sim.sensor import Sensor, SensorConfig
@@ -212,7 +214,11 @@ class Scene:
         self.fps = float(fps)
         self._seed = seed
         root = np.random.SeedSequence(seed)
-        people_ss, sensor_ss, cast_ss = root.spawn(3)
+        people_ss, sensor_ss, cast_ss, follow_ss = root.spawn(4)  # the first 3 as before
+        self._follow_rng = np.random.default_rng(follow_ss)
+        self.follow_config = FollowConfig()
+        """How the people of the scene follow a guiding robot (:mod:`regard.sim.following`)."""
+        self._follower: SyntheticPerson | None = None
         self._rng = np.random.default_rng(people_ss)
         self._cast_rng = np.random.default_rng(cast_ss)
         self.sensor = Sensor(sensor, np.random.default_rng(sensor_ss))
@@ -234,9 +240,38 @@ class Scene:
         key = self.sensor.id_of.get(person_id)
         return any(p.script.familiar for p in self._people if p.script.key == key)
 
+    def guide(self, person_id: str) -> Follow | None:
+        """The robot starts guiding the person seen as track ``person_id``: from the next frame
+        they follow it (:class:`~regard.sim.following.Follow`, drawn from the scene's own
+        stream). ``None`` when no such person is present."""
+        key = self.sensor.id_of.get(person_id)
+        person = next((p for p in self._people if p.script.key == key and not p.gone), None)
+        if person is None:
+            return None
+        if self._follower is not None and self._follower.follow is not None:
+            self._follower.follow.end(self.t)
+        person.follow = Follow(self.t, self._follow_rng, self.follow_config)
+        self._follower = person
+        return person.follow
+
+    def end_guide(self) -> None:
+        """The guided trip ended: the follower thanks the robot and leaves."""
+        if self._follower is not None and self._follower.follow is not None:
+            self._follower.follow.end(self.t)
+
     def step(self, robot: RobotView | None = None) -> list[PersonObservation]:
-        """Advance one frame and return what the camera sees."""
+        """Advance one frame and return what the camera sees (from where the robot's base
+        stands, :attr:`RobotView.pose`)."""
         view = robot if robot is not None else RobotView()
+        follower = self._follower
+        if follower is not None and (follower.gone or follower.follow is None):
+            follower = self._follower = None
+        if follower is not None and follower.follow is not None:
+            follower.follow.travel_heading = view.pose[2]
+        if follower is not None and follower.follow is not None and follower.follow.engaged:
+            # the guide keeps the person it leads in view (regard.sim.following)
+            turn = facing(view.pose, follower.position)
+            view = dataclasses.replace(view, pose=(view.pose[0], view.pose[1], turn))
         dt = 1.0 / self.fps
         self._frame += 1
         t = self.t
@@ -247,6 +282,8 @@ class Scene:
             if truth is not None:
                 truths.append(truth)
         self._people = [p for p in self._people if not p.gone]
+        if view.pose != (0.0, 0.0, 0.0):
+            truths = [to_robot_frame(truth, view.pose) for truth in truths]
         self.truths = truths
         return self.sensor.observe(truths, t)
 
