@@ -124,6 +124,39 @@ def _print_summary(console: Console, summary: object, report: Path | None = None
     for key, value in rows:
         info.add_row(key, escape(value))
     console.print(info)
+    if summary.routes:
+        _print_routes(console, summary.routes)
+
+
+def _print_routes(console: Console, routes: list[Any]) -> None:
+    """The guided trips (``regard.runtime.guiding_stage.GuidedRoute``) as a table."""
+    table = Table(title="guided trips", show_header=True, header_style="bold")
+    for column in ("t (s)", "person", "from", "to", "waypoints (m)", "length (m)",
+                   "duration (s)", "followed", "lag mean / max (m)"):  # fmt: skip
+        table.add_column(column, justify="right" if "(" in column else "left")
+    for r in routes:
+        lag = "-"
+        if r.lag_mean_m is not None and r.lag_max_m is not None:
+            lag = f"{r.lag_mean_m:.1f} / {r.lag_max_m:.1f}"
+        table.add_row(
+            f"{r.start_t:.1f}", escape(r.person_id), escape(r.origin), escape(r.location),
+            " -> ".join(f"({x:.1f}, {y:.1f})" for x, y in r.waypoints),
+            f"{r.length_m:.1f}", f"{r.duration_s:.1f}",
+            "yes" if r.followed else f"no ({r.outcome})", lag,
+        )  # fmt: skip
+    console.print(table)
+
+
+def _recorded_routes(session: Path) -> list[Any]:
+    """The guided trips recorded in ``session`` (``/guiding/route``)."""
+    from regard.runtime.guiding_stage import route_from_json
+    from regard.runtime.recorder import read_recording
+
+    try:
+        recording = read_recording(session, {"/guiding/route"})
+    except RegardError:
+        return []
+    return [route_from_json(m.data) for m in recording.of("/guiding/route")]
 
 
 def _exit_unless_healthy(summary: object) -> None:
@@ -333,6 +366,14 @@ def register(app: typer.Typer) -> None:
                 help="Share the people this robot meets with the other robots on Zenoh.",
             ),
         ] = None,
+        guide: Annotated[
+            bool | None,
+            typer.Option(
+                "--guide/--no-guide",
+                help="Lead the way on the site map when the dialogue answers a where-is "
+                "request (on by default; the person's following is checked).",
+            ),
+        ] = None,
         listen: Annotated[
             str | None,
             typer.Option(
@@ -397,6 +438,7 @@ def register(app: typer.Typer) -> None:
                 share_guestbase=share_guestbase,
                 listen=listen,
                 vosk_model=None if vosk_model is None else str(vosk_model),
+                guide=guide,
             )
             cfg = _with_zenoh(cfg, zenoh_listen, zenoh_connect, zenoh_config, node)
             camera = CameraSettings(
@@ -509,12 +551,36 @@ def register(app: typer.Typer) -> None:
             errors.print(f"[yellow]{result.invalid} malformed input messages skipped")
         for line in result.mismatches:
             console.print(f"[red]mismatch[/red] {escape(line)}")
+        routes = _recorded_routes(session)
+        if routes:
+            _print_routes(console, routes)
         if not result.equal:
             raise typer.Exit(1)
         if not result.checked_all:
             print_error("not every recorded output could be checked (see above)")
             raise typer.Exit(1)
         console.print("[green]replay reproduces the recorded outputs exactly[/green]")
+
+    @app.command("report")
+    def report(
+        session: Annotated[Path, typer.Argument(help="A recording (.mcap) written by regard.")],
+        out: Annotated[
+            Path | None, typer.Option(help="The HTML file (default: SESSION.html).")
+        ] = None,
+    ) -> None:
+        """Write the HTML report of a recording (each stage's plot, the conversation, the
+        guided trips on the site map) and print the guided trips."""
+        from regard.study.report import write_report
+
+        console = out_console()
+        try:
+            page = write_report(session, out)
+        except RegardError as exc:
+            fail(exc)
+        routes = _recorded_routes(session)
+        if routes:
+            _print_routes(console, routes)
+        console.print(f"report: {escape(page)}", highlight=False)
 
     @app.command("export")
     def export(

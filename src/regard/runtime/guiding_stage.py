@@ -3,7 +3,8 @@
 002 §4.4's shop robot answered where a product was and took the customer there. In a session,
 :class:`GuidingStage` watches the dialogue's lines (``/dialogue``): when one answers a where-is
 intent (:attr:`GuidingConfig.intents`, ``product_location`` and ``exhibit_introduction`` in the
-shop domain) whose slot names a place of the robot's site map, it starts a trip to it with
+shop domain) whose slot names a place of the robot's site map, it starts a trip there once that
+answer has been said (``/speech``, then its words at the dialogue's speaking rate) with
 :class:`regard.dialogue.guiding.Guide`, which drives the robot there (``navigate_to``: the
 simulated base on the map, Pepper through ALNavigation) and checks on every camera frame that
 the person follows: their engagement from 002's engagement HMM (``/engagement``) and their
@@ -266,6 +267,9 @@ class GuidingStage:
         Which intents guide, the guide's lines and patience, the return home.
     is_halted
         Whether an operator has stopped the robot.
+    words_per_s
+        The speaking rate the dialogue assumes (``DialogueConfig.words_per_s``): a trip starts
+        once the answer has been said, its words at this rate after the voice took it.
     """
 
     name = "guiding"
@@ -279,6 +283,7 @@ class GuidingStage:
         period_s: float,
         config: GuidingConfig | None = None,
         is_halted: Callable[[], bool] = lambda: False,
+        words_per_s: float = 2.5,
     ) -> None:
         self.bus = bus
         self.robot = robot
@@ -287,6 +292,10 @@ class GuidingStage:
         self.config = config if config is not None else GuidingConfig()
         self._is_halted = is_halted
         self._lines = bus.subscribe("/dialogue", maxlen=64)
+        self._speech = bus.subscribe("/speech", maxlen=256)
+        self.words_per_s = words_per_s
+        self._pending: tuple[Utterance, str, dict[str, str]] | None = None
+        self._start_at: float | None = None
         self._engagement = bus.subscribe("/engagement", maxlen=256)
         self._attention = bus.subscribe("/attention", maxlen=256)
         self.guide = Guide(robot, self.config.guide)
@@ -365,6 +374,25 @@ class GuidingStage:
         self._say(t, lines, trip.person_id)
         self._event(t, "started", message=self.guide.message)
 
+    def _await_answer(self, t: float) -> None:
+        """Start the pending trip once its answer has been said (``/speech``) and spoken."""
+        records = [e.payload for e in self._speech.drain()]
+        if self._pending is None:
+            return
+        answer = self._pending[0]
+        for record in records:
+            if self._start_at is None and (
+                record.person_id == answer.person_id and record.text == answer.text
+            ):
+                words = max(1, len(answer.text.split()))
+                spoken = words / self.words_per_s if record.status == "said" else 0.0
+                self._start_at = record.t + spoken
+        if self._start_at is not None and t >= self._start_at:
+            utterance, location, fields = self._pending
+            self._pending, self._start_at = None, None
+            if not self._is_halted():
+                self._start(t, utterance, location, fields)
+
     def _route(self) -> Route | None:
         status = self.robot.navigation_status()
         route = getattr(status, "route", None)
@@ -413,10 +441,11 @@ class GuidingStage:
             found = self._place_of(utterance)
             if found is None:
                 continue
-            if self._trip is not None or self._is_halted():
+            if self._trip is not None or self._pending is not None or self._is_halted():
                 logger.info("already guiding (or halted): %s answered in words", found[0])
                 continue
-            self._start(t, utterance, *found)
+            self._pending = (utterance, *found)
+        self._await_answer(t)
         trip = self._trip
         if trip is None:
             self._engagement.drain()

@@ -521,6 +521,7 @@ class Session:
                 self.guiding = GuidingStage(
                     self.bus, self.robot, stage.manager.domain, period_s=period,
                     is_halted=lambda: self.robot_stage.halted,
+                    words_per_s=cfg.dialogue_config.words_per_s,
                 )  # fmt: skip
                 watchers.append(self.guiding)
         return watchers

@@ -7,13 +7,14 @@ every figure in :class:`FollowConfig`:
 
 - **Reaction**: they stand, looking at the robot, for ``reaction_s`` before setting off (the
   "follow me" has to be understood; a step back to let the robot turn).
-- **Following**: they keep a preferred distance ``lag_m`` behind the robot, on its track: they
-  walk towards the point ``lag_m`` behind the base along its direction of travel at
+- **Following**: they keep a preferred distance ``lag_m`` behind the robot and ``side_m`` to
+  the side of its track: they walk towards that point (behind the base along its direction of
+  travel) at
   ``gain_per_s x`` their distance to it, capped at their walking speed ``speed_mps``, so at
   the robot's 0.35 m/s they trail that point by ``0.35 / gain_per_s`` (about 0.2 m with the
-  defaults). Someone standing in the robot's way steps past it to get behind (nobody collides in
-  the simulated world). They look at the robot in bouts, as they did when they asked
-  (:mod:`regard.sim.people`).
+  defaults). Someone standing in the robot's way steps past it to get behind, on their side
+  (nobody collides in the simulated world). They look at the robot in bouts, as they did when
+  they asked (:mod:`regard.sim.people`).
 - **Giving up**: with probability ``give_up_prob`` per trip they stop following after
   ``give_up_after_s`` (a shelf caught their eye, they changed their mind): they stand looking
   away for ``linger_s``, then leave, walking ``leave_m`` away from the robot.
@@ -69,6 +70,10 @@ class FollowConfig:
     lag_m: Range = (1.0, 1.6)
     """The distance they keep behind the robot, m (within Hall's social distance, 1.2-3.6 m,
     at its near end: following a guide is closer than talking to one)."""
+    side_m: float = 1.0
+    """... and this far to the side of its track, m, on the side they started from (people
+    walk beside-behind a guide, not in line; it also keeps someone who stood in the robot's way
+    clear of it as it passes them)."""
     gain_per_s: float = 1.5
     """How quickly they close a gap beyond ``lag_m``, 1/s (walking speed per metre of gap)."""
     reaction_s: Range = (0.5, 2.0)
@@ -101,6 +106,8 @@ class FollowConfig:
             raise ConfigError(f"FollowConfig.give_up_prob={self.give_up_prob!r} is outside [0, 1]")
         if not (math.isfinite(self.gain_per_s) and self.gain_per_s > 0):
             raise ConfigError(f"FollowConfig.gain_per_s={self.gain_per_s!r} must be > 0")
+        if not (math.isfinite(self.side_m) and self.side_m >= 0):
+            raise ConfigError(f"FollowConfig.side_m={self.side_m!r} must be >= 0")
         if not (math.isfinite(self.leave_m) and self.leave_m > 0):
             raise ConfigError(f"FollowConfig.leave_m={self.leave_m!r} must be > 0")
 
@@ -155,6 +162,7 @@ class Follow:
         self._exit: tuple[float, float] | None = None
         self.distances_m: list[float] = []
         """Their distance to the robot's base at each frame of the trip while following, m."""
+        self._side = 0.0
         self.travel_heading = 0.0
         """The robot's direction of travel in the scene, rad (set by the scene each frame)."""
 
@@ -192,7 +200,11 @@ class Follow:
         if self.phase is FollowPhase.FOLLOWING:
             self.distances_m.append(distance)
             back = self.travel_heading
-            target = (rx - self.lag_m * math.cos(back), ry - self.lag_m * math.sin(back))
+            c, s = math.cos(back), math.sin(back)
+            if self._side == 0.0:  # which side of the robot's track they are on
+                self._side = 1.0 if -s * (x - rx) + c * (y - ry) >= 0.0 else -1.0
+            side = self._side * self.config.side_m
+            target = (rx - self.lag_m * c - side * s, ry - self.lag_m * s + side * c)
             gap = math.hypot(target[0] - x, target[1] - y)
             speed = min(self.speed_mps, self.config.gain_per_s * gap)
         elif self.phase is FollowPhase.LEAVING:

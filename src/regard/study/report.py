@@ -11,6 +11,9 @@ PNG) next to it, for a newcomer to see in a minute what regard does:
 3. **Engagement detection (002)**: each person's filtered P(engaged) from the engagement HMM.
 4. **Conversation (002)**: the comfort index E of everyone the robot spoke to, with each of
    its lines marked (greeted, answered, wrapped up, farewelled, ...), and the lines as a table.
+5. **Guiding (002)**: each guided trip on the site map, and the trips as a table (from, to,
+   waypoints, length, duration, whether the person followed, how far they trailed;
+   :mod:`regard.study.guiding_report`).
 
 Stages that did not run in the session (no scene: no attention plot) are left out.
 """
@@ -32,6 +35,7 @@ from matplotlib.figure import Figure
 
 from regard.runtime.dialogue_stage import line_kind
 from regard.runtime.recorder import Recording, read_recording
+from regard.study.guiding_report import GUIDING_CAPTION, guiding_plot, guiding_table
 
 __all__ = ["write_report"]
 
@@ -252,6 +256,8 @@ def _summary_rows(rec: Recording, summary: Any | None) -> list[tuple[str, str]]:
         if conversations:
             lines = ", ".join(f"{k} {v}" for k, v in sorted(summary.dialogue.items()))
             rows.append(("conversations", f"{conversations} ({lines or 'nothing said'})"))
+        for route in getattr(summary, "routes", ()):
+            rows.append(("guided", route.describe()))
         rows.append(
             ("stalls / stage failures", f"{len(summary.stalls)} / {sum(summary.failures.values())}")
         )
@@ -318,8 +324,12 @@ def write_report(
         ("Attention and selection (001)", _attention_plot(rec), _CAPTIONS[1]),
         ("Engagement detection (002)", _detection_plot(rec), _CAPTIONS[2]),
         ("Conversation (002)", _dialogue_plot(rec), _CAPTIONS[3]),
+        ("Guiding (002)", guiding_plot(rec), GUIDING_CAPTION),
     ]
-    extra = {"Conversation (002)": _dialogue_table(rec) if rec.of("/dialogue") else ""}
+    extra = {
+        "Conversation (002)": _dialogue_table(rec) if rec.of("/dialogue") else "",
+        "Guiding (002)": guiding_table(rec),
+    }
     rows = "".join(
         f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>"
         for k, v in _summary_rows(rec, summary)
