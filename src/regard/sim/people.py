@@ -47,7 +47,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -55,9 +55,6 @@ import numpy.typing as npt
 from regard.errors import ConfigError
 from regard.sim.robot import RobotView
 from regard.types import JOINTS, Emotion, GroundTruth
-
-if TYPE_CHECKING:  # pragma: no cover
-    from regard.sim.following import Follow
 
 __all__ = [
     "ANNOTATOR_FACING_RAD",
@@ -411,6 +408,16 @@ class _Leg:
     engaged_from: float | None = None
 
 
+class Leading(Protocol):
+    """What a person follows instead of their script (:class:`regard.sim.following.Follow`)."""
+
+    def step(
+        self, person: SyntheticPerson, t: float, dt: float, robot: RobotView
+    ) -> PersonTruth | None:
+        """Advance ``person`` to ``t``: their truth, or ``None`` once they have left."""
+        ...
+
+
 @dataclass(slots=True)
 class SyntheticPerson:
     """Plays a :class:`PersonScript`; call :meth:`step` once per frame.
@@ -436,7 +443,7 @@ class SyntheticPerson:
     _away_dir: tuple[float, float] = field(init=False, default=(0.6, -0.1))
     _bouts_started: bool = field(init=False, default=False)
     _t: float | None = field(init=False, default=None)
-    follow: Follow | None = field(init=False, default=None)
+    follow: Leading | None = field(init=False, default=None)
     """While set, the person follows the guiding robot instead of their script
     (:mod:`regard.sim.following`)."""
 

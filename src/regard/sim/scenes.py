@@ -218,7 +218,7 @@ class Scene:
         self._follow_rng = np.random.default_rng(follow_ss)
         self.follow_config = FollowConfig()
         """How the people of the scene follow a guiding robot (:mod:`regard.sim.following`)."""
-        self._follower: SyntheticPerson | None = None
+        self._follower: tuple[SyntheticPerson, Follow] | None = None
         self._rng = np.random.default_rng(people_ss)
         self._cast_rng = np.random.default_rng(cast_ss)
         self.sensor = Sensor(sensor, np.random.default_rng(sensor_ss))
@@ -248,30 +248,30 @@ class Scene:
         person = next((p for p in self._people if p.script.key == key and not p.gone), None)
         if person is None:
             return None
-        if self._follower is not None and self._follower.follow is not None:
-            self._follower.follow.end(self.t)
-        person.follow = Follow(self.t, self._follow_rng, self.follow_config)
-        self._follower = person
-        return person.follow
+        if self._follower is not None:
+            self._follower[1].end(self.t)
+        follow = Follow(self.t, self._follow_rng, self.follow_config)
+        person.follow = follow
+        self._follower = (person, follow)
+        return follow
 
     def end_guide(self) -> None:
         """The guided trip ended: the follower thanks the robot and leaves."""
-        if self._follower is not None and self._follower.follow is not None:
-            self._follower.follow.end(self.t)
+        if self._follower is not None:
+            self._follower[1].end(self.t)
 
     def step(self, robot: RobotView | None = None) -> list[PersonObservation]:
         """Advance one frame and return what the camera sees (from where the robot's base
         stands, :attr:`RobotView.pose`)."""
         view = robot if robot is not None else RobotView()
-        follower = self._follower
-        if follower is not None and (follower.gone or follower.follow is None):
-            follower = self._follower = None
-        if follower is not None and follower.follow is not None:
-            follower.follow.travel_heading = view.pose[2]
-        if follower is not None and follower.follow is not None and follower.follow.engaged:
-            # the guide keeps the person it leads in view (regard.sim.following)
-            turn = facing(view.pose, follower.position)
-            view = dataclasses.replace(view, pose=(view.pose[0], view.pose[1], turn))
+        if self._follower is not None and self._follower[0].gone:
+            self._follower = None
+        if self._follower is not None:
+            person, follow = self._follower
+            follow.travel_heading = view.pose[2]
+            if follow.engaged:  # the guide keeps the person it leads in view
+                turn = facing(view.pose, person.position)
+                view = dataclasses.replace(view, pose=(view.pose[0], view.pose[1], turn))
         dt = 1.0 / self.fps
         self._frame += 1
         t = self.t
