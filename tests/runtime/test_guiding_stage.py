@@ -250,3 +250,33 @@ def test_a_customer_who_gives_up_is_detected(tmp_path: Path) -> None:
     assert route.length_m < math.dist(HOME, BATTERIES)
     states = [m.data["state"] for m in run.recording.of("/guiding")]
     assert states[:3] == ["started", "waiting", "gave_up"]
+
+
+@pytest.mark.slow
+def test_pepper_guides_inside_a_session_through_alnavigation(tmp_path: Path) -> None:
+    """sim:shop with a Pepper (stand-in NAOqi services on loopback): the customer greeted at
+    about 15 s asks for the batteries (heard through a scripted recogniser); the trip's legs
+    reach ALNavigation.navigateTo in FRAME_ROBOT, then the way home."""
+    pytest.importorskip("qi")
+    from regard.dialogue.speech.recognizers import ScriptedRecognizer
+    from regard.robots.naoqi_standin import StandInNaoqi
+    from regard.robots.pepper import PepperConfig, PepperRobot
+    from regard.runtime.dialogue_stage import DialogueStage
+
+    with StandInNaoqi() as naoqi:
+        robot = PepperRobot(PepperConfig(url=naoqi.url))
+        cfg = SessionConfig(source="sim:shop", policy="heuristic", duration_s=40.0, seed=0)
+        session = Session(cfg, robot=robot, recording=tmp_path / "pepper.mcap")
+        dialogue = next(s for s in session.stages if isinstance(s, DialogueStage))
+        dialogue.recognizer = ScriptedRecognizer([(16.0, 17.0, "where are the batteries")])
+        summary = session.run()
+        assert not summary.failures
+        (route,) = summary.routes
+        assert (route.location, route.outcome) == ("batteries", "arrived")
+        assert route.waypoints == (HOME, BATTERIES)
+        legs = [c.args for c in naoqi.calls_to("ALNavigation", "navigateTo")]
+        x, y = BATTERIES[0] - HOME[0], BATTERIES[1] - HOME[1]
+        # facing +x at home: the one leg is the batteries in FRAME_ROBOT, turned to face them
+        assert legs[0] == pytest.approx((x, y, math.atan2(y, x)))
+        assert len(legs) == 2  # there, and (6 s after arriving) back home
+        assert naoqi.calls_to("ALNavigation", "stopNavigateTo") == []
