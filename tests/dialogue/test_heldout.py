@@ -30,12 +30,12 @@ def test_the_set_is_held_out_from_the_patterns() -> None:
 
 
 def test_pattern_matcher_accuracy_on_the_shop_paraphrases() -> None:
-    """Measured 63 / 70 = 90.0 % for intent and for intent + slot (python -m bench.intents);
+    """Measured 65 / 70 = 92.9 % for intent and for intent + slot (python -m bench.intents);
     the floor leaves room for one more miss when the matcher changes."""
     result = evaluate_matcher(PatternMatcher(load_domain("shop")), load_heldout("shop"))
     print(f"intent accuracy {result.intent_accuracy:.3f}, intent+slot {result.slot_accuracy:.3f}")
     assert result.n == 70
-    assert result.intent_accuracy >= 62 / 70 and result.slot_accuracy >= 62 / 70
+    assert result.intent_accuracy >= 64 / 70 and result.slot_accuracy >= 64 / 70
     assert result.per_intent["product_location"] == (28, 28)
 
 
