@@ -45,7 +45,7 @@ def test_a_shop_session_converses_and_replay_and_export_cover_it(tmp_path: Path)
     code, out = _run("export", str(recording), "--out", str(tmp_path / "csv"))
     assert code == 0, out
     header = (tmp_path / "csv" / "dialogue.csv").read_text().splitlines()[0]
-    assert header == "log_time_s,t,person_id,text,intent,volume"
+    assert header.startswith("log_time_s,t,person_id,text,intent,volume,slots")
     code, out = _run(*args[:-1], "5", "--no-dialogue", "--no-record")
     assert code == 0, out
     row = next(line for line in out.splitlines() if line.lstrip().startswith("conversations"))
