@@ -311,9 +311,13 @@ class GuidingStage:
         """Times the guided person's lost track was replaced by the closest engaged person."""
 
     def reset(self) -> None:
-        """A restart after a failure: the trip under way is stopped and recorded."""
+        """A restart after a failure: the trip under way is stopped (the base too) and
+        recorded."""
         if self._trip is not None:
-            self._finish(self._trip.last_t, "stopped")
+            t = self._trip.last_t
+            self.guide.cancel(t)
+            self._finish(t, "stopped")
+        self._pending, self._start_at = None, None
 
     def close(self, t: float) -> None:
         """The session ends: a trip under way is recorded (outcome ``unfinished``)."""
