@@ -87,7 +87,8 @@ def test_the_new_streams_are_recorded_and_sane(shop: Run) -> None:
     seen = {o["person_id"] for m in rec.of("/observations") for o in m.data["observations"]}
     assert all(m.data["person_id"] in seen and 0.0 <= m.data["volume"] <= 1.0 for m in lines)
     assert lines[0].data["intent"].startswith("greeting")
-    assert summary.dialogue == {
+    dialogue = {k: n for k, n in summary.dialogue.items() if k != "guiding"}  # the guide's
+    assert dialogue == {
         i: sum(m.data["intent"] == i for m in lines) for i in {m.data["intent"] for m in lines}
     }
 

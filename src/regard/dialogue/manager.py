@@ -48,6 +48,9 @@ Rules that hold in every state:
   drawn from the seeded generator (never the same variant twice in a row).
 - **How loud**: ``volume``, softer for Appealing/Empathy and after negative feedback, louder with
   distance, within [``min_volume``, ``max_volume``].
+- **Guiding** (:meth:`DialogueManager.hold`): while the robot leads its interlocutor to what
+  they asked for, their disengagement, absence and anxiety do not close the conversation (the
+  guide checks that they follow); when the trip ends with them gone, it parts then.
 - **Feedback** (002 §3.3.2): a turn whose naturalness index is at or below
   ``negative_feedback`` is answered with an apology first, and the robot backs off for the rest
   of the conversation (softer, no follow-ups); one at or above ``positive_feedback`` gets a
@@ -264,6 +267,35 @@ class DialogueManager:
         """Updates dropped for a non-finite or decreasing time."""
         self.n_matcher_errors = 0
         """Requests the intent matcher failed on (answered with the fallback)."""
+        self._held: str | None = None
+
+    @property
+    def held(self) -> str | None:
+        """The person the robot is guiding (:meth:`hold`), if any."""
+        return self._held
+
+    def hold(self, person_id: str | None, t: float) -> None:
+        """The robot guides ``person_id`` from ``t`` (``None``: the trip ended).
+
+        While it does, the conversation with them stays open: their disengagement, absence and
+        eye-contact anxiety neither part nor wrap up (a guided walk is not a stare; the guide
+        checks that they follow, :mod:`regard.dialogue.guiding`), and requests are answered.
+        When the trip ends with them disengaged or out of view, the conversation parts then.
+        """
+        released = self._held
+        self._held = person_id
+        conv = self._conversation
+        if person_id is not None and person_id == conv.person_id and released is None:
+            # leading them to what they asked for is not the end of the topic
+            conv.agenda = [s for s in conv.agenda if s.kind != "wrap_up"]
+        if person_id is not None or released is None:
+            return
+        person = self._people.get(released)
+        if conv.person_id != released or person is None:
+            return
+        gone = person.last_seen < self._last_t
+        if gone or person.inputs.comfort.stage is ComfortStage.DISENGAGED:
+            self._on_disengagement(t, "disengaged while guided")
 
     @property
     def state(self) -> DialogueState:
@@ -295,7 +327,8 @@ class DialogueManager:
         conv = self._conversation
         for person_id, inputs in people.items():
             self._observe(person_id, inputs, t)
-        if conv.person_id is not None and conv.person_id not in people:
+        absent = conv.person_id is not None and conv.person_id not in people
+        if absent and conv.person_id != self._held:  # a guided person is the guide's to find
             self._on_disengagement(t, "interlocutor out of view")
         for person_id in [p for p in self._people if p not in people]:
             if person_id != conv.person_id and t - self._people[person_id].last_seen > (
@@ -322,6 +355,13 @@ class DialogueManager:
             self._choose_interlocutor(t, people)
         return self._speak(t)
 
+    def robot_said(self, text: str, t: float) -> None:
+        """The robot said ``text`` at ``t`` (s) for someone else than this manager (the guide,
+        :mod:`regard.dialogue.guiding`): the next line waits for its estimated end, as after
+        one of its own."""
+        duration = len(text.split()) / self.config.words_per_s
+        self._next_allowed_t = max(self._next_allowed_t, t + duration + self.config.min_gap_s)
+
     # --- per-person input ---------------------------------------------------------------------
 
     def _observe(self, person_id: str, inputs: DialogueInputs, t: float) -> None:
@@ -331,17 +371,18 @@ class DialogueManager:
         person.inputs, person.last_seen = inputs, t
         reading = inputs.comfort
         is_interlocutor = person_id == self._conversation.person_id
+        guided = person_id == self._held  # the guide watches them (hold)
         for event in reading.events:
             if event in (ComfortEvent.POINT_OF_ENGAGEMENT, ComfortEvent.REENGAGEMENT):
                 person.point_t = t
             elif event is ComfortEvent.DISENGAGEMENT:
                 person.point_t = None
             if is_interlocutor:
-                if event is ComfortEvent.DISENGAGEMENT:
+                if event is ComfortEvent.DISENGAGEMENT and not guided:
                     self._on_disengagement(t, "disengagement")
                 elif event is ComfortEvent.REENGAGEMENT:
                     self._on_reengagement(t)
-                elif event is ComfortEvent.EYE_CONTACT_ANXIETY:
+                elif event is ComfortEvent.EYE_CONTACT_ANXIETY and not guided:
                     self._wrap_up(t, "eye-contact anxiety")
         conv = self._conversation
         if (
@@ -354,7 +395,12 @@ class DialogueManager:
         past_point = reading.stage in (ComfortStage.PERIOD, ComfortStage.ANXIETY)
         if person.point_t is None and past_point:
             person.point_t = t  # first seen already past the point of engagement
-        if is_interlocutor and past_point and reading.index <= self.config.wrap_up_index:
+        if (
+            is_interlocutor
+            and not guided
+            and past_point
+            and reading.index <= self.config.wrap_up_index
+        ):
             self._wrap_up(t, f"comfort index {reading.index:.3f}")
         text = inputs.utterance
         if text is None or not text.strip():

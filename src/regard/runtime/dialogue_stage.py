@@ -24,6 +24,13 @@ that person's observation of the frame, so it takes the simulator's path: VADER 
 eq. (10)) into the intention model and the naturalness index into the dialogue. While the recogniser
 hears a voice everyone in view counts as speaking (one microphone cannot tell who), so the manager
 never starts a line over a person.
+
+Guiding: while the robot leads its interlocutor somewhere (``/guiding``,
+:mod:`regard.runtime.guiding_stage`), the conversation is held open
+(:meth:`regard.dialogue.DialogueManager.hold`): no goodbye when they glance away on the walk,
+no wrap-up; the guide checks that they follow. The guide's lines (``/guiding/line``) count as
+the robot's speech (:meth:`~regard.dialogue.DialogueManager.robot_said`), so the dialogue's next
+line waits for their end.
 """
 
 from __future__ import annotations
@@ -65,6 +72,7 @@ __all__ = [
     "DialogueStage",
     "DialogueStep",
     "VoiceActivity",
+    "guiding_hold",
     "heard_from_json",
     "line_kind",
 ]
@@ -108,6 +116,22 @@ def line_kind(intent: str) -> str:
     if intent == "guiding":
         return "guided"
     return LINE_KINDS.get(intent, "answered")
+
+
+GUIDED_STATES = frozenset({"started", "leading", "waiting"})
+"""``/guiding`` states during which the robot leads its interlocutor (the conversation is held,
+:meth:`regard.dialogue.DialogueManager.hold`)."""
+TRIP_ENDS = frozenset({"arrived", "gave_up", "failed", "stopped"})
+"""``/guiding`` states that end a trip (the hold is released)."""
+
+
+def guiding_hold(manager: DialogueManager, state: str, person_id: str, t: float) -> None:
+    """Tell ``manager`` about a guided trip's ``state`` at ``t`` (s), a ``/guiding`` event
+    (:mod:`regard.runtime.guiding_stage`); the replay calls it with the recorded events."""
+    if state in GUIDED_STATES:
+        manager.hold(person_id, t)
+    elif state in TRIP_ENDS:
+        manager.hold(None, t)
 
 
 @dataclass(frozen=True, slots=True)
@@ -267,6 +291,8 @@ class DialogueStage:
         self._frames = bus.subscribe("/observations", maxlen=256)
         self._engagement = bus.subscribe("/engagement", maxlen=256)
         self._attention = bus.subscribe("/attention", maxlen=256)
+        self._guiding = bus.subscribe("/guiding", maxlen=64)
+        self._guide_lines = bus.subscribe("/guiding/line", maxlen=64)
         self.model = DialogueModel(config, rng)
         self.unpaired = 0
         """Frames skipped because their engagement snapshot was missing (a failed stage)."""
@@ -293,6 +319,11 @@ class DialogueStage:
 
     def step(self, t: float) -> None:
         """Process each frame that arrived, with its engagement and attention."""
+        for envelope in self._guiding.drain():
+            guiding_hold(self.manager, envelope.payload.state, envelope.payload.person_id,
+                         envelope.payload.t)  # fmt: skip
+        for envelope in self._guide_lines.drain():
+            self.manager.robot_said(envelope.payload.text, envelope.payload.t)
         engagement: dict[float, EngagementSnapshot] = {
             e.payload.t: e.payload for e in self._engagement.drain()
         }

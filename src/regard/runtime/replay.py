@@ -154,6 +154,7 @@ def _replay_scene(recording: Any, result: ReplayResult, limit: int) -> None:
     from regard.attention.engine import AttentionEngine
     from regard.behavior.selection import SelectionMachine
     from regard.engagement.detection import EngagementDetector
+    from regard.runtime.dialogue_stage import guiding_hold
     from regard.runtime.messages import AttentionSnapshot, EngagementSnapshot
     from regard.runtime.scene_stages import frame_from_json
 
@@ -169,7 +170,18 @@ def _replay_scene(recording: Any, result: ReplayResult, limit: int) -> None:
         topics += ["/comfort", "/intention", "/dialogue", "/dialogue/state"]
     replayed: dict[str, list[Any]] = {topic: [] for topic in topics}
     voice = False
+    # a trip's events reach the dialogue at the first frame after them (the guiding stage runs
+    # after the dialogue in each tick)
+    trips = [(round(m.t * 1e6), m.topic, m.data) for m in recording.of("/guiding")]
+    trips += [(round(m.t * 1e6), m.topic, m.data) for m in recording.of("/guiding/line")]
+    trips.sort(key=lambda item: (item[0], item[1]))  # the stage's order: events, then lines
     for frame, stamp in zip(frames, stamps, strict=True):
+        while dialogue is not None and trips and trips[0][0] < stamp:
+            _, topic, data = trips.pop(0)
+            if topic == "/guiding":
+                guiding_hold(dialogue.manager, data["state"], data["person_id"], data["t"])
+            else:
+                dialogue.manager.robot_said(data["text"], data["t"])
         detected = detector.update(frame.observations, frame.t)
         people = tuple(detected[pid] for pid in sorted(detected))
         replayed["/engagement"].append(to_json(EngagementSnapshot(frame.t, people)))
@@ -232,7 +244,7 @@ def replay_recording(path: str | Path, limit: int = 20) -> ReplayResult:
     path = Path(path)
     topics = {"/gaze", "/dgei", "/observations", "/engagement", "/attention", "/selection"}
     topics |= {"/comfort", "/intention", "/dialogue", "/dialogue/state"}
-    topics |= {"/speech/heard", "/speech/activity"}
+    topics |= {"/speech/heard", "/speech/activity", "/guiding", "/guiding/line"}
     recording = read_recording(path, topics)
     result = ReplayResult(
         path,
