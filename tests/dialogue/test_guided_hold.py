@@ -25,12 +25,11 @@ def test_out_of_view_while_guided_is_not_a_goodbye() -> None:
     w = _greeted()
     w.run(4.0, {})
     assert w.manager.state is DialogueState.PARTED and w.said[-1].intent == "goodbye"
-    w = _greeted()
-    w.manager.hold("a", w.t)
-    w.run(10.0, {})
-    assert w.manager.state is DialogueState.CONVERSING and [u.intent for u in w.said] == [
-        "greeting"
-    ]
+    guided = _greeted()
+    guided.manager.hold("a", guided.t)
+    guided.run(10.0, {})
+    assert guided.manager.state is DialogueState.CONVERSING
+    assert [u.intent for u in guided.said] == ["greeting"]
 
 
 def test_disengaged_at_the_end_of_the_trip_parts_then() -> None:
