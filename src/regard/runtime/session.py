@@ -3,11 +3,12 @@
 :class:`Session` builds the pipeline from a :class:`SessionConfig` (or takes the pieces
 injected), then :meth:`Session.run` schedules the stages: each stage ``i`` is due at
 ``k * period_i`` (integer tick counts, so rates never drift) and the due stages run in
-pipeline order — source, engagement, (on a scene) 002's HMM, 001's attention and 002's
-dialogue, modulation, animation, robot. On a simulated clock the loop jumps
-from one due time to the next (as fast as the CPU allows, deterministic); on a wall clock it
-sleeps, and a robot tick that starts more than one period late is a deadline miss (the missed
-ticks are skipped, not replayed, so the loop never falls further behind).
+pipeline order — source, engagement, (on a scene) 002's HMM, 001's attention, 002's
+dialogue and its guiding (:mod:`regard.runtime.guiding_stage`), modulation, animation, robot.
+On a simulated clock the loop jumps from one due time to the next (as fast as the CPU allows,
+deterministic); on a wall clock it sleeps, and a robot tick that starts more than one period
+late is a deadline miss (the missed ticks are skipped, not replayed, so the loop never falls
+further behind).
 
 Robustness (docs): stage exceptions are caught by the :class:`Supervisor` (logged, stage
 reset and restarted; the robot keeps its last safe command); a source silent for

@@ -24,6 +24,11 @@ for as long as asked:
 ``crowd``
     Ten people wandering in view at all times, coming and going: a load test (bench/sim.py).
 
+When the robot guides someone (:meth:`Scene.guide`, a customer who asked where something is), that
+person follows it by the follow model of :mod:`regard.sim.following`, and the camera sees the
+scene from where the robot's base stands (:attr:`regard.sim.robot.RobotView.pose`; the scene's
+frame is the robot's rest frame).
+
 Ground truth (``GroundTruth.engaged`` and ``intention`` of 002 Table 3) is labelled as a human
 annotator would (the rule is in :mod:`regard.sim.people`): engaged from the moment a person on
 an engaged leg of their script turns to the robot (or gestures, or speaks) until they turn away
