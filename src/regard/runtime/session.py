@@ -3,11 +3,12 @@
 :class:`Session` builds the pipeline from a :class:`SessionConfig` (or takes the pieces
 injected), then :meth:`Session.run` schedules the stages: each stage ``i`` is due at
 ``k * period_i`` (integer tick counts, so rates never drift) and the due stages run in
-pipeline order — source, engagement, (on a scene) 002's HMM, 001's attention and 002's
-dialogue, modulation, animation, robot. On a simulated clock the loop jumps
-from one due time to the next (as fast as the CPU allows, deterministic); on a wall clock it
-sleeps, and a robot tick that starts more than one period late is a deadline miss (the missed
-ticks are skipped, not replayed, so the loop never falls further behind).
+pipeline order — source, engagement, (on a scene) 002's HMM, 001's attention, 002's
+dialogue and its guiding (:mod:`regard.runtime.guiding_stage`), modulation, animation, robot.
+On a simulated clock the loop jumps from one due time to the next (as fast as the CPU allows,
+deterministic); on a wall clock it sleeps, and a robot tick that starts more than one period
+late is a deadline miss (the missed ticks are skipped, not replayed, so the loop never falls
+further behind).
 
 Robustness (docs): stage exceptions are caught by the :class:`Supervisor` (logged, stage
 reset and restarted; the robot keeps its last safe command); a source silent for
@@ -76,6 +77,7 @@ from regard.transport.base import Transport
 from regard.types import Clock, CommandResult, Participant, Robot
 
 if TYPE_CHECKING:
+    from regard.runtime.guiding_stage import GuidedRoute, GuidingStage
     from regard.runtime.remote import Bridge, GoalService, RemoteSource
     from regard.transport.guestbase import SharedGuestbase
 
@@ -137,6 +139,9 @@ class SessionSummary:
         Stages disabled after failing repeatedly: the session did not run as configured.
     invalid_inputs
         Recorded input messages (``--source FILE.mcap``) skipped as malformed.
+    routes
+        Every guided trip (``regard.runtime.guiding_stage``): from, to, waypoints, length,
+        duration, whether the person followed and how far they trailed.
     """
 
     duration_s: float = 0.0
@@ -160,6 +165,7 @@ class SessionSummary:
     interrupted: bool = False
     disabled: list[str] = field(default_factory=list)
     invalid_inputs: int = 0
+    routes: list[GuidedRoute] = field(default_factory=list)
 
 
 class _Monitor:
@@ -286,6 +292,7 @@ class Session:
         period = 1.0 / cfg.camera_hz
         self.transport, self.guestbase = self._open_transport()
         self._remote: list[RemoteSource] = []
+        self.guiding: GuidingStage | None = None
         self.bridge: Bridge | None = None
         self.goal_service: GoalService | None = None
         sources, watchers, person_id = self._sources(participants, period)
@@ -509,6 +516,15 @@ class Session:
                 self.bus, cfg.dialogue_config, dialogue_rng, period_s=period, recognizer=listener
             )
             watchers.append(stage)
+            if cfg.guide and callable(getattr(self.robot, "navigate_to", None)):
+                from regard.runtime.guiding_stage import GuidingStage
+
+                self.guiding = GuidingStage(
+                    self.bus, self.robot, stage.manager.domain, period_s=period,
+                    is_halted=lambda: self.robot_stage.halted,
+                    words_per_s=cfg.dialogue_config.words_per_s,
+                )  # fmt: skip
+                watchers.append(self.guiding)
         return watchers
 
     def _robot_model(self) -> RobotModel:
@@ -642,6 +658,8 @@ class Session:
             for stage in self.stages:
                 if isinstance(stage, DialogueStage):
                     stage.close()  # the microphone
+            if self.guiding is not None:
+                self.guiding.close(t)  # a trip under way is recorded as unfinished
             self._close_transport()
             if self.recorder is not None:
                 self.recorder.close()
@@ -750,6 +768,7 @@ class Session:
             interrupted=self._stop.is_set(),
             disabled=[n for n, h in self.supervisor.health.items() if h.disabled],
             invalid_inputs=sum(s.invalid for s in self.stages if isinstance(s, RecordedSource)),
+            routes=[] if self.guiding is None else list(self.guiding.routes),
         )
 
     def _states(self, t: float) -> dict[str, float]:

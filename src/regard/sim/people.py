@@ -47,6 +47,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -407,6 +408,16 @@ class _Leg:
     engaged_from: float | None = None
 
 
+class Leading(Protocol):
+    """What a person follows instead of their script (:class:`regard.sim.following.Follow`)."""
+
+    def step(
+        self, person: SyntheticPerson, t: float, dt: float, robot: RobotView
+    ) -> PersonTruth | None:
+        """Advance ``person`` to ``t``: their truth, or ``None`` once they have left."""
+        ...
+
+
 @dataclass(slots=True)
 class SyntheticPerson:
     """Plays a :class:`PersonScript`; call :meth:`step` once per frame.
@@ -432,6 +443,9 @@ class SyntheticPerson:
     _away_dir: tuple[float, float] = field(init=False, default=(0.6, -0.1))
     _bouts_started: bool = field(init=False, default=False)
     _t: float | None = field(init=False, default=None)
+    follow: Leading | None = field(init=False, default=None)
+    """While set, the person follows the guiding robot instead of their script
+    (:mod:`regard.sim.following`)."""
 
     def __post_init__(self) -> None:
         self.position = self.script.start
@@ -457,6 +471,8 @@ class SyntheticPerson:
         if self._t is None:
             dt = 0.0
         self._t = t
+        if self.follow is not None:
+            return self.follow.step(self, t, dt, robot)
         wp = script.waypoints[self._leg.index]
         walking, utterance = self._walk(t, dt, wp)
         head_z = HEAD_HEIGHT_M * script.height_m / TEMPLATE_HEIGHT_M
