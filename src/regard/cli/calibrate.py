@@ -4,7 +4,9 @@
 to look at each target in turn (printed, and spoken by the robot with ``--robot pepper:IP``),
 fits the AOIs, prints the held-out accuracy per target and writes the map; a calibration that is
 too poor is refused (exit status 1) with the target and the reason, and nothing is written.
-``regard calibrate --check aois.toml camera:0`` runs one round against a saved map.
+``regard calibrate --check aois.toml camera:0`` runs one round against a saved map. With ``--ui``
+the operator console shows the same prompts, a countdown, the camera image, per-target progress
+and the result or refusal, and can pause, stop, or stop the robot.
 """
 
 from __future__ import annotations
@@ -75,11 +77,24 @@ def register(app: typer.Typer) -> None:
         ] = None,
         hfov: Annotated[float, typer.Option(help="Horizontal field of view, degrees.")] = 60.0,
         fps: Annotated[float, typer.Option(help="Camera frame rate, Hz.")] = 15.0,
+        ui: Annotated[
+            bool, typer.Option("--ui", help="Show the prompts and progress in the web console.")
+        ] = False,
+        ui_host: Annotated[
+            str, typer.Option(help="Console address; beyond 127.0.0.1 a token is required.")
+        ] = "127.0.0.1",
+        ui_port: Annotated[int, typer.Option(help="Console port (0: any free one).")] = 8765,
+        ui_token: Annotated[str | None, typer.Option(help="Console token.")] = None,
+        ui_hold: Annotated[
+            float, typer.Option(help="Seconds the console stays open on the result.")
+        ] = 0.0,
     ) -> None:
         """Calibrate a person's areas of interest (or --check a saved calibration).
 
         Example: ``regard calibrate camera:0 --aois robot_head,robot_body,screen --out aois.toml``
+        (add ``--ui`` to follow it in the web console)
         """
+        from regard.cli.progress_view import TerminalProgress, UiOptions, linger, open_console
         from regard.engagement.aoi import load_aoi_map, save_aoi_map
         from regard.robots.base import make_robot
         from regard.runtime.calibration import (
@@ -90,11 +105,17 @@ def register(app: typer.Typer) -> None:
         )
         from regard.runtime.camera_stage import CameraSettings
         from regard.runtime.live import open_camera_participant
+        from regard.runtime.operator import HaltableRobot, RunControl, RunStopped
+        from regard.runtime.progress import ProgressHub
 
         console = Console()
         logging.basicConfig(level=logging.ERROR)
         connected = None
         participant = None
+        server = None
+        hub = ProgressHub()
+        hub.subscribe(TerminalProgress(console))
+        control = RunControl(raise_on_stop=True)
 
         def terminate(signum: int, frame: Any) -> None:
             raise KeyboardInterrupt  # the robot rests in `finally`, as on Ctrl-C
@@ -113,7 +134,7 @@ def register(app: typer.Typer) -> None:
                 max_accuracy_deg=max_accuracy, min_share=min_share,
             )  # fmt: skip
             if robot is not None:
-                connected = make_robot(robot)
+                connected = HaltableRobot(make_robot(robot))
                 state = connected.connect()
                 if not state.ok:
                     raise RegardError(f"robot {robot}: {state.message}")
@@ -124,17 +145,26 @@ def register(app: typer.Typer) -> None:
             participant = open_camera_participant(
                 source, lambda yaw, pitch: None, settings=settings, fps=fps
             )
+            if ui:
+                from regard.console.progress_feed import watch_participant
 
-            def say(text: str) -> None:
-                console.print(f"[bold cyan]>>[/bold cyan] {text}")
-
+                hub.hold = control.hold
+                server, feed = open_console(
+                    console, hub, control, connected,
+                    UiOptions(ui_host, ui_port, ui_token, ui_hold), procedure="calibration",
+                    info={"source": source, "robot": robot, "mode": "check" if saved else "fit"},
+                )  # fmt: skip
+                watch_participant(feed, hub, participant)
             try:
                 if saved is not None:
                     result = check_calibration(
-                        participant, saved, procedure, say=say, robot=connected
+                        participant, saved, procedure, robot=connected, progress=hub
                     )
                 else:
-                    result = run_calibration(participant, procedure, say=say, robot=connected)
+                    result = run_calibration(participant, procedure, robot=connected, progress=hub)
+            except RunStopped as stopped:
+                print_error(stopped)
+                raise typer.Exit(1) from stopped
             except CalibrationRefused as refused:
                 if refused.result.targets:
                     console.print(_table(refused.result))
@@ -154,3 +184,5 @@ def register(app: typer.Typer) -> None:
                 participant.close()
             if connected is not None:
                 connected.rest()
+            if server is not None:
+                linger(server, control, ui_hold)

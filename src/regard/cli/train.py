@@ -75,6 +75,17 @@ def register(app: typer.Typer) -> None:
         max_minutes: Annotated[
             float, typer.Option(help="Online: hard cap on the session, minutes.")
         ] = 30.0,
+        ui: Annotated[
+            bool, typer.Option("--ui", help="Online: follow and steer it in the web console.")
+        ] = False,
+        ui_host: Annotated[
+            str, typer.Option(help="Online: console address (beyond 127.0.0.1: a token).")
+        ] = "127.0.0.1",
+        ui_port: Annotated[int, typer.Option(help="Online: console port (0: any).")] = 8765,
+        ui_token: Annotated[str | None, typer.Option(help="Online: console token.")] = None,
+        ui_hold: Annotated[
+            float, typer.Option(help="Online: seconds the console stays open at the end.")
+        ] = 0.0,
     ) -> None:
         """Train the goal-conditioned DQN (000 §III-B) on a simulated population, or --online
         on a real person.
@@ -83,6 +94,7 @@ def register(app: typer.Typer) -> None:
         aois.toml --start-from default --minutes 10 --out runs/P07``
         """
         if online:
+            from regard.cli.progress_view import UiOptions
             from regard.cli.train_online import train_online
 
             online_console = out_console()
@@ -91,6 +103,7 @@ def register(app: typer.Typer) -> None:
                     online_console, source=source, robot=robot, aois=aois,
                     start_from=start_from, minutes=minutes, out=out, resume=resume,
                     max_volume=max_volume, max_minutes=max_minutes, config_path=config_path,
+                    ui=UiOptions(ui_host, ui_port, ui_token, ui_hold) if ui else None,
                 )  # fmt: skip
             except RegardError as exc:
                 fail(exc)

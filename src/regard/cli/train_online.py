@@ -5,7 +5,9 @@
 (:func:`regard.runtime.online.run_online`), printing score, goal and levels at every step.
 Ctrl-C or SIGTERM ends the run after the current step, saves a checkpoint and rests the robot;
 the same command with ``--resume`` continues. Volume and navigation are capped, and the session
-ends after ``--minutes`` (at most ``--max-minutes``).
+ends after ``--minutes`` (at most ``--max-minutes``). With ``--ui`` the operator console shows
+the same progress live (elapsed time, steps, score in its goal band, levels, rewards,
+checkpoints) and can pause, stop, or stop the robot.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from typing import Any
 
 from rich.console import Console
 
+from regard.cli.progress_view import TerminalProgress, UiOptions, linger, open_console
 from regard.errors import ConfigError, RegardError
 
 __all__ = ["train_online"]
@@ -35,6 +38,7 @@ def train_online(
     max_volume: int,
     max_minutes: float,
     config_path: Path | None,
+    ui: UiOptions | None = None,
 ) -> Any:
     """Run the online session; returns the :class:`regard.runtime.online.OnlineResult`."""
     from regard.behavior.modulation.loading import load_policy
@@ -43,6 +47,8 @@ def train_online(
     from regard.robots.base import make_robot
     from regard.runtime.live import open_camera_participant
     from regard.runtime.online import CappedRobot, OnlineConfig, SafetyCaps, run_online
+    from regard.runtime.operator import HaltableRobot, RunControl
+    from regard.runtime.progress import ProgressHub
 
     logging.basicConfig(level=logging.WARNING)
     if aois is None:
@@ -58,7 +64,8 @@ def train_online(
     connected = hardware.connect()
     if not connected.ok:
         raise RegardError(f"robot {robot}: {connected.message}")
-    capped = CappedRobot(hardware, config.caps)
+    halting = HaltableRobot(hardware)
+    capped = CappedRobot(halting, config.caps)
     stopping = [False]
 
     def request_stop(signum: int, frame: Any) -> None:
@@ -69,22 +76,25 @@ def train_online(
 
     previous = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
     participant = None
+    server = None
+    control = RunControl()
+    hub = ProgressHub()
+    hub.subscribe(TerminalProgress(console))
     try:
         participant = open_camera_participant(source, aoi_map, robot=capped)
+        control.on_resume = getattr(participant, "resync", None)
+        if ui is not None:
+            from regard.console.progress_feed import watch_participant
 
-        def show(row: dict[str, Any]) -> None:
-            flag = "" if row["valid"] else "  [red]invalid (nothing learned)[/red]"
-            console.print(
-                f"step {row['step']:4d}  t {row['t_s']:7.1f} s  goal {row['goal']:<6}  "
-                f"score {row['score']:5.1f} {'in band' if row['in_band'] else '       '}  "
-                f"levels h{row['head']} n{row['navigation']} g{row['gesture']} "
-                f"v{row['volume']}{flag}",
-                highlight=False,
-            )
-
+            hub.hold = control.hold
+            server, feed = open_console(
+                console, hub, control, halting, ui, procedure="online",
+                info={"source": source, "robot": robot, "policy": start_from},
+            )  # fmt: skip
+            watch_participant(feed, hub, participant)
         return run_online(
             policy, participant, out, config, train_config=load_train_config(config_path),
-            resume=resume, stop=lambda: stopping[0], on_step=show,
+            resume=resume, stop=lambda: stopping[0] or control.stopping, progress=hub,
         )  # fmt: skip
     finally:
         for sig, handler in previous.items():
@@ -92,3 +102,5 @@ def train_online(
         if participant is not None:
             participant.close()
         hardware.rest()
+        if server is not None:
+            linger(server, control, ui.hold_s if ui is not None else 0.0)

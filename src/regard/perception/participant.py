@@ -190,6 +190,12 @@ class CameraParticipant:
         self._last_seen = None
         self.last_step = None
 
+    def resync(self) -> None:
+        """After a pause: the next frame starts the caller's next step (the person followed
+        is kept), so the frames missed meanwhile do not make the following steps empty."""
+        self._origin = None
+        self._pending = None
+
     @property
     def step_valid(self) -> bool:
         """Whether the last step was valid (``True`` before the first)."""

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -30,6 +31,7 @@ import numpy as np
 
 from regard.engagement.aoi import AOIMap, CalibrationConfig, fit_aois
 from regard.errors import ConfigError, RegardError
+from regard.runtime.progress import ProgressEvent, ProgressSink
 from regard.types import BehaviorLevels, GazeSample, Robot
 
 __all__ = [
@@ -172,14 +174,43 @@ def _collect(
     procedure: CalibrationProcedure,
     t: float,
     say: Callable[[str], None],
+    tell: Callable[..., None] = lambda kind, **data: None,
+    visit: tuple[int, int] = (0, 1),
 ) -> tuple[list[GazeSample], float]:
+    k, rounds = visit
+    n = len(procedure.targets)
+    tell("calibration.prompt", target=target, text=prompt_for(target), visit=k + 1,
+         visits=n * rounds, round=k // n + 1, rounds=rounds)  # fmt: skip
     say(prompt_for(target))
     levels = BehaviorLevels()
     if procedure.settle_s > 0:
+        tell("calibration.phase", target=target, phase="settle", duration_s=procedure.settle_s)
         participant.respond(levels, t, procedure.settle_s)
         t += procedure.settle_s
+    tell("calibration.phase", target=target, phase="fixation", duration_s=procedure.fixation_s)
     samples = participant.respond(levels, t, procedure.fixation_s)
+    tell("calibration.collected", target=target, round=k // n + 1, frames=len(samples),
+         seen=sum(1 for s in samples if s.valid))  # fmt: skip
     return samples, t + procedure.fixation_s
+
+
+def _teller(progress: ProgressSink | None) -> Callable[..., None]:
+    def tell(kind: str, **data: Any) -> None:
+        if progress is not None:
+            progress(ProgressEvent(kind, data, time.monotonic()))
+
+    return tell
+
+
+def _told(result: CalibrationResult, refusal: str | None) -> dict[str, Any]:
+    rows = [
+        {"target": t.target, "samples": t.samples, "valid_share": t.valid_share,
+         "accuracy_deg": t.accuracy_deg if math.isfinite(t.accuracy_deg) else None,
+         "precision_deg": t.precision_deg if math.isfinite(t.precision_deg) else None,
+         "share_correct": t.share_correct, "problem": t.problem}
+        for t in result.targets
+    ]  # fmt: skip
+    return {"ok": refusal is None, "targets": rows, "refusal": refusal}
 
 
 def _report(
@@ -224,10 +255,13 @@ def run_calibration(
     say: Callable[[str], None] = lambda text: None,
     robot: Robot | None = None,
     fallback: str = "elsewhere",
+    progress: ProgressSink | None = None,
 ) -> CalibrationResult:
     """The guided procedure on ``participant`` (a camera participant); fits and reports.
 
-    ``say`` shows each prompt (the CLI prints it); with a ``robot`` the robot also speaks it.
+    ``say`` shows each prompt; with a ``robot`` the robot also speaks it. ``progress`` is told
+    every prompt, phase, collection and the result or refusal
+    (:mod:`regard.runtime.progress`: what the terminal and the console show).
 
     Raises
     ------
@@ -243,13 +277,36 @@ def run_calibration(
             if not result.ok:
                 logger.warning("the robot could not say the prompt: %s", result.message)
 
+    tell = _teller(progress)
+    tell("calibration.start", mode="fit", targets=list(procedure.targets),
+         rounds=procedure.rounds, settle_s=procedure.settle_s,
+         fixation_s=procedure.fixation_s)  # fmt: skip
+    try:
+        result = _fit(participant, procedure, announce, tell, fallback)
+    except CalibrationRefused as refused:
+        tell("calibration.result", **_told(refused.result, str(refused)))
+        raise
+    tell("calibration.result", **_told(result, None))
+    return result
+
+
+def _fit(
+    participant: Any,
+    procedure: CalibrationProcedure,
+    announce: Callable[[str], None],
+    tell: Callable[..., None],
+    fallback: str,
+) -> CalibrationResult:
     participant.reset(np.random.default_rng(0))
     t = 0.0
     rounds: list[dict[str, list[GazeSample]]] = []
+    visit = 0
     for _ in range(procedure.rounds):
         collected: dict[str, list[GazeSample]] = {}
         for target in procedure.targets:
-            collected[target], t = _collect(participant, target, procedure, t, announce)
+            collected[target], t = _collect(participant, target, procedure, t, announce, tell,
+                                            (visit, procedure.rounds))  # fmt: skip
+            visit += 1
         rounds.append(collected)
     if procedure.rounds > 1:
         fitted, held_out = rounds[0], rounds[1:]
@@ -294,30 +351,38 @@ def check_calibration(
     *,
     say: Callable[[str], None] = lambda text: None,
     robot: Robot | None = None,
+    progress: ProgressSink | None = None,
 ) -> CalibrationResult:
     """Collect one round of fixations and report ``aoi_map``'s accuracy on them.
 
     Targets default to the map's regions. Raises :class:`CalibrationRefused` when one fails.
+    ``progress`` is told as by :func:`run_calibration`.
     """
     procedure = procedure or CalibrationProcedure(targets=tuple(a.name for a in aoi_map.aois))
     unknown = [t for t in procedure.targets if t not in {a.name for a in aoi_map.aois}]
     if unknown:
         raise ConfigError(f"the AOI map has no target(s) {', '.join(unknown)}")
+    tell = _teller(progress)
+    tell("calibration.start", mode="check", targets=list(procedure.targets), rounds=1,
+         settle_s=procedure.settle_s, fixation_s=procedure.fixation_s)  # fmt: skip
     participant.reset(np.random.default_rng(0))
     t = 0.0
     reports = []
-    for target in procedure.targets:
+    for visit, target in enumerate(procedure.targets):
 
         def announce(text: str) -> None:
             say(text)
             if robot is not None:
                 robot.say(text, 0.6)
 
-        samples, t = _collect(participant, target, procedure, t, announce)
+        samples, t = _collect(participant, target, procedure, t, announce, tell, (visit, 1))
         reports.append(_report(aoi_map, target, samples, procedure))
     result = CalibrationResult(aoi_map, tuple(reports))
     if not result.ok:
-        raise CalibrationRefused(_refusal(result.failures), result)
+        refusal = _refusal(result.failures)
+        tell("calibration.result", **_told(result, refusal))
+        raise CalibrationRefused(refusal, result)
+    tell("calibration.result", **_told(result, None))
     return result
 
 

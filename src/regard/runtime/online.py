@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from regard.errors import ConfigError
+from regard.runtime.progress import ProgressEvent
 from regard.types import BehaviorLevels, CommandResult, MotorFrame, Robot, RobotState
 
 __all__ = ["CappedRobot", "OnlineConfig", "OnlineResult", "SafetyCaps", "run_online"]
@@ -182,6 +183,7 @@ def run_online(
     stop: Callable[[], bool] = lambda: False,
     on_step: Callable[[dict[str, Any]], None] | None = None,
     monotonic: Callable[[], float] = time.monotonic,
+    progress: Callable[[ProgressEvent], None] | None = None,
 ) -> OnlineResult:
     """Fine-tune ``policy`` on ``participant`` online (see the module docstring).
 
@@ -203,7 +205,10 @@ def run_online(
     stop
         Polled after each step; true ends the run cleanly.
     on_step
-        Called after each step with a row of the per-step log (the live view).
+        Called after each step with a row of the per-step log.
+    progress
+        Told the run's start, every step (with its reward and goal band), every checkpoint
+        and the end (:mod:`regard.runtime.progress`: what the terminal and the console show).
     """
     from regard.behavior.modulation.checkpoint import (
         has_checkpoint,
@@ -255,8 +260,13 @@ def run_online(
     stopped_by = ["minutes"]
     next_checkpoint = [state["session_s"] + cfg.checkpoint_every_s]
 
+    def tell(kind: str, **data: Any) -> None:
+        if progress is not None:
+            progress(ProgressEvent(kind, data, monotonic()))
+
     def save() -> None:
         save_checkpoint(model, checkpoint, {**state, "wall_s": round(monotonic() - wall_start, 3)})
+        tell("online.checkpoint", step=state["steps"], t_s=state["session_s"], path=str(checkpoint))
 
     from stable_baselines3.common.callbacks import BaseCallback
 
@@ -286,6 +296,10 @@ def run_online(
                 writer.writerow(list(row.values()))
                 if on_step is not None:
                     on_step(row)
+                tell("online.step", **row, limit_s=limit_s, levels=dataclasses.asdict(levels),
+                     band=list(getattr(env.unwrapped, "bands").band(info["goal"])),  # noqa: B009
+                     action=int(self.locals["actions"][0]),
+                     reward=float(self.locals["rewards"][0]))  # fmt: skip
                 if state["session_s"] >= next_checkpoint[0]:
                     save()
                     next_checkpoint[0] = state["session_s"] + cfg.checkpoint_every_s
@@ -302,6 +316,8 @@ def run_online(
                 return bool(state["session_s"] < limit_s)
 
         remaining = max(1, round((limit_s - state["session_s"]) / train.step_s))
+        tell("online.start", limit_s=limit_s, steps=state["steps"], t_s=state["session_s"],
+             out=str(out))  # fmt: skip
         try:
             if state["session_s"] < limit_s:
                 model.learn(total_timesteps=remaining, reset_num_timesteps=not resume,
@@ -327,4 +343,6 @@ def run_online(
     report["caps"] = dataclasses.asdict(cfg.caps)
     report["replay_buffer_skipped"] = int(getattr(model.replay_buffer, "skipped", 0))
     result.report_path.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    tell("online.end", stopped_by=result.stopped_by, steps=result.steps, skipped=result.skipped,
+         time_in_band=result.time_in_band, policy=str(policy_path))  # fmt: skip
     return result
