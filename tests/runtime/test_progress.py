@@ -131,7 +131,12 @@ def test_a_paused_procedure_holds_until_resumed() -> None:
     control = RunControl(on_resume=lambda: resumed.append(True))
     control.pause()
     done = threading.Event()
-    thread = threading.Thread(target=lambda: (control.hold(0.01), done.set()), daemon=True)
+
+    def wait() -> None:
+        control.hold(0.01)
+        done.set()
+
+    thread = threading.Thread(target=wait, daemon=True)
     thread.start()
     time.sleep(0.1)
     assert not done.is_set() and control.paused

@@ -17,9 +17,11 @@
     shown = procedure;
     $("progress-card").hidden = !procedure;
     // what a session shows and a procedure does not have
-    for (const id of ["scene-card", "people-card"]) $(id).hidden = !!procedure;
+    for (const id of ["scene-card", "people-card", "head-card", "facts-card"]) $(id).hidden = !!procedure;
     $("plots-card").hidden = procedure === "calibration";
-    $("head-card").hidden = procedure === "calibration";
+    for (const id of ["plot-components", "plot-engaged"]) {   // no DGEI components, one person
+      $(id).hidden = !!procedure; $(id).previousElementSibling.hidden = !!procedure;
+    }
     document.querySelectorAll("button.goal").forEach((b) => { b.disabled = !!procedure; });
   }
 
@@ -32,9 +34,10 @@
     $("cal-visit").textContent = prompt ? `target ${prompt.visit} of ${prompt.visits}, round ${prompt.round} of ${prompt.rounds}` : "–";
     $("cal-phase").textContent = c.phase === "settle" ? "settling (not collected)" : c.phase === "fixation" ? "collecting" : "–";
     $("cal-countdown").textContent = fmt(c.remaining_s, 1);
+    $("cal-visit").parentElement.hidden = !!result;
     const full = c.phase === "settle" ? c.settle_s : c.fixation_s;
     const left = c.remaining_s === null || c.remaining_s === undefined ? full : c.remaining_s;
-    $("cal-bar").style.width = full ? `${(100 * (1 - left / full)).toFixed(1)}%` : "0%";
+    $("cal-bar").style.width = result ? "100%" : full ? `${(100 * (1 - left / full)).toFixed(1)}%` : "0%";
     const reports = new Map(((result && result.targets) || []).map((r) => [r.target, r]));
     $("cal-targets").querySelector("tbody").innerHTML = (c.rows || []).map((row) => {
       const r = reports.get(row.target);
