@@ -1,8 +1,8 @@
 """Console benchmark: the 100 Hz tick with and without a connected operator console.
 
-Run as ``python -m bench.console [--seconds S] [--rounds R]``. Each round runs the same
+Run as ``python -m bench.console [--seconds S] [--blocks B]``. Each block runs the same
 wall-clock session (``sim:crowd``: ten people in view plus the seated participant, the
-animation and robot loop at 100 Hz on its own thread) three ways, in turn:
+animation and robot loop at 100 Hz on its own thread) three ways:
 
 1. **baseline**: no console;
 2. **console**: the console served and one page connected, reading every update (10 Hz);
@@ -10,9 +10,17 @@ animation and robot loop at 100 Hz on its own thread) three ways, in turn:
    frozen browser tab: the socket's receive buffer is kept small so the server's sends block).
 
 Figures: the 100 Hz tick's wall duration (animation + robot step, median and p99) and its
-start lateness, against the baseline of the same round (the aim: within 5 %); the updates sent
-and missed; and the process's resident memory at the start and end of each run, so a stalled
-page that made the console queue updates would show as growth.
+start lateness; the updates sent and missed; the console's CPU time per update (its thread:
+sampling the bus, the scene view, JSON); and the process's resident memory at the start and end
+of each run, so a stalled page that made the console queue updates would show as growth.
+
+On a shared machine the baseline itself drifts by more than the 5 % aimed at, so one pair of
+runs cannot judge it. The runs are interleaved (block 1: baseline, console, stalled; block 2:
+stalled, console, baseline; and so on, so a drift favours neither), each console run is paired
+with the baseline of its own block, and the summary gives the geometric mean of the per-block
+ratios with a 95 % percentile-bootstrap interval over the blocks (seeded): the aim is met when
+the whole interval lies within 0.95-1.05, missed when it lies beyond, and undecided otherwise
+(more blocks narrow it).
 """
 
 from __future__ import annotations
@@ -21,6 +29,7 @@ import argparse
 import base64
 import json
 import logging
+import math
 import os
 import socket
 import statistics
@@ -28,6 +37,9 @@ import threading
 import time
 from collections.abc import Callable
 from typing import Any
+
+import numpy as np
+import numpy.typing as npt
 
 from regard.console.launch import serve_session
 from regard.runtime.config import SessionConfig
@@ -126,9 +138,18 @@ def run(kind: str, seconds: float) -> dict[str, Any]:
     session.robot_stage.step = _timed(robot_step, durations)  # type: ignore[method-assign,assignment]
     server: Any = None
     client: Reader | StalledPage | None = None
+    update_cpu: list[float] = []
     try:
         if kind != "baseline":
             server = serve_session(session, port=0, rate_hz=10.0)
+            broadcast = server.app._broadcast
+
+            def timed_broadcast() -> None:
+                start = time.thread_time()
+                broadcast()
+                update_cpu.append(time.thread_time() - start)
+
+            server.app._broadcast = timed_broadcast
             client = Reader(server.port) if kind == "console" else StalledPage(server.port)
         rss_start = _rss_mib()
         summary = session.run()
@@ -151,47 +172,116 @@ def run(kind: str, seconds: float) -> dict[str, Any]:
         "sent": server.app.feed.samples if server else 0,
         "missed": server.app.dropped if server else 0,
         "received": getattr(client, "received", 0),
+        "update_cpu_ms": 1e3 * statistics.median(update_cpu) if update_cpu else float("nan"),
     }
     return result
 
 
+def block_order(block: int) -> tuple[str, ...]:
+    """The runs of block ``block`` (0-based), in order: forwards, then backwards, in turn.
+
+    Examples
+    --------
+    >>> block_order(0), block_order(1)
+    (('baseline', 'console', 'stalled'), ('stalled', 'console', 'baseline'))
+    """
+    kinds = KINDS if block % 2 == 0 else KINDS[::-1]
+    return tuple(kinds)
+
+
+KINDS = ("baseline", "console", "stalled")
+
+
+def geometric_mean(values: npt.NDArray[np.float64]) -> float:
+    """exp of the mean log: the mean of ratios that treats 0.9x and 1/0.9x alike."""
+    return float(np.exp(np.mean(np.log(values))))
+
+
+def bootstrap_interval(
+    ratios: list[float], rng: np.random.Generator, resamples: int = 10_000, level: float = 0.95
+) -> tuple[float, float, float]:
+    """The geometric mean of paired ratios and its percentile-bootstrap interval over blocks.
+
+    Returns ``(mean, low, high)``; with one block the interval is that block's ratio.
+
+    Examples
+    --------
+    >>> bootstrap_interval([1.0, 1.0, 1.0], np.random.default_rng(0))
+    (1.0, 1.0, 1.0)
+    """
+    values = np.asarray(ratios, dtype=float)
+    if values.size == 0 or not np.all(np.isfinite(values) & (values > 0)):
+        return math.nan, math.nan, math.nan
+    mean = geometric_mean(values)
+    picks = rng.integers(0, values.size, size=(resamples, values.size))
+    means = np.exp(np.log(values)[picks].mean(axis=1))
+    tail = (1.0 - level) / 2.0
+    low, high = np.quantile(means, [tail, 1.0 - tail])
+    return mean, float(low), float(high)
+
+
+def verdict(low: float, high: float, tolerance: float = 0.05) -> str:
+    """``within``, ``beyond`` or ``undecided``: where the interval lies against 1 ± tolerance.
+
+    Examples
+    --------
+    >>> verdict(0.97, 1.04), verdict(1.06, 1.2), verdict(0.99, 1.08)
+    ('within', 'beyond', 'undecided')
+    """
+    if 1.0 - tolerance <= low and high <= 1.0 + tolerance:
+        return "within"
+    if low > 1.0 + tolerance or high < 1.0 - tolerance:
+        return "beyond"
+    return "undecided"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--seconds", type=float, default=15.0, help="wall seconds per run")
-    parser.add_argument("--rounds", type=int, default=2, help="rounds of the three runs")
+    parser.add_argument("--seconds", type=float, default=8.0, help="wall seconds per run")
+    parser.add_argument("--blocks", type=int, default=6, help="blocks of the three runs")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the bootstrap")
     args = parser.parse_args()
     logging.basicConfig(level=logging.ERROR)
-    results: dict[str, list[dict[str, Any]]] = {"baseline": [], "console": [], "stalled": []}
-    for _ in range(args.rounds):
-        for kind in results:
-            results[kind].append(run(kind, args.seconds))
-    base = results["baseline"]
-    print(f"100 Hz tick (animation + robot step), {args.rounds} rounds of {args.seconds:g} s")
+    run("console", min(args.seconds, 2.0))  # warm-up (imports, caches, first server): not kept
+    blocks: list[dict[str, dict[str, Any]]] = []
+    for block in range(args.blocks):
+        blocks.append({kind: run(kind, args.seconds) for kind in block_order(block)})
     print(
-        f"{'run':<10}{'ticks':>7}{'median ms':>11}{'p99 ms':>9}{'x base':>8}{'x base p99':>11}"
-        f"{'late p99 ms':>12}{'misses':>7}{'RSS MiB start/end':>19}{'sent/missed/read':>18}"
+        f"100 Hz tick (animation + robot step), {args.blocks} interleaved blocks of "
+        f"{args.seconds:g} s runs"
     )
-    for kind, runs in results.items():
-        for k, r in enumerate(runs):
-            b = base[k]
+    print(
+        f"{'block':<6}{'run':<10}{'ticks':>7}{'median ms':>11}{'p99 ms':>9}{'x base':>8}"
+        f"{'x base p99':>11}{'late p99 ms':>12}{'misses':>7}{'RSS MiB start/end':>19}"
+        f"{'sent/missed/read':>18}{'CPU ms/update':>14}"
+    )
+    for k, runs in enumerate(blocks):
+        b = runs["baseline"]
+        for kind in block_order(k):
+            r = runs[kind]
             print(
-                f"{kind:<10}{r['ticks']:>7}{r['median_ms']:>11.4f}{r['p99_ms']:>9.4f}"
+                f"{k + 1:<6}{kind:<10}{r['ticks']:>7}{r['median_ms']:>11.4f}{r['p99_ms']:>9.4f}"
                 f"{r['median_ms'] / b['median_ms']:>8.3f}{r['p99_ms'] / b['p99_ms']:>11.3f}"
                 f"{r['late_p99_ms']:>12.3f}{r['misses']:>7}"
                 f"{r['rss_start']:>10.1f}/{r['rss_end']:<8.1f}"
-                f"{r['sent']:>8}/{r['missed']}/{r['received']}"
+                f"{r['sent']:>8}/{r['missed']}/{r['received']}{r['update_cpu_ms']:>14.3f}"
             )
+    rng = np.random.default_rng(args.seed)
+    base_growth = max(r["baseline"]["rss_end"] - r["baseline"]["rss_start"] for r in blocks)
+    print("geometric mean of the per-block ratios to the baseline, 95 % bootstrap interval:")
     for kind in ("console", "stalled"):
-        median = statistics.median(
-            r["median_ms"] / b["median_ms"] for r, b in zip(results[kind], base, strict=True)
-        )
-        p99 = statistics.median(
-            r["p99_ms"] / b["p99_ms"] for r, b in zip(results[kind], base, strict=True)
-        )
-        growth = max(r["rss_end"] - r["rss_start"] for r in results[kind])
+        for figure in ("median_ms", "p99_ms"):
+            ratios = [r[kind][figure] / r["baseline"][figure] for r in blocks]
+            mean, low, high = bootstrap_interval(ratios, rng)
+            print(
+                f"  {kind:<8} tick {figure[:-3]:<6} {mean:.3f}x  [{low:.3f}, {high:.3f}]  "
+                f"{verdict(low, high)} 5 %"
+            )
+        growth = max(r[kind]["rss_end"] - r[kind]["rss_start"] for r in blocks)
+        cpu = statistics.median(r[kind]["update_cpu_ms"] for r in blocks)
         print(
-            f"{kind}: tick median {median:.3f}x, p99 {p99:.3f}x the baseline's; "
-            f"largest RSS growth during a run {growth:+.1f} MiB"
+            f"  {kind:<8} largest RSS growth in a run {growth:+.1f} MiB (baseline's "
+            f"{base_growth:+.1f} MiB); console CPU {cpu:.3f} ms per update"
         )
 
 

@@ -7,11 +7,31 @@ import pytest
 pytest.importorskip("uvicorn")
 pytest.importorskip("websockets")
 
-from bench.console import run
+import numpy as np
+from bench.console import block_order, bootstrap_interval, run, verdict
 
-pytestmark = pytest.mark.slow
+
+def test_blocks_alternate_their_order_so_a_drift_favours_no_run() -> None:
+    assert [block_order(k)[0] for k in range(4)] == ["baseline", "stalled"] * 2
+    assert all(sorted(block_order(k)) == ["baseline", "console", "stalled"] for k in range(4))
 
 
+def test_the_bootstrap_interval_brackets_the_geometric_mean() -> None:
+    ratios = [0.9, 1.0, 1.1, 1.2, 1.05, 0.95]
+    mean, low, high = bootstrap_interval(ratios, np.random.default_rng(0))
+    assert mean == pytest.approx(float(np.exp(np.mean(np.log(ratios)))))
+    assert low < mean < high and low >= 0.9 and high <= 1.2
+    again = bootstrap_interval(ratios, np.random.default_rng(0))
+    assert again == (mean, low, high)  # seeded
+    wide = bootstrap_interval([0.5, 2.0], np.random.default_rng(0))
+    assert wide[2] - wide[1] > high - low
+    assert verdict(low, high) == "undecided"
+    assert verdict(0.96, 1.049) == "within" and verdict(0.7, 0.94) == "beyond"
+    nan = bootstrap_interval([1.0, float("nan")], np.random.default_rng(0))
+    assert all(np.isnan(nan))
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["baseline", "console", "stalled"])
 def test_a_run_reports_its_tick_figures(kind: str) -> None:
     result = run(kind, 1.5)
@@ -21,3 +41,9 @@ def test_a_run_reports_its_tick_figures(kind: str) -> None:
         assert result["sent"] >= 1  # a page was connected and the console sampled for it
     if kind == "stalled":
         assert result["sent"] >= 1 and result["received"] == 0  # it never reads
+
+
+@pytest.mark.slow
+def test_a_run_reports_the_console_cpu_per_update() -> None:
+    result = run("console", 1.5)
+    assert result["update_cpu_ms"] > 0.0

@@ -30,18 +30,26 @@ class Result:
     people = ()
 
 
-def test_the_preview_is_throttled_and_a_jpeg() -> None:
+def test_the_preview_keeps_a_reference_and_encodes_when_asked_at_most_max_fps() -> None:
     feed = ConsoleFeed(Bus())
     now = [0.0]
     camera = Intrinsics.from_fov(64, 48, np.radians(60.0))
     preview = CameraPreview(feed, lambda frame: camera, max_fps=5.0, clock=lambda: now[0])
+    assert feed.frame() is None and feed.sample()["camera"] is False
     image = np.zeros((48, 64, 3), np.uint8)
-    for k, t in enumerate((0.0, 0.1, 0.25, 0.3)):
-        now[0] = t
+    for k, t in enumerate((0.0, 0.1, 0.2)):
         preview(Frame(image, t, k), Result())
-    assert preview.images == 2  # at 0.0 and 0.25: 5 images a second at most
+    assert preview.images == 0  # the runtime's thread only keeps the newest frame
+    assert feed.sample()["camera"] is True and preview.images == 0
     latest = feed.frame()
-    assert latest is not None and latest[0] == 0.25 and latest[1][:2] == b"\xff\xd8"
+    assert latest is not None and latest[0] == 0.2 and latest[1][:2] == b"\xff\xd8"
+    assert feed.frame() is latest and preview.images == 1  # the same frame: not encoded again
+    preview(Frame(image, 0.3, 3), Result())
+    now[0] = 0.1
+    assert feed.frame() is latest  # within 1/max_fps of the last image: the last one again
+    now[0] = 0.25
+    newer = feed.frame()
+    assert newer is not None and newer[0] == 0.3 and preview.images == 2
     with pytest.raises(ConfigError, match="max_fps"):
         CameraPreview(feed, lambda frame: camera, max_fps=0.0)
 

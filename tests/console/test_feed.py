@@ -116,3 +116,23 @@ def test_the_camera_image_is_one_frame_in_memory() -> None:
     feed.set_frame(b"\xff\xd8one", 1.0)
     feed.set_frame(b"\xff\xd8two", 2.0)
     assert feed.frame() == (2.0, b"\xff\xd8two") and feed.sample()["camera"] is True
+
+
+def test_the_scene_is_the_same_from_the_slim_observations_and_the_full_ones() -> None:
+    """The feed converts only the joints the scene view places people by; the view it shows is
+    the one the full frame (as a recording holds it) gives."""
+    from regard.console.feed import _observations_json
+    from regard.console.view import scene_view
+    from regard.runtime.encoding import to_json
+    from regard.sim.scenes import build_scene
+
+    scene = build_scene("crowd", 2)
+    for _ in range(30):
+        people = scene.step()
+    frame = ObservationFrame(scene.t, tuple(people))
+    assert len(frame.observations) >= 5
+    slim = _observations_json(frame)
+    assert scene_view(slim) == scene_view(to_json(frame))
+    assert len(json.dumps(slim)) < len(json.dumps(to_json(frame))) / 3
+    recorded = to_json(frame)
+    assert _observations_json(recorded) == recorded  # a recording's frame is shown as it is

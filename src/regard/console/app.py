@@ -163,7 +163,7 @@ class ConsoleApp:
         return JSONResponse(self.feed.history())
 
     async def _frame(self, request: Request) -> Response:
-        frame = self.feed.frame()
+        frame = await asyncio.to_thread(self.feed.frame)  # drawn and encoded off the loop
         if frame is None:
             return JSONResponse({"ok": False, "error": "no camera image"}, 404)
         return Response(frame[1], media_type="image/jpeg", headers={"Cache-Control": "no-store"})

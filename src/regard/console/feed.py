@@ -14,8 +14,9 @@ import math
 import threading
 from collections import deque
 from collections.abc import Callable, Mapping
-from typing import Any
+from typing import Any, Protocol
 
+from regard.console.view import PLACING_JOINTS as _PLACING_JOINTS
 from regard.console.view import scene_view
 from regard.runtime.bus import Bus, Envelope
 from regard.runtime.encoding import to_json
@@ -82,6 +83,8 @@ class ConsoleFeed:
         self._history: dict[str, deque[Json]] = {topic: deque() for topic in _SERIES}
         self._frame: tuple[float, bytes] | None = None
         self._frame_lock = threading.Lock()
+        self._frame_source: FrameSource | None = None
+        self._json: dict[str, tuple[Envelope, Json]] = {}  # the JSON of each latest message
         self._said = bus.subscribe("/observations", maxlen=64)  # turns for the naturalness
         self._naturalness: dict[str, float] = {}
         self._analyzer: Any = None
@@ -96,19 +99,42 @@ class ConsoleFeed:
         with self._frame_lock:
             self._frame = (float(t), bytes(jpeg))
 
+    def set_frame_source(self, source: FrameSource) -> None:
+        """Take the camera image from ``source`` (a :class:`regard.console.camera.
+        CameraPreview`), which encodes it when asked, on the console's thread."""
+        self._frame_source = source
+
     def frame(self) -> tuple[float, bytes] | None:
         """The latest camera image ``(t, jpeg)``, or ``None`` when the source has no camera."""
+        if self._frame_source is not None:
+            return self._frame_source.latest()
         with self._frame_lock:
             return self._frame
+
+    def _has_frame(self) -> bool:
+        if self._frame_source is not None:
+            return self._frame_source.has_frame
+        return self._frame is not None
 
     # ---------------------------------------------------------------- sampling
 
     def _latest(self, topic: str) -> Json | None:
+        """The latest message of ``topic`` in JSON form, converted once per message (a topic
+        slower than the console's rate is not converted again at every sample)."""
         envelope = self.bus.latest(topic)
-        if envelope is None:
-            return None
-        value = to_json(envelope.payload)
-        return value if isinstance(value, dict) else {"value": value}
+        return None if envelope is None else self._converted(topic, envelope)
+
+    def _converted(self, topic: str, envelope: Envelope) -> Json:
+        cached = self._json.get(topic)
+        if cached is not None and cached[0] is envelope:
+            return cached[1]
+        if topic == "/observations":
+            value = _observations_json(envelope.payload)
+        else:
+            value = to_json(envelope.payload)
+        value = value if isinstance(value, dict) else {"value": value}
+        self._json[topic] = (envelope, value)
+        return value
 
     def _new(self, topic: str) -> Envelope | None:
         """The latest message of ``topic`` if it arrived since the previous sample."""
@@ -119,7 +145,7 @@ class ConsoleFeed:
         return envelope
 
     def _point(self, topic: str, envelope: Envelope) -> Json | None:
-        payload = to_json(envelope.payload)
+        payload = self._converted(topic, envelope)
         t = envelope.t
         if topic == "/dgei":
             if payload.get("person_id") not in (None, self.person_id):
@@ -235,7 +261,7 @@ class ConsoleFeed:
             ),
             "points": points,
             "events": self._drain_events(),
-            "camera": self.frame() is not None,
+            "camera": self._has_frame(),
         }
         finite: Json = _finite(update)
         return finite
@@ -273,6 +299,36 @@ def _turns(payload: Any) -> list[tuple[str, str, Emotion | None]]:
         for o in getattr(payload, "observations", ())
         if o.utterance
     ]
+
+
+class FrameSource(Protocol):
+    """Where a feed takes its camera image from (encoded when asked)."""
+
+    @property
+    def has_frame(self) -> bool: ...
+
+    def latest(self) -> tuple[float, bytes] | None: ...
+
+
+def _observations_json(payload: Any) -> Any:
+    """What the scene view needs of an observation frame: each person's id and the joints it
+    places them by (:func:`regard.console.view.person_position`), the others ``None``; a
+    recorded frame (already JSON) as it is. A crowd's full skeletons, gaze and face features
+    would cost the console ten times as much to convert, for nothing it shows."""
+    observations = getattr(payload, "observations", None)
+    if observations is None:
+        return to_json(payload)
+    rows = _PLACING_JOINTS
+    people = []
+    for o in observations:
+        skeleton = None
+        if o.skeleton is not None:
+            positions: list[Any] = [None] * len(o.skeleton.positions)
+            for i in rows:
+                positions[i] = to_json(o.skeleton.positions[i])
+            skeleton = {"positions": positions}
+        people.append({"person_id": o.person_id, "skeleton": skeleton})
+    return {"t": to_json(payload.t), "observations": people}
 
 
 def _finite(value: Any) -> Any:

@@ -13,7 +13,7 @@ from typing import Any
 
 from regard.types import JOINTS
 
-__all__ = ["person_position", "scene_view"]
+__all__ = ["PLACING_JOINTS", "person_position", "scene_view"]
 
 Json = dict[str, Any]
 
@@ -21,6 +21,8 @@ _HEAD_JOINTS = tuple(JOINTS.index(name) for name in ("nose", "left_eye", "right_
 _BODY_JOINTS = tuple(
     JOINTS.index(name) for name in ("neck", "left_shoulder", "right_shoulder") if name in JOINTS
 )
+PLACING_JOINTS = _HEAD_JOINTS + _BODY_JOINTS
+"""The skeleton rows :func:`person_position` reads."""
 
 
 def _finite_point(point: object) -> tuple[float, float, float] | None:
