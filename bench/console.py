@@ -9,7 +9,8 @@ animation and robot loop at 100 Hz on its own thread) three ways:
 3. **stalled**: the console served and a page that connected and then never reads again (a
    frozen browser tab: the socket's receive buffer is kept small so the server's sends block).
 
-Figures: the 100 Hz tick's wall duration (animation + robot step, median and p99) and its
+Figures: the 100 Hz tick's wall duration (animation + robot step, median and p99), its CPU
+time on its own thread (median: what another process taking the core cannot inflate) and its
 start lateness; the updates sent and missed; the console's CPU time per update (its thread:
 sampling the bus, the scene view, JSON); and the process's resident memory at the start and end
 of each run, so a stalled page that made the console queue updates would show as growth.
@@ -61,11 +62,14 @@ def _quantile(values: list[float], q: int) -> float:
     return statistics.quantiles(values, n=100)[q - 1]
 
 
-def _timed(step: Callable[[float], None], durations: list[float]) -> Callable[[float], None]:
+def _timed(
+    step: Callable[[float], None], durations: list[float], cpu: list[float]
+) -> Callable[[float], None]:
     def run(t: float) -> None:
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.thread_time()
         step(t)
         durations.append(time.perf_counter() - start)
+        cpu.append(time.thread_time() - start_cpu)
 
     return run
 
@@ -126,6 +130,7 @@ def run(kind: str, seconds: float) -> dict[str, Any]:
     )
     session = Session(config)
     durations: list[float] = []
+    cpu: list[float] = []
     starts: list[float] = []
     animation_step = session.animation.step
     robot_step = session.robot_stage.step
@@ -134,8 +139,8 @@ def run(kind: str, seconds: float) -> dict[str, Any]:
         starts.append(session.clock.now() - t)
         animation_step(t)
 
-    session.animation.step = _timed(animation, durations)  # type: ignore[method-assign,assignment]
-    session.robot_stage.step = _timed(robot_step, durations)  # type: ignore[method-assign,assignment]
+    session.animation.step = _timed(animation, durations, cpu)  # type: ignore[method-assign,assignment]
+    session.robot_stage.step = _timed(robot_step, durations, cpu)  # type: ignore[method-assign,assignment]
     server: Any = None
     client: Reader | StalledPage | None = None
     update_cpu: list[float] = []
@@ -160,11 +165,13 @@ def run(kind: str, seconds: float) -> dict[str, Any]:
         if server is not None:
             server.stop()
     ticks = [a + b for a, b in zip(durations[0::2], durations[1::2], strict=False)]
+    ticks_cpu = [a + b for a, b in zip(cpu[0::2], cpu[1::2], strict=False)]
     result = {
         "kind": kind,
         "ticks": len(ticks),
         "median_ms": 1e3 * _quantile(ticks, 50),
         "p99_ms": 1e3 * _quantile(ticks, 99),
+        "cpu_median_ms": 1e3 * _quantile(ticks_cpu, 50),
         "late_p99_ms": 1e3 * _quantile(starts, 99),
         "misses": summary.deadline_misses,
         "rss_start": rss_start,
@@ -221,24 +228,29 @@ def bootstrap_interval(
 
 
 def verdict(low: float, high: float, tolerance: float = 0.05) -> str:
-    """``within``, ``beyond`` or ``undecided``: where the interval lies against 1 ± tolerance.
+    """Where the interval lies against 1 ± ``tolerance``: ``within`` (both bounds inside),
+    ``not slower`` (the upper bound inside, the lower below: no slowdown beyond the tolerance,
+    though the run-to-run drift hides how much faster or slower it is), ``beyond`` (wholly
+    outside) or ``undecided``.
 
     Examples
     --------
-    >>> verdict(0.97, 1.04), verdict(1.06, 1.2), verdict(0.99, 1.08)
-    ('within', 'beyond', 'undecided')
+    >>> verdict(0.97, 1.04), verdict(0.9, 1.02), verdict(1.06, 1.2), verdict(0.99, 1.08)
+    ('within', 'not slower', 'beyond', 'undecided')
     """
     if 1.0 - tolerance <= low and high <= 1.0 + tolerance:
         return "within"
     if low > 1.0 + tolerance or high < 1.0 - tolerance:
         return "beyond"
+    if high <= 1.0 + tolerance:
+        return "not slower"
     return "undecided"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--seconds", type=float, default=8.0, help="wall seconds per run")
-    parser.add_argument("--blocks", type=int, default=6, help="blocks of the three runs")
+    parser.add_argument("--seconds", type=float, default=6.0, help="wall seconds per run")
+    parser.add_argument("--blocks", type=int, default=12, help="blocks of the three runs")
     parser.add_argument("--seed", type=int, default=0, help="seed of the bootstrap")
     args = parser.parse_args()
     logging.basicConfig(level=logging.ERROR)
@@ -252,8 +264,8 @@ def main() -> None:
     )
     print(
         f"{'block':<6}{'run':<10}{'ticks':>7}{'median ms':>11}{'p99 ms':>9}{'x base':>8}"
-        f"{'x base p99':>11}{'late p99 ms':>12}{'misses':>7}{'RSS MiB start/end':>19}"
-        f"{'sent/missed/read':>18}{'CPU ms/update':>14}"
+        f"{'x base p99':>11}{'cpu med ms':>11}{'late p99 ms':>12}{'misses':>7}"
+        f"{'RSS MiB start/end':>19}{'sent/missed/read':>18}{'CPU ms/update':>14}"
     )
     for k, runs in enumerate(blocks):
         b = runs["baseline"]
@@ -262,7 +274,7 @@ def main() -> None:
             print(
                 f"{k + 1:<6}{kind:<10}{r['ticks']:>7}{r['median_ms']:>11.4f}{r['p99_ms']:>9.4f}"
                 f"{r['median_ms'] / b['median_ms']:>8.3f}{r['p99_ms'] / b['p99_ms']:>11.3f}"
-                f"{r['late_p99_ms']:>12.3f}{r['misses']:>7}"
+                f"{r['cpu_median_ms']:>11.4f}{r['late_p99_ms']:>12.3f}{r['misses']:>7}"
                 f"{r['rss_start']:>10.1f}/{r['rss_end']:<8.1f}"
                 f"{r['sent']:>8}/{r['missed']}/{r['received']}{r['update_cpu_ms']:>14.3f}"
             )
@@ -270,12 +282,12 @@ def main() -> None:
     base_growth = max(r["baseline"]["rss_end"] - r["baseline"]["rss_start"] for r in blocks)
     print("geometric mean of the per-block ratios to the baseline, 95 % bootstrap interval:")
     for kind in ("console", "stalled"):
-        for figure in ("median_ms", "p99_ms"):
+        for figure in ("median_ms", "p99_ms", "cpu_median_ms"):
             ratios = [r[kind][figure] / r["baseline"][figure] for r in blocks]
             mean, low, high = bootstrap_interval(ratios, rng)
             print(
-                f"  {kind:<8} tick {figure[:-3]:<6} {mean:.3f}x  [{low:.3f}, {high:.3f}]  "
-                f"{verdict(low, high)} 5 %"
+                f"  {kind:<8} tick {figure[:-3].replace('_', ' '):<10} {mean:.3f}x  "
+                f"[{low:.3f}, {high:.3f}]  {verdict(low, high)}"
             )
         growth = max(r[kind]["rss_end"] - r[kind]["rss_start"] for r in blocks)
         cpu = statistics.median(r[kind]["update_cpu_ms"] for r in blocks)

@@ -27,6 +27,7 @@ def test_the_bootstrap_interval_brackets_the_geometric_mean() -> None:
     assert wide[2] - wide[1] > high - low
     assert verdict(low, high) == "undecided"
     assert verdict(0.96, 1.049) == "within" and verdict(0.7, 0.94) == "beyond"
+    assert verdict(0.9, 1.03) == "not slower" and verdict(0.9, 1.2) == "undecided"
     nan = bootstrap_interval([1.0, float("nan")], np.random.default_rng(0))
     assert all(np.isnan(nan))
 
@@ -36,7 +37,8 @@ def test_the_bootstrap_interval_brackets_the_geometric_mean() -> None:
 def test_a_run_reports_its_tick_figures(kind: str) -> None:
     result = run(kind, 1.5)
     assert result["ticks"] >= 1 and result["kind"] == kind
-    assert set(result) >= {"median_ms", "p99_ms", "late_p99_ms", "rss_start", "rss_end"}
+    assert set(result) >= {"median_ms", "p99_ms", "cpu_median_ms", "late_p99_ms", "rss_start",
+                           "rss_end"}  # fmt: skip
     if kind == "console":
         assert result["sent"] >= 1  # a page was connected and the console sampled for it
     if kind == "stalled":

@@ -67,17 +67,18 @@ def train_online(
     halting = HaltableRobot(hardware)
     capped = CappedRobot(halting, config.caps)
     stopping = [False]
+    control = RunControl()
 
     def request_stop(signum: int, frame: Any) -> None:
         if stopping[0]:
             raise KeyboardInterrupt
         stopping[0] = True
+        control.stop()  # a paused run ends too
         console.print("[yellow]stopping after this step (again to abort)...[/yellow]")
 
     previous = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
     participant = None
     server = None
-    control = RunControl()
     hub = ProgressHub()
     hub.subscribe(TerminalProgress(console))
     try:
