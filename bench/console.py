@@ -1,27 +1,33 @@
 """Console benchmark: the 100 Hz tick with and without a connected operator console.
 
-Run as ``python -m bench.console [--seconds S] [--blocks B]``. Each block runs the same
-wall-clock session (``sim:crowd``: ten people in view plus the seated participant, the
-animation and robot loop at 100 Hz on its own thread) three ways:
+Run as ``python -m bench.console [--cycles C --segment S] [--blocks B --seconds S]``. The load
+is the same wall-clock session throughout (``sim:crowd``: ten people in view plus the seated
+participant, the animation and robot loop at 100 Hz on its own thread). The figure is the tick's
+wall duration (animation + robot step), its median and p99; the aim is within 5 % of the same
+tick without a page, and no memory growth with a stalled page (a frozen browser tab: a socket
+that completed the WebSocket handshake and never reads, its receive buffer kept small so the
+server's sends block).
 
-1. **baseline**: no console;
-2. **console**: the console served and one page connected, reading every update (10 Hz);
-3. **stalled**: the console served and a page that connected and then never reads again (a
-   frozen browser tab: the socket's receive buffer is kept small so the server's sends block).
+On a shared machine the tick itself drifts by more than the 5 % aimed at between runs, so one
+pair of runs cannot judge it. Two designs, each with a bootstrap interval (seeded):
 
-Figures: the 100 Hz tick's wall duration (animation + robot step, median and p99), its CPU
-time on its own thread (median: what another process taking the core cannot inflate) and its
-start lateness; the updates sent and missed; the console's CPU time per update (its thread:
-sampling the bus, the scene view, JSON); and the process's resident memory at the start and end
-of each run, so a stalled page that made the console queue updates would show as growth.
+1. **Segmented** (the finer one): one session with the console served, whose page comes and
+   goes: each cycle has a segment without a page, one with a page reading every update (10 Hz)
+   and one with a stalled page, in turn forwards and backwards (ABC CBA ...), so a drift slower
+   than a cycle falls on every arm alike. The ratio of the pooled median (and p99) of the
+   ticks with a page to those without, with a percentile-bootstrap interval that resamples
+   whole cycles; the resident memory after each stalled segment.
+2. **Blocks**: separate sessions without a console (baseline), with a page and with a stalled
+   page, interleaved the same way (block 1: baseline, console, stalled; block 2: backwards...),
+   each paired with the baseline of its block: the geometric mean of the per-block ratios with
+   a percentile-bootstrap interval over the blocks. This one also prices the console's server
+   being there at all, and reports the tick's CPU time on its own thread, its start lateness,
+   the updates sent and missed, the console's CPU time per update (sampling the bus, the scene
+   view, JSON) and each run's resident memory at start and end.
 
-On a shared machine the baseline itself drifts by more than the 5 % aimed at, so one pair of
-runs cannot judge it. The runs are interleaved (block 1: baseline, console, stalled; block 2:
-stalled, console, baseline; and so on, so a drift favours neither), each console run is paired
-with the baseline of its own block, and the summary gives the geometric mean of the per-block
-ratios with a 95 % percentile-bootstrap interval over the blocks (seeded): the aim is met when
-the whole interval lies within 0.95-1.05, missed when it lies beyond, and undecided otherwise
-(more blocks narrow it).
+A verdict reads each interval against 0.95-1.05: ``within`` (wholly inside), ``not slower``
+(the upper bound inside), ``beyond`` (wholly outside) or ``undecided`` (more cycles or blocks
+narrow it).
 """
 
 from __future__ import annotations
@@ -247,20 +253,156 @@ def verdict(low: float, high: float, tolerance: float = 0.05) -> str:
     return "undecided"
 
 
+ARMS = ("none", "page", "stalled")
+"""The arms of a segmented run: no page, a page reading every update, a stalled page."""
+
+
+def run_segments(cycles: int, segment_s: float, skip_s: float = 0.25) -> dict[str, Any]:
+    """One wall-clock session with the console served, whose page comes and goes: each cycle
+    has a segment of ``segment_s`` with no page, one with a reading page and one with a stalled
+    page (in turn forwards and backwards), so that the machine's drift, slower than a cycle,
+    falls on every arm alike. Ticks are assigned to the segment they start in; the first
+    ``skip_s`` of a segment (the page connecting) is left out.
+
+    Returns the tick durations per arm and cycle (``ticks[arm][cycle]``, s) and the resident
+    memory at the end of each stalled segment (MiB).
+    """
+    total = cycles * len(ARMS) * segment_s + 3.0
+    config = SessionConfig(
+        source="sim:crowd", policy="heuristic", duration_s=total + 5.0, clock="wall", record=False
+    )
+    session = Session(config)
+    stamped: list[tuple[float, float]] = []
+    pending: list[float] = []
+    animation_step = session.animation.step
+    robot_step = session.robot_stage.step
+
+    def animation(t: float) -> None:
+        start = time.perf_counter()
+        animation_step(t)
+        pending.append(start)
+        pending.append(time.perf_counter() - start)
+
+    def robot(t: float) -> None:
+        start = time.perf_counter()
+        robot_step(t)
+        if len(pending) == 2:
+            stamped.append((pending[0], pending[1] + time.perf_counter() - start))
+        pending.clear()
+
+    session.animation.step = animation  # type: ignore[method-assign]
+    session.robot_stage.step = robot  # type: ignore[method-assign]
+    server = serve_session(session, port=0, rate_hz=10.0)
+    thread = threading.Thread(target=session.run, daemon=True)
+    segments: list[tuple[str, int, float, float]] = []
+    rss: list[float] = []
+    try:
+        thread.start()
+        time.sleep(2.0)  # the session and the console under way
+        for cycle in range(cycles):
+            for arm in ARMS if cycle % 2 == 0 else ARMS[::-1]:
+                client: Reader | StalledPage | None = None
+                if arm == "page":
+                    client = Reader(server.port)
+                elif arm == "stalled":
+                    client = StalledPage(server.port)
+                start = time.perf_counter()
+                time.sleep(segment_s)
+                segments.append((arm, cycle, start + skip_s, time.perf_counter()))
+                if arm == "stalled":
+                    rss.append(_rss_mib())
+                if client is not None:
+                    client.close()
+    finally:
+        session.stop()
+        thread.join(10.0)
+        server.stop()
+    ticks: dict[str, list[list[float]]] = {arm: [[] for _ in range(cycles)] for arm in ARMS}
+    for arm, cycle, begin, end in segments:
+        ticks[arm][cycle] = [d for t, d in stamped if begin <= t < end]
+    return {"ticks": ticks, "rss_stalled": rss, "sent": server.app.feed.samples,
+            "missed": server.app.dropped}  # fmt: skip
+
+
+def _pooled(ticks: list[list[float]], picks: npt.NDArray[np.intp]) -> npt.NDArray[np.float64]:
+    return np.concatenate([np.asarray(ticks[k], dtype=float) for k in picks])
+
+
+def cluster_ratio(
+    arm: list[list[float]],
+    base: list[list[float]],
+    q: float,
+    rng: np.random.Generator,
+    resamples: int = 2000,
+    level: float = 0.95,
+) -> tuple[float, float, float]:
+    """The ratio of the ``q`` quantile of ``arm``'s ticks to ``base``'s, pooled over cycles,
+    with a percentile-bootstrap interval that resamples whole cycles (a cycle's two arms
+    together, so the pairing is kept). Returns ``(ratio, low, high)``.
+
+    Examples
+    --------
+    >>> same = [[1.0, 2.0, 3.0]] * 4
+    >>> cluster_ratio(same, same, 0.5, np.random.default_rng(0), resamples=50)
+    (1.0, 1.0, 1.0)
+    """
+    cycles = len(base)
+    everything = np.arange(cycles)
+    ratio = float(
+        np.quantile(_pooled(arm, everything), q) / np.quantile(_pooled(base, everything), q)
+    )
+    ratios = np.empty(resamples)
+    for i in range(resamples):
+        picks = rng.integers(0, cycles, size=cycles)
+        ratios[i] = np.quantile(_pooled(arm, picks), q) / np.quantile(_pooled(base, picks), q)
+    tail = (1.0 - level) / 2.0
+    low, high = np.quantile(ratios, [tail, 1.0 - tail])
+    return ratio, float(low), float(high)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--seconds", type=float, default=6.0, help="wall seconds per run")
-    parser.add_argument("--blocks", type=int, default=12, help="blocks of the three runs")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the bootstrap")
+    parser.add_argument("--cycles", type=int, default=40, help="cycles of the segmented run")
+    parser.add_argument("--segment", type=float, default=1.5, help="seconds per segment")
+    parser.add_argument("--seconds", type=float, default=6.0, help="wall seconds per block run")
+    parser.add_argument("--blocks", type=int, default=6, help="blocks of the three runs")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the bootstraps")
     args = parser.parse_args()
     logging.basicConfig(level=logging.ERROR)
+    rng = np.random.default_rng(args.seed)
+    segmented = run_segments(args.cycles, args.segment)
+    ticks = segmented["ticks"]
+    print(
+        f"1. one session, the console served, its page coming and going: {args.cycles} cycles "
+        f"of {args.segment:g} s without a page, with a page, with a stalled page"
+    )
+    for arm in ARMS:
+        pooled = _pooled(ticks[arm], np.arange(args.cycles))
+        print(
+            f"  {arm:<8} {pooled.size:>6} ticks  median {1e3 * np.median(pooled):.4f} ms  "
+            f"p99 {1e3 * np.quantile(pooled, 0.99):.4f} ms"
+        )
+    for arm in ("page", "stalled"):
+        for label, q in (("median", 0.5), ("p99", 0.99)):
+            ratio, low, high = cluster_ratio(ticks[arm], ticks["none"], q, rng)
+            print(
+                f"  {arm:<8} tick {label:<6} {ratio:.3f}x the no-page segments  "
+                f"[{low:.3f}, {high:.3f}] (95 %, cycles resampled)  {verdict(low, high)}"
+            )
+    rss = segmented["rss_stalled"]
+    print(
+        f"  stalled pages: resident memory {rss[0]:.1f} MiB after the first, {rss[-1]:.1f} MiB "
+        f"after the last ({rss[-1] - rss[0]:+.1f} MiB); updates sent {segmented['sent']}, "
+        f"missed by slow pages {segmented['missed']}"
+    )
+    print()
     run("console", min(args.seconds, 2.0))  # warm-up (imports, caches, first server): not kept
     blocks: list[dict[str, dict[str, Any]]] = []
     for block in range(args.blocks):
         blocks.append({kind: run(kind, args.seconds) for kind in block_order(block)})
     print(
-        f"100 Hz tick (animation + robot step), {args.blocks} interleaved blocks of "
-        f"{args.seconds:g} s runs"
+        f"2. separate sessions without a console, with a page, with a stalled page: "
+        f"{args.blocks} interleaved blocks of {args.seconds:g} s runs"
     )
     print(
         f"{'block':<6}{'run':<10}{'ticks':>7}{'median ms':>11}{'p99 ms':>9}{'x base':>8}"
@@ -278,7 +420,6 @@ def main() -> None:
                 f"{r['rss_start']:>10.1f}/{r['rss_end']:<8.1f}"
                 f"{r['sent']:>8}/{r['missed']}/{r['received']}{r['update_cpu_ms']:>14.3f}"
             )
-    rng = np.random.default_rng(args.seed)
     base_growth = max(r["baseline"]["rss_end"] - r["baseline"]["rss_start"] for r in blocks)
     print("geometric mean of the per-block ratios to the baseline, 95 % bootstrap interval:")
     for kind in ("console", "stalled"):

@@ -49,3 +49,26 @@ def test_a_run_reports_its_tick_figures(kind: str) -> None:
 def test_a_run_reports_the_console_cpu_per_update() -> None:
     result = run("console", 1.5)
     assert result["update_cpu_ms"] > 0.0
+
+
+def test_the_cluster_bootstrap_keeps_the_pairs_and_sees_a_slowdown() -> None:
+    from bench.console import cluster_ratio
+
+    rng = np.random.default_rng(1)
+    drift = [1.0 + 0.3 * k / 10 for k in range(10)]  # the machine slows down over the run
+    base = [list(d * rng.normal(1.0, 0.02, 50)) for d in drift]
+    slower = [list(d * 1.1 * rng.normal(1.0, 0.02, 50)) for d in drift]
+    ratio, low, high = cluster_ratio(slower, base, 0.5, np.random.default_rng(0), resamples=300)
+    assert ratio == pytest.approx(1.1, abs=0.02)
+    assert 1.05 < low < ratio < high < 1.15  # the drift, shared by both arms, cancels
+    assert verdict(low, high) == "beyond"
+
+
+@pytest.mark.slow
+def test_a_segmented_run_assigns_ticks_to_every_arm() -> None:
+    from bench.console import ARMS, run_segments
+
+    result = run_segments(2, 0.8)
+    for arm in ARMS:
+        assert len(result["ticks"][arm]) == 2 and all(result["ticks"][arm])
+    assert len(result["rss_stalled"]) == 2 and result["sent"] >= 1

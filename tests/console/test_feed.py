@@ -136,3 +136,16 @@ def test_the_scene_is_the_same_from_the_slim_observations_and_the_full_ones() ->
     assert len(json.dumps(slim)) < len(json.dumps(to_json(frame))) / 3
     recorded = to_json(frame)
     assert _observations_json(recorded) == recorded  # a recording's frame is shown as it is
+
+
+def test_idle_keeps_the_history_and_the_events_for_a_page_that_connects_later() -> None:
+    bus = Bus()
+    feed = ConsoleFeed(bus)
+    bus.publish("/levels", 3.0, BehaviorLevels(head=1))
+    bus.publish("/events/mark", 3.5, MarkEvent(3.5, "before the page", "console"))
+    feed.idle()
+    assert feed.samples == 0  # no update was built
+    history = feed.history()
+    assert [p["t"] for p in history["series"]["/levels"]] == [3.0]
+    assert [e["topic"] for e in history["events"]] == ["/events/mark"]
+    assert feed.sample()["events"] == []  # already in the history, not sent again

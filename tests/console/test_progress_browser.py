@@ -237,3 +237,83 @@ def test_online_training_progress_updates_and_robot_stop_reaches_the_robot(
         participant.close()
         page.close()
         server.stop()
+
+
+def test_a_live_experiment_shows_its_lines_and_steps_and_stops_the_robot(
+    browser: Any, tmp_path: Path, screenshot_dir: Path
+) -> None:
+    from regard.behavior.modulation.loading import load_policy
+    from regard.engagement.aoi import AOI, AOIMap
+    from regard.robots.simulated import SimulatedRobot
+    from regard.runtime.live import open_camera_participant
+    from regard.runtime.online import CappedRobot, SafetyCaps
+    from regard.runtime.progress import TellingParticipant
+    from regard.study.live import run_live_session
+    from regard.study.protocols import Experiment02
+    from tests.study.test_live import _video
+
+    video = _video(tmp_path / "p.avi", 40.0)
+    hardware = SimulatedRobot()
+    halting = HaltableRobot(hardware)
+    aois = AOIMap((AOI("robot_head", 0.0, math.radians(4.0), 0.2, 0.2),))
+    person = open_camera_participant(
+        f"video:{video}", aois, robot=CappedRobot(halting, SafetyCaps())
+    )
+    control = RunControl(raise_on_stop=True, on_resume=person.resync)
+    hub = ProgressHub(hold=control.hold)
+    server, feed = serve_progress(hub, control, halting, procedure="experiment", port=0)
+    watch_participant(feed, hub, person)
+    outcome: dict[str, Any] = {}
+
+    def say(text: str) -> None:
+        hub.emit("experiment.say", text=text)
+
+    def run() -> None:
+        try:
+            outcome["result"] = run_live_session(
+                load_policy("default"), TellingParticipant(person, hub),
+                Experiment02(inactive_s=6.0, active_s=9.0), "P07", tmp_path / "exp",
+                settle_s=0.0, say=say,
+            )  # fmt: skip
+        except Exception as exc:
+            outcome["error"] = exc
+
+    control.pause()  # holds after its first step
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    page = browser.new_page(viewport={"width": 1300, "height": 1000})
+    errors: list[str] = []
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    try:
+        page.goto(server.url)
+        steps = "document.querySelector('[data-fact=steps]')"
+        page.wait_for_function(f"{steps} && {steps}.textContent.startsWith('1 ')", timeout=60000)
+        page.wait_for_function("document.getElementById('status').textContent === 'paused'")
+        lines = page.locator("#exp-lines li").all_text_contents()
+        assert lines[0] == "Experiment 02, participant P07: condition LGM"
+        assert "starting in 1..." in lines
+        assert _text(page, "[data-fact='last step']").startswith("scored")
+        page.click("#robot-stop")
+        _until(lambda: halting.halted, 5.0)
+        assert hardware.state().behavior == BehaviorLevels()
+        page.wait_for_function("document.getElementById('status').textContent === 'robot stopped'")
+        page.screenshot(path=str(screenshot_dir / "experiment-robot-stopped.png"), full_page=True)
+        page.click("#robot-stop")  # Release robot
+        _until(lambda: not halting.halted, 5.0)
+        page.click("#pause")  # Resume
+        page.wait_for_function(
+            "document.getElementById('exp-line').textContent.startsWith('session done')",
+            timeout=90000,
+        )
+        thread.join(30.0)
+        assert "result" in outcome, outcome.get("error")
+        assert (tmp_path / "exp" / "P07" / "session.json").is_file()
+        assert page.locator("#plot-dgei").is_hidden() and page.locator("#plot-levels").is_visible()
+        page.screenshot(path=str(screenshot_dir / "experiment-done.png"), full_page=True)
+        assert errors == []
+    finally:
+        control.stop()
+        thread.join(30.0)
+        person.close()
+        page.close()
+        server.stop()

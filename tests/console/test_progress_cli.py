@@ -67,3 +67,27 @@ def test_online_training_with_the_console(tmp_path: Path) -> None:
     assert f"/?token={token}" in result.output
     assert "step    2" in result.output and "reward" in result.output
     assert "checkpoint at step 2" in result.output
+
+
+def test_a_live_experiment_with_the_console(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from regard.cli.main import build_app
+    from regard.engagement.aoi import AOI, AOIMap, save_aoi_map
+    from tests.study.test_live import _video
+
+    video = _video(tmp_path / "p.avi", 30.0)
+    aois = save_aoi_map(
+        AOIMap((AOI("robot_head", 0.0, math.radians(4.0), 0.2, 0.2),)), tmp_path / "aois.toml"
+    )
+    out = tmp_path / "exp02"
+    result = CliRunner().invoke(
+        build_app(),
+        ["experiment", "02", "--source", f"video:{video}", "--aois", str(aois), "--participant",
+         "P03", "--out", str(out), "--inactive-s", "6", "--active-s", "6", "--settle", "0",
+         "--ui", "--ui-port", "0"],
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    assert re.search(r"^console: http://127\.0\.0\.1:\d+/$", result.output, re.MULTILINE)
+    assert "condition HGM" in result.output and "starting in 1..." in result.output
+    assert (out / "P03" / "session.json").is_file()

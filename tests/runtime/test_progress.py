@@ -193,3 +193,30 @@ def test_the_terminal_prints_the_same_events() -> None:
     assert "step    3  t     9.0 s  goal high    score  71.5 in band" in text
     assert "reward  +12.5" in text
     assert "operator: pause (holds at the next step)" in text
+
+
+def test_a_telling_participant_tells_each_step_and_holds_after_it() -> None:
+    from regard.runtime.progress import TellingParticipant
+
+    control = RunControl()
+    hub = ProgressHub(hold=control.hold)
+    board = ProgressBoard()
+    hub.subscribe(board)
+    inner = ScriptedGaze(["robot_head"])
+    inner.recorded = None  # type: ignore[attr-defined]
+    told = TellingParticipant(inner, hub)
+    told.recorded = []
+    assert inner.recorded == []  # type: ignore[attr-defined]
+    told.reset(np.random.default_rng(0))
+    samples = told.respond(BehaviorLevels(head=2, gesture=3), 0.0, 3.0)
+    assert len(samples) == 30 and told.step_valid
+    hub.emit("experiment.say", text="starting in 1...")
+    now = board.snapshot()
+    assert now["procedure"] == "experiment"
+    step = now["experiment"]["step"]
+    assert step["step"] == 1 and step["t_s"] == 3.0 and step["frames"] == 30
+    assert step["levels"] == {"head": 2, "navigation": 2, "gesture": 3, "volume": 0}
+    assert now["experiment"]["lines"] == ["starting in 1..."]
+    control.stop()
+    told.respond(BehaviorLevels(), 3.0, 3.0)  # held and let go: stop is polled by the caller
+    assert board.snapshot()["experiment"]["step"]["step"] == 2

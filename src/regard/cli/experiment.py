@@ -69,6 +69,17 @@ def register(app: typer.Typer) -> None:
         combine: Annotated[
             bool, typer.Option("--combine", help="Results of all live sessions in --out.")
         ] = False,
+        ui: Annotated[
+            bool, typer.Option("--ui", help="Live: follow and steer it in the web console.")
+        ] = False,
+        ui_host: Annotated[
+            str, typer.Option(help="Live: console address (beyond 127.0.0.1: a token).")
+        ] = "127.0.0.1",
+        ui_port: Annotated[int, typer.Option(help="Live: console port (0: any).")] = 8765,
+        ui_token: Annotated[str | None, typer.Option(help="Live: console token.")] = None,
+        ui_hold: Annotated[
+            float, typer.Option(help="Live: seconds the console stays open at the end.")
+        ] = 0.0,
     ) -> None:
         """Run Experiment 01 or 02 of 000 §IV on simulated participants, or live.
 
@@ -77,6 +88,7 @@ def register(app: typer.Typer) -> None:
         """
         if source is not None or combine:
             from regard.cli import experiment_live
+            from regard.cli.progress_view import UiOptions
 
             live_console = out_console()
             try:
@@ -91,6 +103,7 @@ def register(app: typer.Typer) -> None:
                         participant=participant, policy=policy, out=out, settle=settle,
                         countdown=countdown, max_volume=max_volume, phase_s=phase_s,
                         inactive_s=inactive_s, active_s=active_s,
+                        ui=UiOptions(ui_host, ui_port, ui_token, ui_hold) if ui else None,
                     )  # fmt: skip
             except RegardError as exc:
                 fail(exc)

@@ -4,7 +4,9 @@
 ``regard experiment 02 --source camera:0 --robot pepper:IP --aois aois.toml --participant P07
 --out runs/exp02`` runs participant P07's session (:func:`regard.study.live.run_live_session`) and
 writes ``runs/exp02/P07/``; ``regard experiment 02 --combine --out runs/exp02`` writes the table
-and figures of every participant recorded there. Ctrl-C and SIGTERM rest the robot.
+and figures of every participant recorded there. Ctrl-C and SIGTERM rest the robot. With
+``--ui`` the operator console shows the same lines, each step's levels and whether it could be
+scored, and the camera image, and can pause, stop, or stop the robot.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from typing import Any
 
 from rich.console import Console
 
+from regard.cli.progress_view import TerminalProgress, UiOptions, linger, open_console
 from regard.errors import ConfigError, RegardError
 
 __all__ = ["combine", "live_session"]
@@ -50,6 +53,7 @@ def live_session(
     phase_s: float | None = None,
     inactive_s: float | None = None,
     active_s: float | None = None,
+    ui: UiOptions | None = None,
 ) -> list[Path]:
     """Run one participant's session live; returns the files written."""
     from regard.behavior.modulation.loading import load_policy
@@ -57,6 +61,8 @@ def live_session(
     from regard.robots.base import make_robot
     from regard.runtime.live import open_camera_participant
     from regard.runtime.online import CappedRobot, SafetyCaps
+    from regard.runtime.operator import HaltableRobot, RunControl, RunStopped
+    from regard.runtime.progress import ProgressHub, TellingParticipant
     from regard.study.live import run_live_session
 
     logging.basicConfig(level=logging.WARNING)
@@ -68,7 +74,7 @@ def live_session(
     protocol = _protocol(name, phase_s, inactive_s, active_s)
     aoi_map = load_aoi_map(aois)
     chosen = load_policy(policy)
-    hardware = make_robot(robot)
+    hardware = HaltableRobot(make_robot(robot))
     state = hardware.connect()
     if not state.ok:
         raise RegardError(f"robot {robot}: {state.message}")
@@ -78,15 +84,37 @@ def live_session(
 
     previous = signal.signal(signal.SIGTERM, stop)
     person = None
+    server = None
+    control = RunControl(raise_on_stop=True)
+    hub = ProgressHub()
+    hub.subscribe(TerminalProgress(console))
     try:
         capped = CappedRobot(hardware, SafetyCaps(max_volume=max_volume))
         person = open_camera_participant(source, aoi_map, robot=capped)
         live = source.split(":", 1)[0] in ("camera", "pepper-camera")
-        _, folder = run_live_session(
-            chosen, person, protocol, participant, out, settle_s=settle,
-            countdown_s=countdown, say=lambda text: console.print(text, highlight=False),
-            wait=time.sleep if live else (lambda s: None), policy_name=policy,
-        )  # fmt: skip
+        if ui is not None:
+            from regard.console.progress_feed import watch_participant
+
+            control.on_resume = person.resync
+            hub.hold = control.hold
+            server, feed = open_console(
+                console, hub, control, hardware, ui, procedure="experiment",
+                info={"source": source, "robot": robot, "policy": policy,
+                      "participant": participant},
+            )  # fmt: skip
+            watch_participant(feed, hub, person)
+
+        def say(text: str) -> None:
+            hub.emit("experiment.say", text=text)
+
+        try:
+            _, folder = run_live_session(
+                chosen, TellingParticipant(person, hub), protocol, participant, out,
+                settle_s=settle, countdown_s=countdown, say=say,
+                wait=time.sleep if live else (lambda s: None), policy_name=policy,
+            )  # fmt: skip
+        except RunStopped as exc:
+            raise RegardError(f"{exc}: participant {participant}'s session is incomplete") from exc
         console.print(
             f"{person.invalid_steps} of {person.steps} steps invalid (person lost or camera "
             "stalled)"
@@ -97,6 +125,8 @@ def live_session(
         if person is not None:
             person.close()
         hardware.rest()
+        if server is not None:
+            linger(server, control, ui.hold_s if ui is not None else 0.0)
 
 
 def combine(console: Console, *, name: str, out: Path) -> tuple[Any, list[Path]]:

@@ -72,6 +72,8 @@ class TerminalProgress:
                 f"v{d['volume']}  reward {d['reward']:+6.1f}{flag}",
                 highlight=False,
             )
+        elif kind == "experiment.say":
+            self.console.print(escape(str(d["text"])), highlight=False)
         elif kind == "online.checkpoint":
             self.console.print(
                 f"   checkpoint at step {d['step']}: {escape(str(d['path']))}",

@@ -20,7 +20,8 @@ Routes
 
 Updates are built once per tick and offered to every client; a client still busy receiving the
 previous one misses this one (counted in :attr:`ConsoleApp.dropped`), so a slow or stalled
-browser holds at most one pending update and never slows the others or the session.
+browser holds at most one pending update and never slows the others or the session. With no
+page connected only the history a page is sent first is kept up (:meth:`ConsoleFeed.idle`).
 
 Security: with a token, every request and WebSocket must carry it (``?token=``, an
 ``Authorization: Bearer`` header, or the cookie the page sets), or it is refused (401 or a
@@ -157,7 +158,9 @@ class ConsoleApp:
         return response
 
     async def _state(self, request: Request) -> Response:
-        return JSONResponse(self.latest or {"type": "update", "t": 0.0})
+        if not self._clients:  # no page keeps it fresh: sample now (on the console's loop)
+            self.latest = self.feed.sample()
+        return JSONResponse(self.latest)
 
     async def _history(self, request: Request) -> Response:
         return JSONResponse(self.feed.history())
@@ -223,6 +226,9 @@ class ConsoleApp:
                     await websocket.send_text(update)
 
     def _broadcast(self) -> None:
+        if not self._clients:  # nobody to show it to: keep the history only
+            self.feed.idle()
+            return
         update = self.feed.sample()
         self.latest = update
         text = json.dumps(update)

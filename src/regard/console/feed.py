@@ -214,10 +214,8 @@ class ConsoleFeed:
             score = self._analyzer.analyze(text)
             self._naturalness[person_id] = naturalness_index(score, emotion)
 
-    def sample(self) -> Json:
-        """One ``update`` message: the session now, with the plot points and events that are
-        new since the previous sample. Call it from one thread only (the console's)."""
-        self.samples += 1
+    def _new_points(self) -> tuple[dict[str, Json], float]:
+        """The plot points new since the last call (kept in the history) and their latest t."""
         points: dict[str, Json] = {}
         now = 0.0
         for topic in _SERIES:
@@ -229,6 +227,21 @@ class ConsoleFeed:
                 self._history[topic].append(point)
                 points[topic] = point
             now = max(now, envelope.t)
+        return points, now
+
+    def idle(self) -> None:
+        """Keep the history while no page is connected (the plot points and the events a page
+        that connects later is sent first); nothing else of an update is built."""
+        _, now = self._new_points()
+        if now:
+            self._trim(now)
+        self._drain_events()
+
+    def sample(self) -> Json:
+        """One ``update`` message: the session now, with the plot points and events that are
+        new since the previous sample. Call it from one thread only (the console's)."""
+        self.samples += 1
+        points, now = self._new_points()
         motor = self.bus.latest("/motor")
         t = max(now, motor.t if motor is not None else 0.0)
         observations = self._latest("/observations")

@@ -1,4 +1,4 @@
-"""The console during a guided procedure: live calibration and online training.
+"""The console during a guided procedure: live calibration, online training, live experiments.
 
 ``regard calibrate ... --ui`` and ``regard train --online ... --ui`` serve the same page as
 ``regard run --ui``, fed by the procedure's progress events (:mod:`regard.runtime.progress`),
@@ -87,6 +87,9 @@ class ProgressFeed(ConsoleFeed):
             if data["goal"] != self._goal:
                 self._goal = str(data["goal"])
                 self.bus.publish("/goal", t, {"goal": self._goal, "source": "episode"})
+        elif event.kind == "experiment.step":
+            self._t = float(data["t_s"])
+            self.bus.publish("/levels", self._t, dict(data["levels"]))
         elif event.kind in ("online.end", "calibration.result"):
             self._finished = True
         elif event.kind == "operator":
@@ -140,7 +143,7 @@ class ProgressControls:
     robot
         The robot driven, or ``None`` (robot stop is then refused).
     procedure
-        ``calibration`` or ``online``: what the goal's refusal says.
+        ``calibration``, ``online`` or ``experiment``: what the goal's refusal says.
     """
 
     def __init__(
@@ -165,6 +168,8 @@ class ProgressControls:
             raise CommandError(
                 "online training chooses each episode's goal itself; the goal cannot be set"
             )
+        if self.procedure == "experiment":
+            raise CommandError("the protocol sets each phase's goal; the goal cannot be set")
         raise CommandError("a calibration has no goal to set")
 
     def pause(self) -> None:
@@ -205,7 +210,7 @@ class ProgressControls:
 
     @property
     def _hold_point(self) -> str:
-        return "step" if self.procedure == "online" else "prompt"
+        return "prompt" if self.procedure == "calibration" else "step"
 
 
 def serve_progress(
@@ -223,10 +228,10 @@ def serve_progress(
     """Start a console on a procedure's progress; returns the started server and its feed.
 
     The feed is subscribed to ``hub`` (subscribe it before the procedure starts, so the page
-    sees every event). ``procedure`` is ``calibration`` or ``online``.
+    sees every event). ``procedure`` is ``calibration``, ``online`` or ``experiment``.
     """
-    if procedure not in ("calibration", "online"):
-        raise ValueError(f"procedure must be calibration or online, got {procedure!r}")
+    if procedure not in ("calibration", "online", "experiment"):
+        raise ValueError(f"procedure must be calibration, online or experiment, got {procedure!r}")
     feed = ProgressFeed(control, robot, info={"procedure": procedure, **dict(info or {})})
     hub.subscribe(feed)
     controls = ProgressControls(hub, control, robot, procedure=procedure)

@@ -34,6 +34,11 @@ Event kinds (``kind``, then the keys of ``data``):
     ``step``, ``t_s``, ``path``.
 ``online.end``
     ``stopped_by``, ``steps``, ``skipped``, ``time_in_band``, ``policy``.
+``experiment.say``
+    ``text``: a line the live experiment tells (its condition and phases, the countdown, the end).
+``experiment.step``
+    ``step``, ``t_s`` (the protocol's time, s), ``levels`` (sent to the robot), ``valid`` and
+    ``reason`` (why the step cannot be scored: the person lost, the camera stalled), ``frames``.
 ``operator``
     ``command`` (``pause``, ``resume``, ``stop``, ``robot_stop``, ``robot_release``, ``mark``),
     ``detail``.
@@ -55,6 +60,7 @@ __all__ = [
     "ProgressEvent",
     "ProgressHub",
     "ProgressSink",
+    "TellingParticipant",
 ]
 
 logger = logging.getLogger(__name__)
@@ -70,6 +76,8 @@ KINDS = (
     "online.step",
     "online.checkpoint",
     "online.end",
+    "experiment.say",
+    "experiment.step",
     "operator",
 )
 """The event kinds (see the module docstring for their data)."""
@@ -98,6 +106,9 @@ class ProgressEvent:
         return {"kind": self.kind, "data": dict(self.data), "wall_s": self.wall_s}
 
 
+HOLD_POINTS = ("calibration.prompt", "online.step", "experiment.step")
+"""The events after which an operator's pause holds the procedure."""
+
 ProgressSink = Callable[[ProgressEvent], None]
 """What a procedure calls with each event (a view, or a hub that feeds several)."""
 
@@ -110,8 +121,8 @@ class ProgressHub:
     monotonic
         The clock that stamps :attr:`ProgressEvent.wall_s` (injected for tests).
     hold
-        Called after a ``calibration.prompt`` or ``online.step`` has been shown: where an
-        operator's pause holds the procedure (:meth:`regard.runtime.operator.RunControl.hold`).
+        Called after each event of :data:`HOLD_POINTS` has been shown: where an operator's
+        pause holds the procedure (:meth:`regard.runtime.operator.RunControl.hold`).
     """
 
     def __init__(
@@ -148,7 +159,7 @@ class ProgressHub:
             except Exception:  # a broken view must not end a calibration with a person
                 self.failures += 1
                 logger.exception("a progress view failed on %s", event.kind)
-        if self.hold is not None and event.kind in ("calibration.prompt", "online.step"):
+        if self.hold is not None and event.kind in HOLD_POINTS:
             self.hold()
 
 
@@ -156,9 +167,10 @@ class ProgressBoard:
     """What a view shows now, folded from the events (thread-safe).
 
     :meth:`snapshot` gives a JSON-ready dictionary: ``procedure`` (``calibration``,
-    ``online`` or ``None``), ``calibration`` (mode, targets, current prompt, phase and
-    countdown, per-target rows, result), ``online`` (limit, latest step, checkpoints, end) and
-    ``log``, the recent events (at most ``keep``).
+    ``online``, ``experiment`` or ``None``), ``calibration`` (mode, targets, current prompt,
+    phase and countdown, per-target rows, result), ``online`` (limit, latest step, checkpoints,
+    end), ``experiment`` (its lines, latest step, invalid steps) and ``log``, the recent events
+    (at most ``keep``).
     """
 
     def __init__(self, keep: int = 200) -> None:
@@ -166,6 +178,7 @@ class ProgressBoard:
         self._procedure: str | None = None
         self._calibration: dict[str, Any] = {}
         self._online: dict[str, Any] = {}
+        self._experiment: dict[str, Any] = {}
         self._log: deque[dict[str, Any]] = deque(maxlen=keep)
         self._seq = 0
         self.version = 0
@@ -185,6 +198,16 @@ class ProgressBoard:
             elif kind.startswith("online."):
                 self._procedure = "online"
                 self._fold_online(kind[len("online.") :], data)
+            elif kind.startswith("experiment."):
+                self._procedure = "experiment"
+                e = self._experiment
+                if kind == "experiment.say":
+                    lines = e.setdefault("lines", [])
+                    lines.append(str(data["text"]))
+                    del lines[:-50]
+                else:
+                    e["step"] = data
+                    e["invalid"] = e.get("invalid", 0) + (0 if data.get("valid", True) else 1)
 
     def _fold_calibration(self, kind: str, data: dict[str, Any]) -> None:
         c = self._calibration
@@ -234,10 +257,14 @@ class ProgressBoard:
             online = dict(self._online)
             if "checkpoints" in online:
                 online["checkpoints"] = list(online["checkpoints"])
+            experiment = dict(self._experiment)
+            if "lines" in experiment:
+                experiment["lines"] = list(experiment["lines"])
             return {
                 "procedure": self._procedure,
                 "calibration": calibration or None,
                 "online": online or None,
+                "experiment": experiment or None,
                 "log": list(self._log),
             }
 
@@ -297,3 +324,58 @@ class Countdown:
             phase=phase["phase"],
             remaining_s=round(remaining, 2),
         )
+
+
+class TellingParticipant:
+    """A participant that tells each of its steps (``experiment.step``) to a hub.
+
+    It is the participant a protocol runs (:func:`regard.study.live.run_live_session`): every
+    ``respond`` goes to ``inner`` and is then told with the levels sent and, for a camera
+    participant, whether the step can be scored and why not; the hub's hold point (a pause)
+    comes after it. The attributes a protocol reads or sets (``recorded``, ``steps``,
+    ``invalid_steps``, ``step_valid``) are the inner participant's.
+    """
+
+    def __init__(self, inner: Any, hub: ProgressHub) -> None:
+        self.inner = inner
+        self.hub = hub
+        self._steps = 0
+
+    def reset(self, rng: Any) -> None:
+        self.inner.reset(rng)
+
+    def respond(self, behavior: Any, t: float, dt: float) -> Any:
+        samples = self.inner.respond(behavior, t, dt)
+        self._steps += 1
+        report = getattr(self.inner, "last_step", None)
+        self.hub.emit(
+            "experiment.step",
+            step=self._steps,
+            t_s=round(t + dt, 3),
+            levels={k: getattr(behavior, k) for k in ("head", "navigation", "gesture", "volume")},
+            valid=bool(getattr(self.inner, "step_valid", True)),
+            reason=getattr(report, "reason", ""),
+            frames=getattr(report, "frames", len(samples)),
+        )
+        return samples
+
+    @property
+    def step_valid(self) -> bool:
+        return bool(getattr(self.inner, "step_valid", True))
+
+    @property
+    def recorded(self) -> Any:
+        return getattr(self.inner, "recorded", None)
+
+    @recorded.setter
+    def recorded(self, value: Any) -> None:
+        if hasattr(self.inner, "recorded"):
+            self.inner.recorded = value
+
+    @property
+    def steps(self) -> int:
+        return int(getattr(self.inner, "steps", self._steps))
+
+    @property
+    def invalid_steps(self) -> int:
+        return int(getattr(self.inner, "invalid_steps", 0))

@@ -19,8 +19,12 @@
     // what a session shows and a procedure does not have
     for (const id of ["scene-card", "people-card", "head-card", "facts-card"]) $(id).hidden = !!procedure;
     $("plots-card").hidden = procedure === "calibration";
-    for (const id of ["plot-components", "plot-engaged"]) {   // no DGEI components, one person
-      $(id).hidden = !!procedure; $(id).previousElementSibling.hidden = !!procedure;
+    // online training plots its score, levels and rewards; a live experiment its levels
+    const plotted = procedure === "experiment" ? ["plot-levels"] :
+      procedure ? ["plot-dgei", "plot-levels", "plot-actions"] : null;
+    for (const id of ["plot-dgei", "plot-components", "plot-levels", "plot-actions", "plot-engaged"]) {
+      const hide = plotted !== null && !plotted.includes(id);
+      $(id).hidden = hide; $(id).previousElementSibling.hidden = hide;
     }
     document.querySelectorAll("button.goal").forEach((b) => { b.disabled = !!procedure; });
   }
@@ -74,6 +78,22 @@
     $("online-facts").innerHTML = rows.map(([k, v]) => `<dt>${k}</dt><dd data-fact="${k}">${esc(v)}</dd>`).join("");
   }
 
+  function experiment(e, facts) {
+    $("progress-title").textContent = "Live experiment";
+    const lines = e.lines || [];
+    $("exp-line").textContent = lines.length ? lines[lines.length - 1] : "Starting…";
+    $("exp-lines").innerHTML = lines.map((l) => `<li>${esc(l)}</li>`).join("");
+    const s = e.step || {};
+    const rows = [
+      ["time", s.t_s !== undefined ? `${fmt(s.t_s, 0)} s` : "–"],
+      ["steps", s.step !== undefined ? `${s.step} (${e.invalid || 0} could not be scored)` : "–"],
+      ["last step", s.step !== undefined ? (s.valid ? `scored, ${s.frames} frames` : `not scored: ${s.reason}`) : "–"],
+      ["levels", s.levels ? `head ${s.levels.head} · navigation ${s.levels.navigation} · gesture ${s.levels.gesture} · volume ${s.levels.volume}` : "–"],
+      ["state", facts.robot_stopped ? "robot stopped (held)" : facts.paused ? "paused" : facts.stopping ? "stopping" : "running"],
+    ];
+    $("exp-facts").innerHTML = rows.map(([k, v]) => `<dt>${k}</dt><dd data-fact="${k}">${esc(v)}</dd>`).join("");
+  }
+
   function render() {
     const u = window.regardConsole && window.regardConsole.last;
     const p = u && u.progress;
@@ -81,8 +101,10 @@
     if (!p || !p.procedure) return;
     $("calibration-panel").hidden = p.procedure !== "calibration";
     $("online-panel").hidden = p.procedure !== "online";
+    $("experiment-panel").hidden = p.procedure !== "experiment";
     if (p.procedure === "calibration" && p.calibration) calibration(p.calibration);
     if (p.procedure === "online" && p.online) online(p.online, u.facts || {});
+    if (p.procedure === "experiment" && p.experiment) experiment(p.experiment, u.facts || {});
   }
 
   setInterval(render, 100);
