@@ -264,8 +264,9 @@ def run_segments(cycles: int, segment_s: float, skip_s: float = 0.25) -> dict[st
     falls on every arm alike. Ticks are assigned to the segment they start in; the first
     ``skip_s`` of a segment (the page connecting) is left out.
 
-    Returns the tick durations per arm and cycle (``ticks[arm][cycle]``, s) and the resident
-    memory at the end of each stalled segment (MiB).
+    Returns the tick durations per arm and cycle (``ticks[arm][cycle]``, s) and, per arm, the
+    growth of the resident memory over its segments, from just before its page connected to
+    just after it left, summed (``growth_mib[arm]``, MiB).
     """
     total = cycles * len(ARMS) * segment_s + 3.0
     config = SessionConfig(
@@ -295,12 +296,13 @@ def run_segments(cycles: int, segment_s: float, skip_s: float = 0.25) -> dict[st
     server = serve_session(session, port=0, rate_hz=10.0)
     thread = threading.Thread(target=session.run, daemon=True)
     segments: list[tuple[str, int, float, float]] = []
-    rss: list[float] = []
+    growth = dict.fromkeys(ARMS, 0.0)
     try:
         thread.start()
         time.sleep(2.0)  # the session and the console under way
         for cycle in range(cycles):
             for arm in ARMS if cycle % 2 == 0 else ARMS[::-1]:
+                before = _rss_mib()
                 client: Reader | StalledPage | None = None
                 if arm == "page":
                     client = Reader(server.port)
@@ -309,10 +311,9 @@ def run_segments(cycles: int, segment_s: float, skip_s: float = 0.25) -> dict[st
                 start = time.perf_counter()
                 time.sleep(segment_s)
                 segments.append((arm, cycle, start + skip_s, time.perf_counter()))
-                if arm == "stalled":
-                    rss.append(_rss_mib())
                 if client is not None:
                     client.close()
+                growth[arm] += _rss_mib() - before
     finally:
         session.stop()
         thread.join(10.0)
@@ -320,7 +321,7 @@ def run_segments(cycles: int, segment_s: float, skip_s: float = 0.25) -> dict[st
     ticks: dict[str, list[list[float]]] = {arm: [[] for _ in range(cycles)] for arm in ARMS}
     for arm, cycle, begin, end in segments:
         ticks[arm][cycle] = [d for t, d in stamped if begin <= t < end]
-    return {"ticks": ticks, "rss_stalled": rss, "sent": server.app.feed.samples,
+    return {"ticks": ticks, "growth_mib": growth, "sent": server.app.feed.samples,
             "missed": server.app.dropped}  # fmt: skip
 
 
@@ -389,11 +390,11 @@ def main() -> None:
                 f"  {arm:<8} tick {label:<6} {ratio:.3f}x the no-page segments  "
                 f"[{low:.3f}, {high:.3f}] (95 %, cycles resampled)  {verdict(low, high)}"
             )
-    rss = segmented["rss_stalled"]
+    growth = segmented["growth_mib"]
     print(
-        f"  stalled pages: resident memory {rss[0]:.1f} MiB after the first, {rss[-1]:.1f} MiB "
-        f"after the last ({rss[-1] - rss[0]:+.1f} MiB); updates sent {segmented['sent']}, "
-        f"missed by slow pages {segmented['missed']}"
+        "  resident memory grown over all the segments of an arm: "
+        + ", ".join(f"{arm} {growth[arm]:+.1f} MiB" for arm in ARMS)
+        + f"; updates sent {segmented['sent']}, missed by slow pages {segmented['missed']}"
     )
     print()
     run("console", min(args.seconds, 2.0))  # warm-up (imports, caches, first server): not kept

@@ -71,4 +71,4 @@ def test_a_segmented_run_assigns_ticks_to_every_arm() -> None:
     result = run_segments(2, 0.8)
     for arm in ARMS:
         assert len(result["ticks"][arm]) == 2 and all(result["ticks"][arm])
-    assert len(result["rss_stalled"]) == 2 and result["sent"] >= 1
+    assert set(result["growth_mib"]) == set(ARMS) and result["sent"] >= 1
