@@ -220,3 +220,23 @@ def test_a_telling_participant_tells_each_step_and_holds_after_it() -> None:
     control.stop()
     told.respond(BehaviorLevels(), 3.0, 3.0)  # held and let go: stop is polled by the caller
     assert board.snapshot()["experiment"]["step"]["step"] == 2
+
+
+def test_marks_are_written_with_the_procedure_time(tmp_path: Any) -> None:
+    import csv
+
+    from regard.runtime.progress import MarkLog
+
+    hub = ProgressHub(monotonic=lambda: 12.5)
+    log = hub.subscribe(MarkLog(tmp_path / "run" / "marks.csv"))
+    hub.emit("operator", command="mark", detail="before any step")
+    hub.emit("experiment.step", step=1, t_s=3.0, levels={}, valid=True, reason="", frames=15)
+    hub.emit("operator", command="pause", detail="")
+    hub.emit("operator", command="mark", detail="participant laughed, twice")
+    with (tmp_path / "run" / "marks.csv").open(encoding="utf-8") as handle:
+        rows = list(csv.DictReader(handle))
+    assert rows == [
+        {"t_s": "", "wall_s": "12.500", "note": "before any step"},
+        {"t_s": "3.000", "wall_s": "12.500", "note": "participant laughed, twice"},
+    ]
+    assert isinstance(log, MarkLog) and log.marks == 2

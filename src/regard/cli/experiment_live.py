@@ -62,7 +62,7 @@ def live_session(
     from regard.runtime.live import open_camera_participant
     from regard.runtime.online import CappedRobot, SafetyCaps
     from regard.runtime.operator import HaltableRobot, RunControl, RunStopped
-    from regard.runtime.progress import ProgressHub, TellingParticipant
+    from regard.runtime.progress import MarkLog, ProgressHub, TellingParticipant
     from regard.study.live import run_live_session
 
     logging.basicConfig(level=logging.WARNING)
@@ -88,6 +88,7 @@ def live_session(
     control = RunControl(raise_on_stop=True)
     hub = ProgressHub()
     hub.subscribe(TerminalProgress(console))
+    hub.subscribe(MarkLog(out / participant / "marks.csv"))
     try:
         capped = CappedRobot(hardware, SafetyCaps(max_volume=max_volume))
         person = open_camera_participant(source, aoi_map, robot=capped)

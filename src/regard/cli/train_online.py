@@ -48,7 +48,7 @@ def train_online(
     from regard.runtime.live import open_camera_participant
     from regard.runtime.online import CappedRobot, OnlineConfig, SafetyCaps, run_online
     from regard.runtime.operator import HaltableRobot, RunControl
-    from regard.runtime.progress import ProgressHub
+    from regard.runtime.progress import MarkLog, ProgressHub
 
     logging.basicConfig(level=logging.WARNING)
     if aois is None:
@@ -81,6 +81,7 @@ def train_online(
     server = None
     hub = ProgressHub()
     hub.subscribe(TerminalProgress(console))
+    hub.subscribe(MarkLog(out / "marks.csv"))
     try:
         participant = open_camera_participant(source, aoi_map, robot=capped)
         control.on_resume = getattr(participant, "resync", None)

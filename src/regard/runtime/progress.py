@@ -46,16 +46,19 @@ Event kinds (``kind``, then the keys of ``data``):
 
 from __future__ import annotations
 
+import csv
 import logging
 import threading
 import time
 from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 __all__ = [
     "KINDS",
+    "MarkLog",
     "ProgressBoard",
     "ProgressEvent",
     "ProgressHub",
@@ -379,3 +382,32 @@ class TellingParticipant:
     @property
     def invalid_steps(self) -> int:
         return int(getattr(self.inner, "invalid_steps", 0))
+
+
+class MarkLog:
+    """Writes the operator's marks to a CSV file (``t_s``, ``wall_s``, ``note``), one row each,
+    as they come (subscribe it to the hub): the record of a procedure that has no recording.
+
+    ``t_s`` is the procedure's time at its latest step (s; empty before the first), ``wall_s``
+    the monotonic time of the mark. The file and its folder are made at the first mark.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self._t: float | None = None
+        self.marks = 0
+        """Marks written."""
+
+    def __call__(self, event: ProgressEvent) -> None:
+        if event.kind in ("online.step", "experiment.step"):
+            self._t = float(event.data["t_s"])
+        elif event.kind == "operator" and event.data.get("command") == "mark":
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            new = not self.path.is_file()
+            with self.path.open("a", newline="", encoding="utf-8") as handle:
+                writer = csv.writer(handle)
+                if new:
+                    writer.writerow(["t_s", "wall_s", "note"])
+                t = "" if self._t is None else f"{self._t:.3f}"
+                writer.writerow([t, f"{event.wall_s:.3f}", str(event.data.get("detail", ""))])
+            self.marks += 1
