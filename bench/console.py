@@ -26,8 +26,8 @@ pair of runs cannot judge it. Two designs, each with a bootstrap interval (seede
    view, JSON) and each run's resident memory at start and end.
 
 A verdict reads each interval against 0.95-1.05: ``within`` (wholly inside), ``not slower``
-(the upper bound inside), ``beyond`` (wholly outside) or ``undecided`` (more cycles or blocks
-narrow it).
+(the upper bound inside), ``slower`` or ``faster`` (wholly outside, on that side) or
+``undecided`` (more cycles or blocks narrow it).
 """
 
 from __future__ import annotations
@@ -236,18 +236,22 @@ def bootstrap_interval(
 def verdict(low: float, high: float, tolerance: float = 0.05) -> str:
     """Where the interval lies against 1 ± ``tolerance``: ``within`` (both bounds inside),
     ``not slower`` (the upper bound inside, the lower below: no slowdown beyond the tolerance,
-    though the run-to-run drift hides how much faster or slower it is), ``beyond`` (wholly
-    outside) or ``undecided``.
+    though the drift hides how much faster it may be), ``slower`` or ``faster`` (wholly beyond
+    the tolerance on that side) or ``undecided``.
 
     Examples
     --------
-    >>> verdict(0.97, 1.04), verdict(0.9, 1.02), verdict(1.06, 1.2), verdict(0.99, 1.08)
-    ('within', 'not slower', 'beyond', 'undecided')
+    >>> verdict(0.97, 1.04), verdict(0.9, 1.02), verdict(1.06, 1.2), verdict(0.8, 0.9)
+    ('within', 'not slower', 'slower', 'faster')
+    >>> verdict(0.99, 1.08)
+    'undecided'
     """
     if 1.0 - tolerance <= low and high <= 1.0 + tolerance:
         return "within"
-    if low > 1.0 + tolerance or high < 1.0 - tolerance:
-        return "beyond"
+    if low > 1.0 + tolerance:
+        return "slower"
+    if high < 1.0 - tolerance:
+        return "faster"
     if high <= 1.0 + tolerance:
         return "not slower"
     return "undecided"

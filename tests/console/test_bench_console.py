@@ -26,7 +26,7 @@ def test_the_bootstrap_interval_brackets_the_geometric_mean() -> None:
     wide = bootstrap_interval([0.5, 2.0], np.random.default_rng(0))
     assert wide[2] - wide[1] > high - low
     assert verdict(low, high) == "undecided"
-    assert verdict(0.96, 1.049) == "within" and verdict(0.7, 0.94) == "beyond"
+    assert verdict(0.96, 1.049) == "within" and verdict(0.7, 0.94) == "faster"
     assert verdict(0.9, 1.03) == "not slower" and verdict(0.9, 1.2) == "undecided"
     nan = bootstrap_interval([1.0, float("nan")], np.random.default_rng(0))
     assert all(np.isnan(nan))
@@ -61,7 +61,7 @@ def test_the_cluster_bootstrap_keeps_the_pairs_and_sees_a_slowdown() -> None:
     ratio, low, high = cluster_ratio(slower, base, 0.5, np.random.default_rng(0), resamples=300)
     assert ratio == pytest.approx(1.1, abs=0.02)
     assert 1.05 < low < ratio < high < 1.15  # the drift, shared by both arms, cancels
-    assert verdict(low, high) == "beyond"
+    assert verdict(low, high) == "slower"
 
 
 @pytest.mark.slow

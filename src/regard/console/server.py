@@ -137,9 +137,12 @@ class ConsoleServer:
                 "(is the port in use? try --ui-port 0)"
             ) from None
         self._socket = listener
+        # no per-message deflate: a few kB of JSON ten times a second need no compression,
+        # and each connection's zlib state would cost the console's thread and its memory
         config = uvicorn.Config(
-            self.app, log_level="warning", access_log=False, lifespan="on", ws_max_size=64 * 1024
-        )
+            self.app, log_level="warning", access_log=False, lifespan="on",
+            ws_max_size=64 * 1024, ws_per_message_deflate=False,
+        )  # fmt: skip
         self._server = server = uvicorn.Server(config)
         # on its own thread uvicorn leaves SIGINT and SIGTERM to the session's handlers
         self._thread = threading.Thread(
