@@ -36,7 +36,7 @@
     $("cal-prompt").textContent = result ? (result.ok ? "Calibration done." : "Calibration refused.") :
       (prompt ? prompt.text : "Starting…");
     $("cal-visit").textContent = prompt ? `target ${prompt.visit} of ${prompt.visits}, round ${prompt.round} of ${prompt.rounds}` : "–";
-    $("cal-phase").textContent = c.phase === "settle" ? "settling (not collected)" : c.phase === "fixation" ? "collecting" : "–";
+    $("cal-phase").textContent = c.phase === "settle" ? "settling (not collected)" : c.phase === "fixation" ? "collecting" : "about to start";
     $("cal-countdown").textContent = fmt(c.remaining_s, 1);
     $("cal-visit").parentElement.hidden = !!result;
     const full = c.phase === "settle" ? c.settle_s : c.fixation_s;
