@@ -275,6 +275,8 @@ def test_a_live_experiment_shows_its_lines_and_steps_and_stops_the_robot(
                 Experiment02(inactive_s=6.0, active_s=9.0), "P07", tmp_path / "exp",
                 settle_s=0.0, say=say,
             )  # fmt: skip
+            hub.emit("experiment.end", folder=str(outcome["result"][1]), steps=person.steps,
+                     invalid_steps=person.invalid_steps)  # fmt: skip
         except Exception as exc:
             outcome["error"] = exc
 
@@ -309,6 +311,10 @@ def test_a_live_experiment_shows_its_lines_and_steps_and_stops_the_robot(
         assert "result" in outcome, outcome.get("error")
         assert (tmp_path / "exp" / "P07" / "session.json").is_file()
         assert page.locator("#plot-dgei").is_hidden() and page.locator("#plot-levels").is_visible()
+        page.wait_for_function(
+            "document.querySelector('[data-fact=state]').textContent.startsWith('ended: ')"
+        )
+        page.wait_for_function("document.getElementById('status').textContent === 'finished'")
         page.screenshot(path=str(screenshot_dir / "experiment-done.png"), full_page=True)
         assert errors == []
     finally:

@@ -116,6 +116,8 @@ def live_session(
             )  # fmt: skip
         except RunStopped as exc:
             raise RegardError(f"{exc}: participant {participant}'s session is incomplete") from exc
+        hub.emit("experiment.end", folder=str(folder), steps=person.steps,
+                 invalid_steps=person.invalid_steps)  # fmt: skip
         console.print(
             f"{person.invalid_steps} of {person.steps} steps invalid (person lost or camera "
             "stalled)"

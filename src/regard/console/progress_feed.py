@@ -90,7 +90,7 @@ class ProgressFeed(ConsoleFeed):
         elif event.kind == "experiment.step":
             self._t = float(data["t_s"])
             self.bus.publish("/levels", self._t, dict(data["levels"]))
-        elif event.kind in ("online.end", "calibration.result"):
+        elif event.kind in ("online.end", "calibration.result", "experiment.end"):
             self._finished = True
         elif event.kind == "operator":
             command, detail = data.get("command"), data.get("detail", "")

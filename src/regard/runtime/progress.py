@@ -39,6 +39,8 @@ Event kinds (``kind``, then the keys of ``data``):
 ``experiment.step``
     ``step``, ``t_s`` (the protocol's time, s), ``levels`` (sent to the robot), ``valid`` and
     ``reason`` (why the step cannot be scored: the person lost, the camera stalled), ``frames``.
+``experiment.end``
+    ``folder`` (where the session was written), ``steps``, ``invalid_steps``.
 ``operator``
     ``command`` (``pause``, ``resume``, ``stop``, ``robot_stop``, ``robot_release``, ``mark``),
     ``detail``.
@@ -81,6 +83,7 @@ KINDS = (
     "online.end",
     "experiment.say",
     "experiment.step",
+    "experiment.end",
     "operator",
 )
 """The event kinds (see the module docstring for their data)."""
@@ -208,6 +211,8 @@ class ProgressBoard:
                     lines = e.setdefault("lines", [])
                     lines.append(str(data["text"]))
                     del lines[:-50]
+                elif kind == "experiment.end":
+                    e["end"] = data
                 else:
                     e["step"] = data
                     e["invalid"] = e.get("invalid", 0) + (0 if data.get("valid", True) else 1)

@@ -89,7 +89,7 @@
       ["steps", s.step !== undefined ? `${s.step} (${e.invalid || 0} could not be scored)` : "–"],
       ["last step", s.step !== undefined ? (s.valid ? `scored, ${s.frames} frames` : `not scored: ${s.reason}`) : "–"],
       ["levels", s.levels ? `head ${s.levels.head} · navigation ${s.levels.navigation} · gesture ${s.levels.gesture} · volume ${s.levels.volume}` : "–"],
-      ["state", facts.robot_stopped ? "robot stopped (held)" : facts.paused ? "paused" : facts.stopping ? "stopping" : "running"],
+      ["state", e.end ? `ended: ${e.end.folder}` : facts.robot_stopped ? "robot stopped (held)" : facts.paused ? "paused" : facts.stopping ? "stopping" : "running"],
     ];
     $("exp-facts").innerHTML = rows.map(([k, v]) => `<dt>${k}</dt><dd data-fact="${k}">${esc(v)}</dd>`).join("");
   }
