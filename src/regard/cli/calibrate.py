@@ -6,7 +6,9 @@ fits the AOIs, prints the held-out accuracy per target and writes the map; a cal
 too poor is refused (exit status 1) with the target and the reason, and nothing is written.
 ``regard calibrate --check aois.toml camera:0`` runs one round against a saved map. Every
 prompt, the person's gaze and the per-target report are recorded next to the map, in
-``aois-calibration-<UTC time>.mcap`` (:mod:`regard.runtime.live_recording`).
+``aois-calibration-<UTC time>.mcap`` (:mod:`regard.runtime.live_recording`). With ``--ui`` the
+operator console shows the same prompts, a countdown, the camera image, per-target progress
+and the result or refusal, and can pause, stop, or stop the robot.
 """
 
 from __future__ import annotations
@@ -77,11 +79,24 @@ def register(app: typer.Typer) -> None:
         ] = None,
         hfov: Annotated[float, typer.Option(help="Horizontal field of view, degrees.")] = 60.0,
         fps: Annotated[float, typer.Option(help="Camera frame rate, Hz.")] = 15.0,
+        ui: Annotated[
+            bool, typer.Option("--ui", help="Show the prompts and progress in the web console.")
+        ] = False,
+        ui_host: Annotated[
+            str, typer.Option(help="Console address; beyond 127.0.0.1 a token is required.")
+        ] = "127.0.0.1",
+        ui_port: Annotated[int, typer.Option(help="Console port (0: any free one).")] = 8765,
+        ui_token: Annotated[str | None, typer.Option(help="Console token.")] = None,
+        ui_hold: Annotated[
+            float, typer.Option(help="Seconds the console stays open on the result.")
+        ] = 0.0,
     ) -> None:
         """Calibrate a person's areas of interest (or --check a saved calibration).
 
         Example: ``regard calibrate camera:0 --aois robot_head,robot_body,screen --out aois.toml``
+        (add ``--ui`` to follow it in the web console)
         """
+        from regard.cli.progress_view import TerminalProgress, UiOptions, linger, open_console
         from regard.engagement.aoi import load_aoi_map, save_aoi_map
         from regard.robots.base import make_robot
         from regard.robots.reconnect import ReconnectingRobot
@@ -99,6 +114,8 @@ def register(app: typer.Typer) -> None:
             LiveRecorder,
             RecordingRobot,
         )
+        from regard.runtime.operator import HaltableRobot, RunControl, RunStopped
+        from regard.runtime.progress import ProgressHub
 
         console = Console()
         logging.basicConfig(level=logging.ERROR)
@@ -106,6 +123,10 @@ def register(app: typer.Typer) -> None:
         participant = None
         live = None
         guard = None
+        server = None
+        hub = ProgressHub()
+        hub.subscribe(TerminalProgress(console))
+        control = RunControl(raise_on_stop=True)
 
         def terminate(signum: int, frame: Any) -> None:
             if live is None:
@@ -134,7 +155,7 @@ def register(app: typer.Typer) -> None:
             )  # fmt: skip
             if robot is not None:
                 guard = ReconnectingRobot(make_robot(robot), on_event=live.health)
-                connected = RecordingRobot(guard, live)
+                connected = HaltableRobot(RecordingRobot(guard, live))
                 state = connected.connect()
                 if not state.ok:
                     raise RegardError(f"robot {robot}: {state.message}")
@@ -151,22 +172,37 @@ def register(app: typer.Typer) -> None:
             )
             recording = live
 
-            def say(text: str) -> None:
+            def say(text: str) -> None:  # printed by the terminal's view of the progress
                 recording.prompt(text)
-                console.print(f"[bold cyan]>>[/bold cyan] {text}")
 
             def outcome(result: Any, message: str) -> None:
                 recording.write("/calibration/result", recording.now, CalibrationOutcome(
                     recording.now, "fit" if saved is None else "check", not message, message,
                     result.targets, str(target_file)))  # fmt: skip
 
+            if ui:
+                from regard.console.progress_feed import watch_participant
+
+                hub.hold = control.hold
+                server, feed = open_console(
+                    console, hub, control, connected,
+                    UiOptions(ui_host, ui_port, ui_token, ui_hold), procedure="calibration",
+                    info={"source": source, "robot": robot, "mode": "check" if saved else "fit"},
+                )  # fmt: skip
+                watch_participant(feed, hub, participant)
             try:
                 if saved is not None:
                     result = check_calibration(
-                        participant, saved, procedure, say=say, robot=connected
+                        participant, saved, procedure, say=say, robot=connected, progress=hub
                     )
                 else:
-                    result = run_calibration(participant, procedure, say=say, robot=connected)
+                    result = run_calibration(
+                        participant, procedure, say=say, robot=connected, progress=hub
+                    )
+            except RunStopped as stopped:
+                recording.end("stop", False, str(stopped))
+                print_error(stopped)
+                raise typer.Exit(1) from stopped
             except CalibrationRefused as refused:
                 outcome(refused.result, str(refused))
                 recording.end("refused", False, str(refused))
@@ -200,3 +236,5 @@ def register(app: typer.Typer) -> None:
                 live.end("done", True)
                 live.close()
                 console.print(f"recording {live.path}", highlight=False)
+            if server is not None:
+                linger(server, control, ui_hold)

@@ -7,7 +7,9 @@ writes ``runs/exp02/P07/``; ``regard experiment 02 --combine --out runs/exp02`` 
 and figures of every participant recorded there (from the sessions' recordings). Everything is
 recorded in ``runs/exp02/P07/session-<UTC time>.mcap``. Ctrl-C and SIGTERM rest the robot and
 close the recording; a robot connection lost for longer than ``--reconnect-window`` seconds ends
-the session the same way, with an error that says so.
+the session the same way, with an error that says so. With ``--ui`` the operator console shows
+the same lines, each step's levels and whether it could be scored, and the camera image, and can
+pause, stop, or stop the robot.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from typing import Any
 
 from rich.console import Console
 
+from regard.cli.progress_view import TerminalProgress, UiOptions, linger, open_console
 from regard.errors import ConfigError, RegardError
 
 __all__ = ["combine", "live_session"]
@@ -54,6 +57,7 @@ def live_session(
     inactive_s: float | None = None,
     active_s: float | None = None,
     reconnect_window: float = 30.0,
+    ui: UiOptions | None = None,
 ) -> list[Path]:
     """Run one participant's session live; returns the files written."""
     from regard.behavior.modulation.loading import load_policy
@@ -63,6 +67,8 @@ def live_session(
     from regard.runtime.live import open_camera_participant
     from regard.runtime.live_recording import LiveParticipant, LiveRecorder, RecordingRobot
     from regard.runtime.online import CappedRobot, SafetyCaps
+    from regard.runtime.operator import HaltableRobot, RunControl, RunStopped
+    from regard.runtime.progress import MarkLog, ProgressHub, TellingParticipant
     from regard.study.live import participant_index, run_live_session
 
     logging.basicConfig(level=logging.WARNING)
@@ -88,23 +94,52 @@ def live_session(
 
     with live:
         guard = ReconnectingRobot(make_robot(robot), reconnect, on_event=live.health)
-        hardware = RecordingRobot(guard, live)
+        hardware = HaltableRobot(RecordingRobot(guard, live))
         state = hardware.connect()
         if not state.ok:
             raise RegardError(f"robot {robot}: {state.message}")
         previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
         person = None
+        server = None
+        control = RunControl(raise_on_stop=True)
+        hub = ProgressHub()
+        hub.subscribe(TerminalProgress(console))
+        hub.subscribe(MarkLog(out / participant / "marks.csv"))
         try:
             capped = CappedRobot(hardware, SafetyCaps(max_volume=max_volume))
             person = LiveParticipant(
                 open_camera_participant(source, aoi_map, robot=capped), live, guard
             )
             is_live = source.split(":", 1)[0] in ("camera", "pepper-camera")
-            _, folder = run_live_session(
-                chosen, person, protocol, participant, out, settle_s=settle,
-                countdown_s=countdown, say=lambda text: console.print(text, highlight=False),
-                wait=time.sleep if is_live else (lambda s: None), policy_name=policy, live=live,
-            )  # fmt: skip
+            if ui is not None:
+                from regard.console.progress_feed import watch_participant
+
+                control.on_resume = person.resync
+                hub.hold = control.hold
+                server, feed = open_console(
+                    console, hub, control, hardware, ui, procedure="experiment",
+                    info={"source": source, "robot": robot, "policy": policy,
+                          "participant": participant},
+                )  # fmt: skip
+                watch_participant(feed, hub, person)
+
+            def say(text: str) -> None:
+                hub.emit("experiment.say", text=text)
+
+            try:
+                _, folder = run_live_session(
+                    chosen, TellingParticipant(person, hub), protocol, participant, out,
+                    settle_s=settle, countdown_s=countdown, say=say,
+                    wait=time.sleep if is_live else (lambda s: None), policy_name=policy,
+                    live=live,
+                )  # fmt: skip
+            except RunStopped as exc:
+                live.end("stop", False, str(exc))
+                raise RegardError(
+                    f"{exc}: participant {participant}'s session is incomplete"
+                ) from exc
+            hub.emit("experiment.end", folder=str(folder), steps=person.steps,
+                     invalid_steps=person.invalid_steps)  # fmt: skip
             console.print(
                 f"{person.invalid_steps} of {person.steps} steps invalid (person lost, camera "
                 "stalled or robot connection down)"
@@ -118,6 +153,8 @@ def live_session(
             if person is not None:
                 person.close()
             rested = hardware.rest()
+            if server is not None:
+                linger(server, control, ui.hold_s if ui is not None else 0.0)
         assert lost is not None and person is not None
         note = "robot rested" if rested.ok else f"robot not reachable ({rested.message})"
         raise RobotConnectionLost(

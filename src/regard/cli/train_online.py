@@ -9,7 +9,10 @@ ends after ``--minutes`` (at most ``--max-minutes``). Everything is recorded in
 ``OUT/online-<UTC time>.mcap`` (:mod:`regard.runtime.live_recording`). A lost robot connection is
 retried for ``--reconnect-window`` seconds (:mod:`regard.robots.reconnect`), the steps meanwhile
 invalid and not learned from; past it the run ends: policy and report saved, the robot rested if
-it can be reached, the recording closed, and the command fails with the reason.
+it can be reached, the recording closed, and the command fails with the reason. With ``--ui``
+the operator console shows
+the same progress live (elapsed time, steps, score in its goal band, levels, rewards,
+checkpoints) and can pause, stop, or stop the robot.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from typing import Any
 
 from rich.console import Console
 
+from regard.cli.progress_view import TerminalProgress, UiOptions, linger, open_console
 from regard.errors import ConfigError, RegardError
 
 __all__ = ["train_online"]
@@ -41,6 +45,7 @@ def train_online(
     max_minutes: float,
     config_path: Path | None,
     reconnect_window: float = 30.0,
+    ui: UiOptions | None = None,
 ) -> Any:
     """Run the online session; returns the :class:`regard.runtime.online.OnlineResult`."""
     from regard.behavior.modulation.loading import load_policy
@@ -51,6 +56,8 @@ def train_online(
     from regard.runtime.live import open_camera_participant
     from regard.runtime.live_recording import LiveParticipant, LiveRecorder, RecordingRobot
     from regard.runtime.online import CappedRobot, OnlineConfig, SafetyCaps, run_online
+    from regard.runtime.operator import HaltableRobot, RunControl
+    from regard.runtime.progress import MarkLog, ProgressHub
 
     logging.basicConfig(level=logging.WARNING)
     if aois is None:
@@ -75,37 +82,47 @@ def train_online(
         connected = hardware.connect()
         if not connected.ok:
             raise RegardError(f"robot {robot}: {connected.message}")
-        capped = CappedRobot(hardware, config.caps)
+        halting = HaltableRobot(hardware)
+        capped = CappedRobot(halting, config.caps)
         stopping: list[str] = []
+        control = RunControl()
 
         def request_stop(signum: int, frame: Any) -> None:
             if stopping:
                 live.interrupt()
                 return
             stopping.append(signal.Signals(signum).name)
+            control.stop()  # a paused run ends too
             console.print("[yellow]stopping after this step (again to abort)...[/yellow]")
 
         previous = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
         participant = None
+        server = None
+        hub = ProgressHub()
+        hub.subscribe(TerminalProgress(console))
+        hub.subscribe(MarkLog(out / "marks.csv"))
         try:
             participant = LiveParticipant(
                 open_camera_participant(source, aoi_map, robot=capped), live, guard
             )
+            control.on_resume = getattr(participant, "resync", None)
+            if ui is not None:
+                from regard.console.progress_feed import watch_participant
 
-            def show(row: dict[str, Any]) -> None:
+                hub.hold = control.hold
+                server, feed = open_console(
+                    console, hub, control, halting, ui, procedure="online",
+                    info={"source": source, "robot": robot, "policy": start_from},
+                )  # fmt: skip
+                watch_participant(feed, hub, participant)
+
+            def record(row: dict[str, Any]) -> None:
                 live.online_step(row, train_config.reward_scale)
-                flag = "" if row["valid"] else "  [red]invalid (nothing learned)[/red]"
-                console.print(
-                    f"step {row['step']:4d}  t {row['t_s']:7.1f} s  goal {row['goal']:<6}  "
-                    f"score {row['score']:5.1f} {'in band' if row['in_band'] else '       '}  "
-                    f"levels h{row['head']} n{row['navigation']} g{row['gesture']} "
-                    f"v{row['volume']}{flag}",
-                    highlight=False,
-                )
 
             result: Any = run_online(
-                policy, participant, out, config, train_config=train_config,
-                resume=resume, stop=lambda: bool(stopping) or guard.gave_up, on_step=show,
+                policy, participant, out, config, train_config=train_config, resume=resume,
+                stop=lambda: bool(stopping) or control.stopping or guard.gave_up,
+                on_step=record, progress=hub,
             )  # fmt: skip
         except RobotConnectionLost:
             # given up inside an episode's reset (its warm-up): no policy written, the
@@ -119,6 +136,8 @@ def train_online(
             rested = hardware.rest()
             if stopping:
                 live.event(f"{stopping[0]}: stopped after the step", "signal")
+            if server is not None:
+                linger(server, control, ui.hold_s if ui is not None else 0.0)
         if guard.gave_up or result is None:
             report_path = out / "report.json"
             report = {} if result is None else json.loads(report_path.read_text(encoding="utf-8"))

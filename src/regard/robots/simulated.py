@@ -81,11 +81,6 @@ class SimulatedRobot(WorldRobot):
         """Where the current trip stands at the robot's time."""
         return self.navigation.status(self._t)
 
-    def rest(self) -> CommandResult:
-        """Stop any trip where the base is, then rest (neutral pose, rest levels, silent)."""
-        self.navigation.stop(self._t)
-        return super().rest()
-
     def mute_ladder(self, muted: bool) -> None:
         """While ``muted``, hold the levels as usual but say no ladder line (one voice)."""
         self.ladder_muted = bool(muted)
@@ -112,9 +107,13 @@ class SimulatedRobot(WorldRobot):
         return result
 
     def rest(self) -> CommandResult:
-        """Rest, unless the connection is down (:meth:`drop_connection`)."""
+        """Stop any trip where the base is, then rest (neutral pose, rest levels, silent);
+        refused while the connection is down (:meth:`drop_connection`)."""
         refused = self._refused()
-        return refused if refused is not None else super().rest()
+        if refused is not None:
+            return refused
+        self.navigation.stop(self._t)
+        return super().rest()
 
     def say(self, text: str, volume: float) -> CommandResult:
         """Speak ``text`` at ``volume`` in [0, 1]."""
