@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy.typing as npt
 
+from regard.behavior.modulation.calm_policy import CALM_META_KEY, CalmPolicy
 from regard.behavior.modulation.dqn_policy import DQNPolicy
 from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.heuristic import HeuristicPolicy
@@ -49,7 +50,8 @@ def load_policy(name_or_path: str | Path, *, seed: int | None = None) -> Policy:
     name_or_path
         ``"default"`` (the shipped goal-conditioned DQN), ``"random"`` (000's autonomous-life
         baseline), ``"heuristic"`` (the rule-based controller with its default rules), or the
-        path of a policy file.
+        path of a policy file. A file whose meta holds a ``"calm"`` rule comes back as a
+        :class:`~regard.behavior.modulation.calm_policy.CalmPolicy` around its Q-policy.
     seed
         Seed of the random policy's generator (only used by ``"random"``).
 
@@ -70,7 +72,14 @@ def load_policy(name_or_path: str | Path, *, seed: int | None = None) -> Policy:
             f"unknown policy kind {meta['kind']!r}; known: {', '.join(sorted(_loaders()))}",
             path=path,
         )
+    calm = meta.pop(CALM_META_KEY, None)
     try:
-        return loader(meta, arrays)
+        policy = loader(meta, arrays)
+        if calm is None:
+            return policy
+        # A Q-policy saved through the calm decision rule: the rule travels in the meta.
+        if not isinstance(calm, dict):
+            raise ConfigError(f"'{CALM_META_KEY}' must be a table, got {calm!r}")
+        return CalmPolicy.from_meta(policy, calm)  # type: ignore[arg-type]
     except (KeyError, ValueError, TypeError, ConfigError) as exc:
         raise DataFormatError(f"malformed {meta['kind']} policy: {exc}", path=path) from exc
