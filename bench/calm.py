@@ -50,6 +50,7 @@ from regard.behavior.modulation.calm import (
     calm_episodes,
     paired_difference,
 )
+from regard.behavior.modulation.calm_policy import CalmPolicy
 from regard.behavior.modulation.goals import Goal
 from regard.behavior.modulation.heuristic import HeuristicConfig, HeuristicPolicy
 from regard.behavior.modulation.loading import load_policy
@@ -308,7 +309,10 @@ def main(argv: list[str] | None = None) -> None:
         f"6. calm and robust regulation ({args.paired} paired episodes per goal, "
         f"{args.people} held-out people per family; {origin})"
     )
-    policies: dict[str, Policy] = {"GCRL shipped": load_policy("default")}
+    shipped = load_policy("default")
+    policies: dict[str, Policy] = {"GCRL shipped": shipped}
+    if isinstance(shipped, CalmPolicy):  # and the greedy policy inside it, eq. (4) argmax
+        policies["GCRL shipped, greedy"] = shipped.inner
     for item in args.policy:
         name, _, path = item.partition("=")
         policies[name] = load_policy(path)

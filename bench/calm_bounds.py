@@ -13,9 +13,9 @@ people of it, every setting of a grid (head 0-2, navigation 0/2/4, gesture and v
   DGEI scale as in ``bench/calm.py``) says how much of the gap is the score's noise;
 - **in-sample**: the best setting's score on the sessions it was chosen on (optimistic).
 
-With ``--mechanisms`` the response family is measured again with the newer mechanisms off
-(annoyance, and the repetition habituation of the orienting response), to show what each costs
-at fixed levels. Last, what the highest score of each person is when their attention is
+With ``--mechanisms`` the response family is measured again with annoyance off (at fixed levels
+only the loud calls annoy; the habituation of the orienting response needs changes, so it
+costs nothing here). Last, what the highest score of each person is when their attention is
 saturated: the latent engagement at the maximal levels on the DGEI scale.
 
 Run: ``.venv/bin/python -m bench.calm_bounds`` (``--quick`` for a smoke run).
@@ -24,7 +24,6 @@ Run: ``.venv/bin/python -m bench.calm_bounds`` (``--quick`` for a smoke run).
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import itertools
 import time
 from collections.abc import Callable
@@ -193,12 +192,6 @@ def main(argv: list[str] | None = None) -> None:
         plain = PopulationConfig(annoyance_range=(0.0, 0.0), loudness_annoyance_range=(0.0, 0.0))
         families["response, no annoyance"] = family_people(
             ParticipantPopulation(HELD_OUT_POPULATION, plain), "response", args.people
-        )
-        older = dataclasses.replace(
-            plain, median=dataclasses.replace(plain.median, repetition_habituation=0.0)
-        )
-        families["response, neither"] = family_people(
-            ParticipantPopulation(HELD_OUT_POPULATION, older), "response", args.people
         )
     print(
         f"7. bounds at fixed levels ({args.people} people per family, {len(GRID)} settings, "

@@ -9,8 +9,10 @@ first 20 s not scored) on population 0's selection people 10000.. (the 50/50 mix
 response and latent families the calm runs trained on; never the held-out population 1 that
 ``bench/calm.py`` reports on). Printed per rule: time in band per goal and its mean, the share
 of steps that change the levels overall and once 15 s in band, and whether it meets the calm
-aims (at most 0.35 overall, 0.15 once in band). The rule kept is the calm one with the best
-mean time in band; ``--save PATH`` writes the policy with it (the rule in the file's meta).
+aims (at most 0.35 overall, 0.15 once in band). The rules kept are, per goal, those whose
+combination has the best mean time in band and still meets the calm aims pooled over the
+goals (every combination tried); ``--save PATH`` writes the policy with them (the rules in the
+file's meta).
 
 Run: ``.venv/bin/python -m bench.calm_rule src/regard/data/policies/default.npz``.
 """
@@ -22,6 +24,7 @@ import itertools
 import time
 
 import numpy as np
+import numpy.typing as npt
 
 from bench.gcrl import evaluation_protocol
 from regard.behavior.modulation.calm import calm_episodes
@@ -59,6 +62,51 @@ def _label(rule: CalmConfig) -> str:
     return f"{band} p{rule.patience} w{rule.wait}{within} m{rule.margin:g}"
 
 
+def _mean_tib(stats: npt.NDArray[np.float64]) -> float:
+    """Mean over goals of the time in band, from per-goal stats (rows as in ``main``)."""
+    return float(np.mean(stats[:, 0] / stats[:, 1]))
+
+
+def _rates(stats: npt.NDArray[np.float64]) -> tuple[float, float]:
+    """(change rate over all steps, change rate once settled), pooled over the goals."""
+    settled = stats[:, 4].sum()
+    return (
+        float(stats[:, 3].sum() / stats[:, 2].sum()),
+        float(stats[:, 5].sum() / settled) if settled else 0.0,
+    )
+
+
+def _calm(stats: npt.NDArray[np.float64]) -> bool:
+    change, settled = _rates(stats)
+    return change <= CHANGE_AIM and settled <= SETTLED_AIM
+
+
+def best_per_goal(stats: npt.NDArray[np.float64]) -> dict[Goal, int] | None:
+    """The rule per goal (indices) with the best mean time in band whose pooled change rates
+    meet the calm aims (every combination tried; ``None`` if none does)."""
+    n = stats.shape[0]
+    tib = stats[:, :, 0] / stats[:, :, 1]
+    best: tuple[float, dict[Goal, int]] | None = None
+    for combo in itertools.product(range(n), repeat=len(Goal)):
+        rows = stats[list(combo), list(range(len(Goal)))]
+        if not _calm(rows):
+            continue
+        mean = float(np.mean(tib[list(combo), list(range(len(Goal)))]))
+        if best is None or mean > best[0]:
+            best = (mean, {g: combo[g] for g in Goal})
+    return None if best is None else best[1]
+
+
+def _print_row(label: str, stats: npt.NDArray[np.float64]) -> None:
+    tib = stats[:, 0] / stats[:, 1]
+    change, settled = _rates(stats)
+    per_goal = "/".join(f"{c:.2f}" for c in stats[:, 3] / stats[:, 2])
+    print(
+        f"  {label:<20} {tib[0]:5.3f} {tib[1]:5.3f} {tib[2]:5.3f} {tib.mean():5.3f}  "
+        f"{change:4.2f} ({per_goal}) {settled:5.2f}  {'calm' if _calm(stats) else '-'}"
+    )
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("policy", help="policy file (a DQN or a snapshot ensemble)")
@@ -89,33 +137,37 @@ def main(argv: list[str] | None = None) -> None:
         f"  {'rule':<20} {'low':>5} {'med':>5} {'high':>5} {'mean':>5}  change (l/m/h) "
         "settled  aims"
     )
-    best: tuple[float, CalmConfig] | None = None
-    for rule in rules:
+    # Per rule and goal: hits, scored steps, steps, changes, settled steps, settled changes.
+    stats = np.zeros((len(rules), len(Goal), 6))
+    for r, rule in enumerate(rules):
         records = calm_episodes(CalmPolicy(q_inner, rule), sampler, config, seeds=seeds)
-        tib = [records[g].time_in_band for g in Goal]
-        steps = sum(int(r.settled_steps.sum() + r.seeking_steps.sum()) for r in records.values())
-        changes = sum(
-            int(r.settled_changes.sum() + r.seeking_changes.sum()) for r in records.values()
+        for goal, rec in records.items():
+            stats[r, goal] = (
+                rec.hits.sum(),
+                len(rec.hits) * rec.scored,
+                rec.settled_steps.sum() + rec.seeking_steps.sum(),
+                rec.settled_changes.sum() + rec.seeking_changes.sum(),
+                rec.settled_steps.sum(),
+                rec.settled_changes.sum(),
+            )
+        _print_row(_label(rule), stats[r])
+    one = [r for r in range(len(rules)) if _calm(stats[r])]
+    if one:
+        r = max(one, key=lambda k: _mean_tib(stats[k]))
+        print(f"  best single calm rule: {_label(rules[r])} (mean {_mean_tib(stats[r]):.3f})")
+    chosen = best_per_goal(stats)
+    if chosen is None:
+        print("  no rules per goal meet the calm aims")
+        return
+    combined = np.stack([stats[chosen[g], g] for g in Goal])
+    labels = ", ".join(f"{g.name.lower()} {_label(rules[chosen[g]])}" for g in Goal)
+    _print_row("kept, per goal", combined)
+    print(f"  kept: {labels}")
+    if args.save:
+        policy = CalmPolicy(
+            q_inner, rules[chosen[Goal.MEDIUM]], per_goal={g: rules[chosen[g]] for g in Goal}
         )
-        settled_steps = sum(int(r.settled_steps.sum()) for r in records.values())
-        settled_changes = sum(int(r.settled_changes.sum()) for r in records.values())
-        change = changes / steps
-        settled = settled_changes / settled_steps if settled_steps else float("nan")
-        calm = change <= CHANGE_AIM and not settled > SETTLED_AIM
-        mean = float(np.mean(tib))
-        per_goal = "/".join(f"{records[g].change_rate:.2f}" for g in Goal)
-        print(
-            f"  {_label(rule):<20} {tib[0]:5.3f} {tib[1]:5.3f} {tib[2]:5.3f} {mean:5.3f}  "
-            f"{change:4.2f} ({per_goal}) {settled:5.2f}  {'calm' if calm else '-'}"
-        )
-        if calm and (best is None or mean > best[0]):
-            best = (mean, rule)
-    if best is None:
-        print("  no rule meets the calm aims")
-    else:
-        print(f"  kept: {_label(best[1])} (mean {best[0]:.3f})")
-        if args.save:
-            print(f"  wrote {CalmPolicy(q_inner, best[1]).save(args.save)}")
+        print(f"  wrote {policy.save(args.save)}")
     print(f"  ({time.perf_counter() - started:.0f} s)")
 
 

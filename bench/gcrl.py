@@ -37,6 +37,9 @@ Figures:
    engagement, the share of steps that change the levels before and after 15 s in band, the
    paired difference to the rules tuned per goal over ``--paired`` episodes per goal and
    Experiment 02, and the score's noise at fixed levels.
+7. Bounds at fixed levels (``bench/calm_bounds.py``): per family, the population's best fixed
+   setting per goal and each person's own best one (an oracle that never moves), on the score
+   and on the latent engagement.
 
 Run: ``.venv/bin/python -m bench.gcrl`` (``--quick`` for a shorter run; ``--variant-steps N``;
 ``--only 3,6`` for some figures; every episode count is an option, so the run can be sized to
@@ -539,6 +542,13 @@ def bench_calm(args: argparse.Namespace) -> None:
     )
 
 
+def bench_bounds(args: argparse.Namespace) -> None:
+    """Figure 7: ``bench.calm_bounds`` with this run's people per family."""
+    from bench.calm_bounds import main as bounds_main
+
+    bounds_main(["--people", str(args.bounds_people)] + (["--quick"] if args.quick else []))
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small budgets everywhere")
@@ -556,9 +566,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--personalize-sessions", type=int, default=6, help="per goal")
     parser.add_argument("--ceiling", type=int, default=6, help="people for the ceiling figure")
     parser.add_argument(
-        "--only", default="1,2,3,4,5,6", help="the figures to run, e.g. 3,6 (3 includes 3b)"
+        "--only", default="1,2,3,4,5,6,7", help="the figures to run, e.g. 3,6 (3 includes 3b)"
     )
     parser.add_argument("--calm-people", type=int, default=100, help="figure 6: per family")
+    parser.add_argument("--bounds-people", type=int, default=20, help="figure 7: per family")
     args = parser.parse_args(argv)
     if args.quick:
         args.env_steps, args.train_steps, args.variant_steps = 500, 500, 1000
@@ -576,6 +587,7 @@ def main(argv: list[str] | None = None) -> None:
         "4": lambda: bench_personalisation(args, protocol),
         "5": lambda: bench_ceiling(args, protocol),
         "6": lambda: bench_calm(args),
+        "7": lambda: bench_bounds(args),
     }
     chosen = [part.strip() for part in args.only.split(",") if part.strip()]
     unknown = [part for part in chosen if part not in sections]

@@ -159,7 +159,7 @@ def test_the_rule_travels_in_the_policy_file(tmp_path: Path) -> None:
     rule = CalmConfig(smoothing=2, patience=3, wait=1, margin=0.05)
     path = CalmPolicy(_network(), rule).save(tmp_path / "calm.npz")
     meta, _ = read_policy_file(path)
-    assert meta["kind"] == "dqn" and meta["calm"]["patience"] == 3
+    assert meta["kind"] == "dqn" and meta["calm"]["config"]["patience"] == 3
     loaded = load_policy(path)
     assert isinstance(loaded, CalmPolicy)
     assert loaded.config == rule
@@ -179,7 +179,7 @@ def test_a_plain_network_file_loads_as_the_plain_greedy_policy(tmp_path: Path) -
 def test_a_bad_rule_in_a_file_is_a_data_format_error(tmp_path: Path) -> None:
     path = CalmPolicy(_network()).save(tmp_path / "calm.npz")
     meta, arrays = read_policy_file(path)
-    meta["calm"]["patience"] = 0
+    meta["calm"]["config"]["patience"] = 0
     write_policy_file(tmp_path / "bad.npz", meta, arrays)
     with pytest.raises(DataFormatError, match="patience"):
         load_policy(tmp_path / "bad.npz")
@@ -219,3 +219,33 @@ def test_wait_within_moves_on_at_once_far_from_the_band() -> None:
     rule = CalmConfig(wait=1, wait_within=10.0)
     assert run(CalmPolicy(FixedQ(), rule), [10, 10, 10]) == [UP, UP, UP]  # type: ignore[arg-type]
     assert run(CalmPolicy(FixedQ(), rule), [30, 30, 30]) == [UP, KEEP, UP]  # type: ignore[arg-type]
+
+
+def test_each_goal_may_have_its_own_rule(tmp_path: Path) -> None:
+    """Low: the greedy action through in band (band margin 0.5 < gap 1); medium: held."""
+    calm = CalmPolicy(
+        FixedQ(),  # type: ignore[arg-type]
+        CalmConfig(),
+        per_goal={"low": CalmConfig(band_margin=0.5)},
+    )
+    assert run(calm, [10, 10], goal=Goal.LOW) == [UP, UP]
+    assert run(calm, [50, 50], goal=Goal.MEDIUM) == [KEEP, KEEP]
+    assert calm.rule("low").band_margin == 0.5 and calm.rule(Goal.HIGH) == CalmConfig()
+    path = CalmPolicy(_network(), CalmConfig(), per_goal=calm.per_goal).save(tmp_path / "g.npz")
+    loaded = load_policy(path)
+    assert isinstance(loaded, CalmPolicy) and loaded.per_goal == calm.per_goal
+
+
+def test_a_new_goal_in_the_session_is_not_yet_reached() -> None:
+    """patience 3: in band at medium (50), then the goal turns high at 50: the high rule has
+    not been reached, so it acts at once."""
+    calm = CalmPolicy(FixedQ(), CalmConfig(patience=3))  # type: ignore[arg-type]
+    calm.reset()
+    levels = BehaviorLevels(1, 1, 1, 1)
+    actions = []
+    for goal in (Goal.MEDIUM, Goal.HIGH):
+        obs = build_observation(
+            "rich", score=50, previous_score=50, levels=levels, goal=goal, bands=BANDS
+        )
+        actions.append(calm.act(obs))
+    assert actions == [KEEP, UP]

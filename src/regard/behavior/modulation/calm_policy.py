@@ -30,9 +30,15 @@ observation mode, as :class:`~regard.behavior.modulation.heuristic.HeuristicPoli
 them); whether the levels changed, from the levels in the ``"rich"`` and ``"history"``
 observations (in the ``"paper"`` mode, from whether the chosen action was "keep").
 
+Each goal may have a rule of its own (``per_goal``): on the way to an extreme goal the levels
+must keep moving while a noisy reading in band comes and goes, where the medium goal is best
+held. A change of goal within a session (Experiment 02's modes) starts the new goal's rule
+afresh, as not yet reached.
+
 File format: the inner policy's file (its kind and arrays) with a ``"calm"`` entry in its meta
-holding :class:`CalmConfig`; :func:`~regard.behavior.modulation.loading.load_policy` restores
-the wrapper from it, and a reader without this module still gets the plain greedy policy.
+holding ``{"config": CalmConfig, "per_goal": {"low": CalmConfig, ...}}``;
+:func:`~regard.behavior.modulation.loading.load_policy` restores the wrapper from it, and a
+reader without this module still gets the plain greedy policy.
 
 No library provides this: SB3 and the Gymnasium wrappers act greedily or repeat actions for a
 fixed number of frames (frame skip), which is not conditioned on the goal being reached.
@@ -50,7 +56,7 @@ import numpy as np
 import numpy.typing as npt
 
 from regard.behavior.modulation.actions import KEEP, LEVEL_HIGH
-from regard.behavior.modulation.goals import Goal, GoalBands
+from regard.behavior.modulation.goals import Goal, GoalBands, parse_goal
 from regard.behavior.modulation.policy import Observation, Policy
 from regard.config import from_mapping, to_mapping
 from regard.errors import ConfigError
@@ -140,13 +146,21 @@ class CalmPolicy:
         The greedy Q-policy (a :class:`~regard.behavior.modulation.dqn_policy.DQNPolicy` or a
         :class:`~regard.behavior.modulation.ensemble.QEnsemblePolicy`).
     config
-        The rule.
+        The rule (default :class:`CalmConfig`'s defaults).
+    per_goal
+        Rules that replace ``config`` for their goal.
     """
 
     kind: ClassVar[str] = "calm"
     """Not written as the file's kind: the file keeps the inner policy's kind (module doc)."""
 
-    def __init__(self, inner: QPolicy, config: CalmConfig | None = None) -> None:
+    def __init__(
+        self,
+        inner: QPolicy,
+        config: CalmConfig | None = None,
+        *,
+        per_goal: Mapping[Goal | str | int, CalmConfig] | None = None,
+    ) -> None:
         if isinstance(inner, CalmPolicy):
             raise ConfigError("a CalmPolicy wraps a Q-policy, not another CalmPolicy")
         if not callable(getattr(inner, "q_values", None)):
@@ -155,21 +169,35 @@ class CalmPolicy:
             )
         self.inner = inner
         self.config = config or CalmConfig()
+        self.per_goal: dict[Goal, CalmConfig] = {
+            parse_goal(goal): rule for goal, rule in (per_goal or {}).items()
+        }
+        """Rules that replace ``config`` for their goal."""
+        self._rules = {goal: self.per_goal.get(goal, self.config) for goal in Goal}
         self.observation_mode = inner.observation_mode
         self.meta: dict[str, Any] = dict(getattr(inner, "meta", {}))
-        self._scores: deque[float] = deque(maxlen=self.config.smoothing)
+        self._scores: deque[float] = deque(
+            maxlen=max(rule.smoothing for rule in self._rules.values())
+        )
         self._levels: tuple[float, ...] | None = None
         self._since_change = 0
+        self._goal: Goal | None = None
         self._reached = False
         self._out = 0
         self.reset()
+
+    def rule(self, goal: Goal | str | int) -> CalmConfig:
+        """The rule applied at ``goal``."""
+        return self._rules[parse_goal(goal)]
 
     def reset(self) -> None:
         """Start a session: no scores remembered, the goal not reached."""
         self.inner.reset()
         self._scores.clear()
         self._levels = None
-        self._since_change = self.config.wait  # the first decision is not delayed
+        # The first decision is not delayed.
+        self._since_change = max(rule.wait for rule in self._rules.values())
+        self._goal = None
         self._reached = False
         self._out = 0
 
@@ -191,24 +219,26 @@ class CalmPolicy:
 
     def act(self, observation: Observation) -> int:
         """Keep the levels as the rule says, else the greedy action (module docstring)."""
-        cfg = self.config
         goal = Goal(int(np.argmax(np.asarray(observation["desired_goal"])[: len(Goal)])))
+        if goal != self._goal:
+            self._goal, self._reached, self._out = goal, False, 0
+        cfg = self._rules[goal]
         # Rounded: the vector holds score / 100 in float32 (66 would read 66.0000026).
         score = round(100.0 * float(np.asarray(observation["achieved_goal"])[_SCORE_INDEX]), 3)
         self._note_levels(observation)
         self._scores.append(score)
         self._since_change += 1
-        smoothed = float(np.mean(self._scores))
+        recent = list(self._scores)[-cfg.smoothing :]
+        smoothed = float(np.mean(recent))
         t_min, t_max = cfg.bands.band(goal)
         distance = max(t_min - smoothed, smoothed - t_max, 0.0)
-        action = self._decide(observation, distance)
+        action = self._decide(cfg, observation, distance)
         if action != KEEP and self._levels is None:  # "paper" mode: no levels to compare
             self._changed()
         return action
 
-    def _decide(self, observation: Observation, distance: float) -> int:
-        """The action, ``distance`` points (of the smoothed score) from the band."""
-        cfg = self.config
+    def _decide(self, cfg: CalmConfig, observation: Observation, distance: float) -> int:
+        """The action under rule ``cfg``, ``distance`` points (smoothed score) from the band."""
         in_band = distance == 0.0
         margin = cfg.margin
         if in_band:
@@ -232,13 +262,22 @@ class CalmPolicy:
             return KEEP
         return best
 
+    def file_entry(self) -> dict[str, Any]:
+        """The ``"calm"`` meta entry of this policy's file."""
+        entry: dict[str, Any] = {"config": to_mapping(self.config)}
+        if self.per_goal:
+            entry["per_goal"] = {
+                goal.name.lower(): to_mapping(rule) for goal, rule in self.per_goal.items()
+            }
+        return entry
+
     def save(self, path: str | Path) -> Path:
         """The inner policy's file with this rule in its meta."""
         inner_meta = getattr(self.inner, "meta", None)
         if not isinstance(inner_meta, dict):
             raise ConfigError(f"{type(self.inner).__name__} keeps no meta to store the rule in")
         before = dict(inner_meta)
-        inner_meta[CALM_META_KEY] = to_mapping(self.config)
+        inner_meta[CALM_META_KEY] = self.file_entry()
         try:
             return self.inner.save(path)
         finally:
@@ -248,4 +287,15 @@ class CalmPolicy:
     @classmethod
     def from_meta(cls, inner: QPolicy, entry: Mapping[str, Any]) -> CalmPolicy:
         """The wrapper of ``inner`` with the rule stored in a policy file's ``"calm"`` meta."""
-        return cls(inner, from_mapping(CalmConfig, entry, source="policy meta 'calm'"))
+        unknown = sorted(set(entry) - {"config", "per_goal"})
+        if unknown or "config" not in entry:
+            raise ConfigError(
+                f"policy meta 'calm' needs 'config' (and optionally 'per_goal'), got "
+                f"{sorted(entry)}"
+            )
+        config = from_mapping(CalmConfig, entry["config"], source="policy meta calm.config")
+        per_goal = {
+            goal: from_mapping(CalmConfig, rule, source=f"policy meta calm.per_goal.{goal}")
+            for goal, rule in dict(entry.get("per_goal", {})).items()
+        }
+        return cls(inner, config, per_goal=per_goal)
