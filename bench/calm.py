@@ -226,6 +226,7 @@ def _print_family(
     records: dict[str, dict[Goal, CalmRecord]],
     exp02: dict[str, dict[Goal, np.ndarray]],
     reference: str,
+    also: tuple[str, ...] = (),
 ) -> None:
     print(f"   family {family}")
     print(
@@ -248,9 +249,21 @@ def _print_family(
             f"{lat[0]:11.3f} {lat[1]:5.3f} {lat[2]:5.3f} | {change:6.2f} {seek:5.2f} "
             f"{settled:5.2f} ({share:4.2f}) | {cells02}"
         )
+    for ref_name in (reference, *also):
+        if ref_name not in records:
+            continue
+        _print_differences(records, exp02, ref_name)
+
+
+def _print_differences(
+    records: dict[str, dict[Goal, CalmRecord]],
+    exp02: dict[str, dict[Goal, np.ndarray]],
+    reference: str,
+) -> None:
+    """Each policy minus ``reference``, per goal and in Experiment 02, with 95 % intervals."""
     ref = records[reference]
     for name, rec in records.items():
-        if name == reference:
+        if name == reference or name == "random":
             continue
         cells = []
         for goal in Goal:
@@ -345,7 +358,7 @@ def main(argv: list[str] | None = None) -> None:
             if args.exp02 > 0
             else {}
         )
-        _print_family(family, records, exp02, "rules tuned per goal")
+        _print_family(family, records, exp02, "rules tuned per goal", ("GCRL shipped",))
     print(
         "   change: share of all steps that change the levels; seek: of the steps before "
         "15 s in band; settled: of the steps after (share: of all steps)"

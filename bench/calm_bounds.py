@@ -13,6 +13,11 @@ people of it, every setting of a grid (head 0-2, navigation 0/2/4, gesture and v
   DGEI scale as in ``bench/calm.py``) says how much of the gap is the score's noise;
 - **in-sample**: the best setting's score on the sessions it was chosen on (optimistic).
 
+Then the **oracle controller** under the figure-3b protocol itself (random start levels, the
+first 20 s not scored), on the same people: straight to the population's best setting, and
+straight to each person's own best setting (one unit per dimension per step, then held),
+beside the shipped policy (and any ``--policy``) on the same episodes.
+
 With ``--mechanisms`` the response family is measured again with annoyance off (at fixed levels
 only the loud calls annoy; the habituation of the orienting response needs changes, so it
 costs nothing here). Last, what the highest score of each person is when their attention is
@@ -39,9 +44,12 @@ from bench.calm import (
     latent_measure,
 )
 from bench.gcrl import evaluation_protocol
-from regard.behavior.modulation.actions import KEEP
+from regard.behavior.modulation.actions import KEEP, LEVEL_HIGH, delta_to_action
+from regard.behavior.modulation.calm import calm_episodes
 from regard.behavior.modulation.goals import Goal
+from regard.behavior.modulation.loading import load_policy
 from regard.behavior.modulation.participants import SampledParticipant
+from regard.behavior.modulation.policy import Observation, Policy
 from regard.behavior.modulation.training import TrainConfig, load_train_config
 from regard.sim import ParticipantPopulation, PopulationConfig
 from regard.types import BehaviorLevels, Participant
@@ -123,6 +131,7 @@ def family_bounds(
                 else:
                     common[j, goal] = score[goal]
     return {
+        "own_levels": chosen.argmax(axis=1),  # (people, goal): index into GRID
         "common": common.mean(axis=0),
         "common_levels": population_best,
         "oracle": oracle.mean(axis=0),
@@ -130,6 +139,65 @@ def family_bounds(
         "oracle_reach": (oracle >= 0.8).mean(axis=0),
         "in_sample": chosen.max(axis=1).mean(axis=0),
     }
+
+
+class StraightTo:
+    """The oracle controller: from wherever the episode starts, move every level one unit per
+    step towards the target setting of this person and goal (the fastest approach the 81
+    actions allow), then hold it. It reads the levels from the ``"rich"`` observation."""
+
+    kind = "oracle"
+    observation_mode = "rich"
+
+    def __init__(self, target: Callable[[Goal], tuple[int, ...]]) -> None:
+        self.target = target
+
+    def act(self, observation: Observation) -> int:
+        goal = Goal(int(np.argmax(np.asarray(observation["desired_goal"])[: len(Goal)])))
+        levels = np.rint(np.asarray(observation["observation"])[3:7] * LEVEL_HIGH)
+        delta = np.sign(np.asarray(self.target(goal)) - levels).astype(int)
+        return delta_to_action(tuple(int(d) for d in delta))
+
+    def reset(self) -> None:
+        """Stateless."""
+
+    def save(self, path: object) -> None:  # pragma: no cover - never saved
+        raise NotImplementedError
+
+
+def protocol_oracles(
+    people: Callable[[int], Participant],
+    n: int,
+    own: npt.NDArray[np.int64],
+    common: npt.NDArray[np.int64],
+    config: TrainConfig,
+    episodes: int,
+    others: dict[str, Policy],
+) -> dict[str, list[float]]:
+    """Time in band per goal under the figure-3b protocol (random start, 20 s not scored) on
+    the same ``n`` people: straight to the population's best setting, straight to the person's
+    own best one, and ``others`` (the same episodes)."""
+    sampler = SampledParticipant(people, n)
+
+    def own_target(goal: Goal) -> tuple[int, ...]:
+        return GRID[int(own[sampler.index, goal])]
+
+    def common_target(goal: Goal) -> tuple[int, ...]:
+        return GRID[int(common[goal])]
+
+    policies: dict[str, Policy] = {
+        "straight to the population's best": StraightTo(common_target),  # type: ignore[dict-item]
+        "straight to the own best (oracle)": StraightTo(own_target),  # type: ignore[dict-item]
+        **others,
+    }
+    seeds = range(5_000, 5_000 + episodes)
+    out = {}
+    for name, policy in policies.items():
+        records = calm_episodes(policy, sampler, config, seeds=seeds)
+        out[name] = [records[g].time_in_band for g in Goal] + [
+            float(np.mean([records[g].change_rate for g in Goal]))
+        ]
+    return out
 
 
 def saturated_scores(
@@ -170,10 +238,18 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--choose", type=int, default=2, help="sessions to choose a setting on")
     parser.add_argument("--fresh", type=int, default=4, help="sessions to score it on")
     parser.add_argument("--mechanisms", action="store_true", help="also without annoyance etc.")
+    parser.add_argument("--episodes", type=int, default=60, help="protocol episodes per goal")
+    parser.add_argument(
+        "--policy",
+        action="append",
+        default=[],
+        metavar="NAME=PATH",
+        help="a policy to score on the protocol episodes too (repeatable)",
+    )
     parser.add_argument("--quick", action="store_true", help="small budgets")
     args = parser.parse_args(argv)
     if args.quick:
-        args.people, args.choose, args.fresh = 1, 1, 1
+        args.people, args.choose, args.fresh, args.episodes = 1, 1, 1, 2
     started = time.perf_counter()
     config = evaluation_protocol(load_train_config())
     calibration = latent_calibration(sessions=1 if args.quick else 4)
@@ -198,8 +274,26 @@ def main(argv: list[str] | None = None) -> None:
         f"chosen on {args.choose} sessions, scored on {args.fresh} fresh ones; low / medium / "
         "high)"
     )
+    others: dict[str, Policy] = {"GCRL shipped": load_policy("default")}
+    for item in args.policy:
+        name, _, path = item.partition("=")
+        others[name] = load_policy(path)
     for name, people in families.items():
-        _print(name, family_bounds(people, args.people, config, calibration, choose, fresh))
+        bounds = family_bounds(people, args.people, config, calibration, choose, fresh)
+        _print(name, bounds)
+        scored = protocol_oracles(
+            people,
+            args.people,
+            bounds["own_levels"].astype(np.int64),
+            bounds["common_levels"].astype(np.int64),
+            config,
+            args.episodes,
+            others,
+        )
+        print(f"     the figure-3b protocol, {args.episodes} episodes per goal (and change):")
+        for policy, cells in scored.items():
+            row = " / ".join(f"{v:.2f}" for v in cells[:3])
+            print(f"       {policy:<36} {row}  ({cells[3]:.2f})")
     high_low = config.bands.band(Goal.HIGH)[0]
     for name, people in families.items():
         top = saturated_scores(people, args.people, calibration)

@@ -205,11 +205,13 @@ def run_online(
     on_step
         Called after each step with a row of the per-step log (the live view).
     """
+    from regard.behavior.modulation.calm_policy import CalmPolicy
     from regard.behavior.modulation.checkpoint import (
         has_checkpoint,
         load_checkpoint,
         save_checkpoint,
     )
+    from regard.behavior.modulation.dqn_policy import DQNPolicy
     from regard.behavior.modulation.ensemble import QEnsemblePolicy
     from regard.behavior.modulation.sb3_dqn import (
         build_dqn,
@@ -223,8 +225,13 @@ def run_online(
     out.mkdir(parents=True, exist_ok=True)
     checkpoint = out / "checkpoint"
     train = train_config or load_train_config()
-    if isinstance(policy, QEnsemblePolicy):
-        policy = policy.averaged()
+    # Fine-tune the Q-policy inside a calm rule; an ensemble as its weight average.
+    network = policy.inner if isinstance(policy, CalmPolicy) else policy
+    if isinstance(network, QEnsemblePolicy):
+        network = network.averaged()
+    if not isinstance(network, DQNPolicy):
+        raise ConfigError(f"only a DQN policy can be fine-tuned, not {type(network).__name__}")
+    policy = network
     train = dataclasses.replace(train, observation=policy.observation_mode)
     dqn_config = dataclasses.replace(
         train.dqn,

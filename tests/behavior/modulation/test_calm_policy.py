@@ -249,3 +249,14 @@ def test_a_new_goal_in_the_session_is_not_yet_reached() -> None:
         )
         actions.append(calm.act(obs))
     assert actions == [KEEP, UP]
+
+
+def test_personalisation_fine_tunes_the_q_policy_inside() -> None:
+    """personalize unwraps the rule: the network inside must be a DQN (here it is not)."""
+    from regard.behavior.modulation.personalize import personalize
+    from regard.behavior.modulation.training import TrainConfig
+    from tests.behavior.modulation.doubles import ScriptedParticipant
+
+    calm = CalmPolicy(FixedQ())  # type: ignore[arg-type]
+    with pytest.raises(ConfigError, match="only a DQN policy can be fine-tuned, not FixedQ"):
+        personalize(calm, ScriptedParticipant(), TrainConfig())  # type: ignore[arg-type]

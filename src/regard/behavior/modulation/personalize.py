@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from regard.behavior.modulation.calm_policy import CalmPolicy
 from regard.behavior.modulation.dqn_policy import DQNPolicy
 from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.goals import Goal
@@ -65,7 +66,7 @@ class PersonalizationResult:
 
 
 def personalize(
-    policy: DQNPolicy | QEnsemblePolicy,
+    policy: DQNPolicy | QEnsemblePolicy | CalmPolicy,
     participant: Participant,
     config: TrainConfig,
     *,
@@ -128,8 +129,13 @@ def personalize(
                 "personalize could not copy the participant for evaluation; pass "
                 "eval_participant (the same person as a separate object)"
             ) from exc
-    if isinstance(policy, QEnsemblePolicy):
-        policy = policy.averaged()
+    # Fine-tune the Q-policy inside a calm rule; an ensemble as its weight average.
+    network = policy.inner if isinstance(policy, CalmPolicy) else policy
+    if isinstance(network, QEnsemblePolicy):
+        network = network.averaged()
+    if not isinstance(network, DQNPolicy):
+        raise ConfigError(f"only a DQN policy can be fine-tuned, not {type(network).__name__}")
+    policy = network
     if policy.observation_mode != config.observation:
         config = dataclasses.replace(config, observation=policy.observation_mode)
     dqn_config = dataclasses.replace(
