@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from bench.calm_rule import best_per_goal
+
 from regard.behavior.modulation.goals import Goal
 
 
@@ -46,6 +46,7 @@ def test_bench_calm_rule_quick_writes_a_calm_policy(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     from bench.calm_rule import main
+
     from regard.behavior.modulation.calm_policy import CalmPolicy
     from regard.behavior.modulation.loading import load_policy
 
