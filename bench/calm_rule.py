@@ -9,7 +9,8 @@ first 20 s not scored) on population 0's selection people 10000.. (the 50/50 mix
 response and latent families the calm runs trained on; never the held-out population 1 that
 ``bench/calm.py`` reports on). Printed per rule: time in band per goal and its mean, the share
 of steps that change the levels overall and once 15 s in band, and whether it meets the calm
-aims (at most 0.35 overall, 0.15 once in band). The rules kept are, per goal, those whose
+aims (at most 0.35 overall, 0.15 once in band; ``--change-aim`` and ``--settled-aim`` choose
+with a margin). The rules kept are, per goal, those whose
 combination has the best mean time in band and still meets the calm aims pooled over the
 goals (every combination tried); ``--save PATH`` writes the policy with them (the rules in the
 file's meta).
@@ -22,6 +23,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import time
+from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
@@ -76,12 +78,18 @@ def _rates(stats: npt.NDArray[np.float64]) -> tuple[float, float]:
     )
 
 
-def _calm(stats: npt.NDArray[np.float64]) -> bool:
+def _calm(
+    stats: npt.NDArray[np.float64], change_aim: float = CHANGE_AIM, settled_aim: float = SETTLED_AIM
+) -> bool:
     change, settled = _rates(stats)
-    return change <= CHANGE_AIM and settled <= SETTLED_AIM
+    return change <= change_aim and settled <= settled_aim
 
 
-def best_per_goal(stats: npt.NDArray[np.float64]) -> dict[Goal, int] | None:
+def best_per_goal(
+    stats: npt.NDArray[np.float64],
+    change_aim: float = CHANGE_AIM,
+    settled_aim: float = SETTLED_AIM,
+) -> dict[Goal, int] | None:
     """The rule per goal (indices) with the best mean time in band whose pooled change rates
     meet the calm aims (every combination tried; ``None`` if none does)."""
     n = stats.shape[0]
@@ -89,7 +97,7 @@ def best_per_goal(stats: npt.NDArray[np.float64]) -> dict[Goal, int] | None:
     best: tuple[float, dict[Goal, int]] | None = None
     for combo in itertools.product(range(n), repeat=len(Goal)):
         rows = stats[list(combo), list(range(len(Goal)))]
-        if not _calm(rows):
+        if not _calm(rows, change_aim, settled_aim):
             continue
         mean = float(np.mean(tib[list(combo), list(range(len(Goal)))]))
         if best is None or mean > best[0]:
@@ -114,6 +122,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--people", type=int, default=48, help="selection people")
     parser.add_argument("--quick", action="store_true", help="a few rules and episodes")
     parser.add_argument("--save", help="write the policy with the rule kept to this file")
+    parser.add_argument(
+        "--change-aim", type=float, default=CHANGE_AIM, help="largest change rate to keep"
+    )
+    parser.add_argument(
+        "--settled-aim", type=float, default=SETTLED_AIM, help="largest rate once in band"
+    )
+    parser.add_argument("--stats", help="cache of the grid's counts (.npy): read if it exists")
     args = parser.parse_args(argv)
     started = time.perf_counter()
     inner = load_policy(args.policy)
@@ -139,7 +154,14 @@ def main(argv: list[str] | None = None) -> None:
     )
     # Per rule and goal: hits, scored steps, steps, changes, settled steps, settled changes.
     stats = np.zeros((len(rules), len(Goal), 6))
+    cached = np.load(args.stats) if args.stats and Path(args.stats).is_file() else None
+    if cached is not None and cached.shape != stats.shape:
+        parser.error(f"{args.stats}: counts of another grid {cached.shape}")
     for r, rule in enumerate(rules):
+        if cached is not None:
+            stats[r] = cached[r]
+            _print_row(_label(rule), stats[r])
+            continue
         records = calm_episodes(CalmPolicy(q_inner, rule), sampler, config, seeds=seeds)
         for goal, rec in records.items():
             stats[r, goal] = (
@@ -151,11 +173,13 @@ def main(argv: list[str] | None = None) -> None:
                 rec.settled_changes.sum(),
             )
         _print_row(_label(rule), stats[r])
-    one = [r for r in range(len(rules)) if _calm(stats[r])]
+    if args.stats and cached is None:
+        np.save(args.stats, stats)
+    one = [r for r in range(len(rules)) if _calm(stats[r], args.change_aim, args.settled_aim)]
     if one:
         r = max(one, key=lambda k: _mean_tib(stats[k]))
         print(f"  best single calm rule: {_label(rules[r])} (mean {_mean_tib(stats[r]):.3f})")
-    chosen = best_per_goal(stats)
+    chosen = best_per_goal(stats, args.change_aim, args.settled_aim)
     if chosen is None:
         print("  no rules per goal meet the calm aims")
         return
