@@ -70,6 +70,19 @@ def run(
     return actions
 
 
+def rule(**kwargs: object) -> CalmConfig:
+    """A rule with no dwell and patience 1 unless the test says otherwise."""
+    return CalmConfig(**{"patience": 1, "wait": 0, "wait_within": None, **kwargs})  # type: ignore[arg-type]
+
+
+def test_the_default_rule_holds_in_band_and_dwells_near_it() -> None:
+    """Defaults: hold in band; out of it act at once; after a change keep two steps while
+    within 15 points of the band. Medium (34-66): 25 (9 below) UP, keep, keep, UP; 50 keep;
+    5 (29 below) UP at once, and again."""
+    calm = CalmPolicy(FixedQ())  # type: ignore[arg-type]
+    assert run(calm, [25, 25, 25, 25, 50, 5, 5]) == [UP, KEEP, KEEP, UP, KEEP, UP, UP]
+
+
 def test_the_plain_rule_is_the_greedy_policy() -> None:
     """CalmConfig.plain(): every step the inner argmax, in band or not."""
     calm = CalmPolicy(FixedQ(), CalmConfig.plain())  # type: ignore[arg-type]
@@ -81,37 +94,37 @@ def test_hold_in_band_keeps_and_patience_waits_out_one_reading() -> None:
     20 out, never in band -> greedy UP (levels change); 50 in band -> keep; 50 keep;
     20 first reading out after being in band -> keep (patience); 20 second -> UP;
     50 (new levels) in band -> keep."""
-    calm = CalmPolicy(FixedQ(), CalmConfig(patience=2))  # type: ignore[arg-type]
+    calm = CalmPolicy(FixedQ(), rule(patience=2))  # type: ignore[arg-type]
     assert run(calm, [20, 50, 50, 20, 20, 50]) == [UP, KEEP, KEEP, KEEP, UP, KEEP]
 
 
 def test_patience_one_acts_on_the_first_reading_out_of_band() -> None:
-    calm = CalmPolicy(FixedQ(), CalmConfig(patience=1))  # type: ignore[arg-type]
+    calm = CalmPolicy(FixedQ(), rule(patience=1))  # type: ignore[arg-type]
     assert run(calm, [50, 20, 50, 20]) == [KEEP, UP, KEEP, UP]
 
 
 def test_band_edges_read_from_float32_goal_vectors_count_as_in_band() -> None:
     """66 and 34 are in the medium band (bounds included), though 0.66 in float32 is above."""
-    calm = CalmPolicy(FixedQ(), CalmConfig(patience=1))  # type: ignore[arg-type]
+    calm = CalmPolicy(FixedQ(), rule(patience=1))  # type: ignore[arg-type]
     assert run(calm, [66, 34, 66.5]) == [KEEP, KEEP, UP]
 
 
 def test_wait_holds_the_new_levels_before_deciding_again() -> None:
     """wait 2, all scores 20 (low for the medium goal): UP, then two steps kept, UP, ..."""
-    calm = CalmPolicy(FixedQ(), CalmConfig(wait=2))  # type: ignore[arg-type]
+    calm = CalmPolicy(FixedQ(), rule(wait=2))  # type: ignore[arg-type]
     assert run(calm, [20] * 7) == [UP, KEEP, KEEP, UP, KEEP, KEEP, UP]
 
 
 def test_wait_in_the_paper_mode_counts_the_chosen_changes() -> None:
     """No levels in the paper observation: a non-keep action counts as the change."""
     inner = FixedQ(mode="paper")
-    calm = CalmPolicy(inner, CalmConfig(wait=1))  # type: ignore[arg-type]
+    calm = CalmPolicy(inner, rule(wait=1))  # type: ignore[arg-type]
     assert run(calm, [20] * 5, mode="paper") == [UP, KEEP, UP, KEEP, UP]
 
 
 def test_a_change_at_a_bound_is_no_change() -> None:
     """At the maximal levels UP changes nothing, so wait never starts (rich mode)."""
-    calm = CalmPolicy(FixedQ(), CalmConfig(wait=1))  # type: ignore[arg-type]
+    calm = CalmPolicy(FixedQ(), rule(wait=1))  # type: ignore[arg-type]
     calm.reset()
     top = BehaviorLevels(2, 4, 10, 10)
     obs = build_observation(
@@ -122,8 +135,8 @@ def test_a_change_at_a_bound_is_no_change() -> None:
 
 def test_margin_keeps_unless_the_greedy_action_beats_keep_by_more() -> None:
     """Q(UP) - Q(keep) = 0.05: kept with margin 0.1, taken with margin 0.01."""
-    keep = CalmPolicy(FixedQ(gap=0.05), CalmConfig(margin=0.1))  # type: ignore[arg-type]
-    take = CalmPolicy(FixedQ(gap=0.05), CalmConfig(margin=0.01))  # type: ignore[arg-type]
+    keep = CalmPolicy(FixedQ(gap=0.05), rule(margin=0.1))  # type: ignore[arg-type]
+    take = CalmPolicy(FixedQ(gap=0.05), rule(margin=0.01))  # type: ignore[arg-type]
     assert run(keep, [20, 20]) == [KEEP, KEEP]
     assert run(take, [20, 20]) == [UP, UP]
 
@@ -132,12 +145,12 @@ def test_smoothing_judges_the_mean_since_the_last_change() -> None:
     """smoothing 3, patience 1, levels kept while in band: scores 50, 50, 20 -> mean 40 in
     band (keep); 20 -> mean of the last three (50, 20, 20) 30 -> UP; after the change the
     memory restarts: 50 -> keep."""
-    calm = CalmPolicy(FixedQ(), CalmConfig(smoothing=3, patience=1))  # type: ignore[arg-type]
+    calm = CalmPolicy(FixedQ(), rule(smoothing=3))  # type: ignore[arg-type]
     assert run(calm, [50, 50, 20, 20, 50]) == [KEEP, KEEP, KEEP, UP, KEEP]
 
 
 def test_reset_forgets_that_the_goal_was_reached() -> None:
-    calm = CalmPolicy(FixedQ(), CalmConfig(patience=3))  # type: ignore[arg-type]
+    calm = CalmPolicy(FixedQ(), rule(patience=3))  # type: ignore[arg-type]
     assert run(calm, [50, 20]) == [KEEP, KEEP]
     assert run(calm, [20]) == [UP]  # run() resets first: not reached, greedy
 
@@ -156,13 +169,13 @@ def _network(mode: str = "rich") -> DQNPolicy:
 
 
 def test_the_rule_travels_in_the_policy_file(tmp_path: Path) -> None:
-    rule = CalmConfig(smoothing=2, patience=3, wait=1, margin=0.05)
-    path = CalmPolicy(_network(), rule).save(tmp_path / "calm.npz")
+    chosen = CalmConfig(smoothing=2, patience=3, wait=1, margin=0.05)
+    path = CalmPolicy(_network(), chosen).save(tmp_path / "calm.npz")
     meta, _ = read_policy_file(path)
     assert meta["kind"] == "dqn" and meta["calm"]["config"]["patience"] == 3
     loaded = load_policy(path)
     assert isinstance(loaded, CalmPolicy)
-    assert loaded.config == rule
+    assert loaded.config == chosen
     assert isinstance(loaded.inner, DQNPolicy) and "calm" not in loaded.inner.meta
     assert loaded.inner.meta == {"a": 1}
 
@@ -202,8 +215,8 @@ def test_only_a_q_policy_can_be_wrapped() -> None:
 
 def test_band_margin_lets_a_clearly_better_change_through_in_band() -> None:
     """In band (50, medium): Q(UP) - Q(keep) = 0.3 passes band_margin 0.2, not 0.5."""
-    through = CalmPolicy(FixedQ(gap=0.3), CalmConfig(band_margin=0.2))  # type: ignore[arg-type]
-    held = CalmPolicy(FixedQ(gap=0.3), CalmConfig(band_margin=0.5))  # type: ignore[arg-type]
+    through = CalmPolicy(FixedQ(gap=0.3), rule(band_margin=0.2))  # type: ignore[arg-type]
+    held = CalmPolicy(FixedQ(gap=0.3), rule(band_margin=0.5))  # type: ignore[arg-type]
     assert run(through, [50]) == [UP]
     assert run(held, [50, 50]) == [KEEP, KEEP]
 
@@ -216,21 +229,21 @@ def test_a_band_margin_below_the_margin_is_refused() -> None:
 def test_wait_within_moves_on_at_once_far_from_the_band() -> None:
     """wait 1 within 10 points of the medium band (34-66): at 10 (24 below) UP every step; at
     30 (4 below) UP, then one step kept."""
-    rule = CalmConfig(wait=1, wait_within=10.0)
-    assert run(CalmPolicy(FixedQ(), rule), [10, 10, 10]) == [UP, UP, UP]  # type: ignore[arg-type]
-    assert run(CalmPolicy(FixedQ(), rule), [30, 30, 30]) == [UP, KEEP, UP]  # type: ignore[arg-type]
+    within = rule(wait=1, wait_within=10.0)
+    assert run(CalmPolicy(FixedQ(), within), [10, 10, 10]) == [UP, UP, UP]  # type: ignore[arg-type]
+    assert run(CalmPolicy(FixedQ(), within), [30, 30, 30]) == [UP, KEEP, UP]  # type: ignore[arg-type]
 
 
 def test_each_goal_may_have_its_own_rule(tmp_path: Path) -> None:
     """Low: the greedy action through in band (band margin 0.5 < gap 1); medium: held."""
     calm = CalmPolicy(
         FixedQ(),  # type: ignore[arg-type]
-        CalmConfig(),
-        per_goal={"low": CalmConfig(band_margin=0.5)},
+        rule(),
+        per_goal={"low": rule(band_margin=0.5)},
     )
     assert run(calm, [10, 10], goal=Goal.LOW) == [UP, UP]
     assert run(calm, [50, 50], goal=Goal.MEDIUM) == [KEEP, KEEP]
-    assert calm.rule("low").band_margin == 0.5 and calm.rule(Goal.HIGH) == CalmConfig()
+    assert calm.rule("low").band_margin == 0.5 and calm.rule(Goal.HIGH) == rule()
     path = CalmPolicy(_network(), CalmConfig(), per_goal=calm.per_goal).save(tmp_path / "g.npz")
     loaded = load_policy(path)
     assert isinstance(loaded, CalmPolicy) and loaded.per_goal == calm.per_goal
@@ -239,7 +252,7 @@ def test_each_goal_may_have_its_own_rule(tmp_path: Path) -> None:
 def test_a_new_goal_in_the_session_is_not_yet_reached() -> None:
     """patience 3: in band at medium (50), then the goal turns high at 50: the high rule has
     not been reached, so it acts at once."""
-    calm = CalmPolicy(FixedQ(), CalmConfig(patience=3))  # type: ignore[arg-type]
+    calm = CalmPolicy(FixedQ(), rule(patience=3))  # type: ignore[arg-type]
     calm.reset()
     levels = BehaviorLevels(1, 1, 1, 1)
     actions = []

@@ -84,20 +84,22 @@ class QPolicy(Policy, Protocol):
 
 @dataclass(frozen=True)
 class CalmConfig:
-    """The calm decision rule of :class:`CalmPolicy` (defaults: the rule the shipped policy
-    uses, chosen on population 0, see ``src/regard/data/policies/README.md``)."""
+    """The calm decision rule of :class:`CalmPolicy`. The defaults are the shipped policy's rule
+    at the medium goal (hold in band, act on the first reading out of it, two steps kept after a
+    change within 15 points of the band), chosen on population 0
+    (``src/regard/data/policies/README.md``)."""
 
     hold_in_band: bool = True
     """Keep every level while the (smoothed) score lies in the goal's band."""
     smoothing: int = 1
     """Scores averaged for the in-band test (the last ones since the levels last changed, at
     most this many), >= 1; 1 is the current score."""
-    patience: int = 2
+    patience: int = 1
     """Once in band: out-of-band steps in a row before the levels may change, >= 1 (1: act on
     the first reading out of band)."""
-    wait: int = 0
+    wait: int = 2
     """Steps the levels are kept after a change before deciding again, >= 0."""
-    wait_within: float | None = None
+    wait_within: float | None = 15.0
     """Apply ``wait`` only while the score is at most this many points from the band (DGEI
     points, >= 0); ``None``: always."""
     margin: float = 0.0
