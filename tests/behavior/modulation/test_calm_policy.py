@@ -244,7 +244,9 @@ def test_each_goal_may_have_its_own_rule(tmp_path: Path) -> None:
     assert run(calm, [10, 10], goal=Goal.LOW) == [UP, UP]
     assert run(calm, [50, 50], goal=Goal.MEDIUM) == [KEEP, KEEP]
     assert calm.rule("low").band_margin == 0.5 and calm.rule(Goal.HIGH) == rule()
-    path = CalmPolicy(_network(), CalmConfig(), per_goal=calm.per_goal).save(tmp_path / "g.npz")
+    path = CalmPolicy(_network(), CalmConfig(), per_goal=dict(calm.per_goal)).save(  # type: ignore[arg-type]
+        tmp_path / "g.npz"
+    )
     loaded = load_policy(path)
     assert isinstance(loaded, CalmPolicy) and loaded.per_goal == calm.per_goal
 
@@ -272,4 +274,4 @@ def test_personalisation_fine_tunes_the_q_policy_inside() -> None:
 
     calm = CalmPolicy(FixedQ())  # type: ignore[arg-type]
     with pytest.raises(ConfigError, match="only a DQN policy can be fine-tuned, not FixedQ"):
-        personalize(calm, ScriptedParticipant(), TrainConfig())  # type: ignore[arg-type]
+        personalize(calm, ScriptedParticipant(), TrainConfig())
