@@ -12,6 +12,7 @@ import pytest
 from gymnasium.wrappers import TimeLimit
 
 from regard.behavior.modulation.actions import KEEP, N_ACTIONS, action_to_delta, delta_to_action
+from regard.behavior.modulation.calm_policy import CalmConfig, CalmPolicy
 from regard.behavior.modulation.dqn_policy import DQNPolicy
 from regard.behavior.modulation.env import GazeModulationEnv
 from regard.behavior.modulation.goals import Goal, GoalBands
@@ -173,9 +174,15 @@ def test_shipped_default_policy_loads_and_acts() -> None:
     # 31 networks of 64x64 in float32, compressed: about 1.2 MB.
     assert default_policy_path().stat().st_size < 2_000_000
     policy = load_policy("default")
-    assert policy.kind == "dqn-ensemble"
+    # The snapshot ensemble of default.toml acting through the calm rule chosen on population 0
+    # (the policies README: bench.calm_rule, --change-aim 0.30).
+    assert isinstance(policy, CalmPolicy)
+    assert policy.inner.kind == "dqn-ensemble"
     # What default.toml and the policies README say: the snapshots of steps 75,000-150,000.
-    assert policy.meta["member_steps"] == list(range(75_000, 150_001, 2_500))  # type: ignore[attr-defined]
+    assert policy.meta["member_steps"] == list(range(75_000, 150_001, 2_500))
+    assert policy.rule("low") == CalmConfig(patience=1, wait=0, wait_within=None, band_margin=0.1)
+    assert policy.rule("medium") == CalmConfig(patience=1, wait=2, wait_within=15.0)
+    assert policy.rule("high") == CalmConfig(patience=2, wait=2, wait_within=None, band_margin=0.2)
     env = GazeModulationEnv(
         ScriptedParticipant(),
         observation=getattr(policy, "observation_mode", "rich"),
