@@ -23,6 +23,11 @@ on the steps where the person's latent engagement is.
 The rules tuned per goal are chosen as ``bench.gcrl`` chooses them (both grids, the best rules
 at each goal), on the training mixture (population 0), ``--tune-sessions`` episodes per goal.
 
+The shipped policy is scored as shipped and, when it acts through a calm rule
+(:class:`~regard.behavior.modulation.calm_policy.CalmPolicy`), as the greedy policy inside it
+too; every policy's paired differences are printed against the rules and against the shipped
+policy.
+
 Run: ``.venv/bin/python -m bench.calm`` (``--quick`` for a smoke run; ``--policy NAME=PATH`` to
 add a policy file, e.g. a training run's ensemble; every episode count is an option; the tuned
 rules, deterministic, can be saved with ``--save-rules`` and reused with ``--rules``).
