@@ -10,7 +10,8 @@ The pieces, each in its own module:
   collect gaze, score with DGEI 2.0; the Gymnasium environment.
 - :mod:`~regard.behavior.modulation.policy`: the :class:`Policy` interface, policy files and
   :func:`load_policy`; the policies in ``random_policy``, ``heuristic``, ``qlearning``,
-  ``dqn_policy`` and ``ensemble`` (a training run's snapshot ensemble, the shipped default).
+  ``dqn_policy`` and ``ensemble`` (a training run's snapshot ensemble); ``calm_policy`` (a calm
+  decision rule around a Q-policy: the shipped default is the ensemble acting through it).
 - :mod:`~regard.behavior.modulation.sb3_dqn`, ``training``, ``personalize``: Stable-Baselines3 DQN
   (+HER) training, checkpoints, pause/resume, fine-tuning on one person (torch imported lazily).
 
