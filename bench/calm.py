@@ -23,6 +23,11 @@ on the steps where the person's latent engagement is.
 The rules tuned per goal are chosen as ``bench.gcrl`` chooses them (both grids, the best rules
 at each goal), on the training mixture (population 0), ``--tune-sessions`` episodes per goal.
 
+The shipped policy is scored as shipped and, when it acts through a calm rule
+(:class:`~regard.behavior.modulation.calm_policy.CalmPolicy`), as the greedy policy inside it
+too; every policy's paired differences are printed against the rules and against the shipped
+policy.
+
 Run: ``.venv/bin/python -m bench.calm`` (``--quick`` for a smoke run; ``--policy NAME=PATH`` to
 add a policy file, e.g. a training run's ensemble; every episode count is an option; the tuned
 rules, deterministic, can be saved with ``--save-rules`` and reused with ``--rules``).
@@ -50,6 +55,7 @@ from regard.behavior.modulation.calm import (
     calm_episodes,
     paired_difference,
 )
+from regard.behavior.modulation.calm_policy import CalmPolicy
 from regard.behavior.modulation.goals import Goal
 from regard.behavior.modulation.heuristic import HeuristicConfig, HeuristicPolicy
 from regard.behavior.modulation.loading import load_policy
@@ -225,6 +231,7 @@ def _print_family(
     records: dict[str, dict[Goal, CalmRecord]],
     exp02: dict[str, dict[Goal, np.ndarray]],
     reference: str,
+    also: tuple[str, ...] = (),
 ) -> None:
     print(f"   family {family}")
     print(
@@ -247,9 +254,21 @@ def _print_family(
             f"{lat[0]:11.3f} {lat[1]:5.3f} {lat[2]:5.3f} | {change:6.2f} {seek:5.2f} "
             f"{settled:5.2f} ({share:4.2f}) | {cells02}"
         )
+    for ref_name in (reference, *also):
+        if ref_name not in records:
+            continue
+        _print_differences(records, exp02, ref_name)
+
+
+def _print_differences(
+    records: dict[str, dict[Goal, CalmRecord]],
+    exp02: dict[str, dict[Goal, np.ndarray]],
+    reference: str,
+) -> None:
+    """Each policy minus ``reference``, per goal and in Experiment 02, with 95 % intervals."""
     ref = records[reference]
     for name, rec in records.items():
-        if name == reference:
+        if name == reference or name == "random":
             continue
         cells = []
         for goal in Goal:
@@ -308,7 +327,10 @@ def main(argv: list[str] | None = None) -> None:
         f"6. calm and robust regulation ({args.paired} paired episodes per goal, "
         f"{args.people} held-out people per family; {origin})"
     )
-    policies: dict[str, Policy] = {"GCRL shipped": load_policy("default")}
+    shipped = load_policy("default")
+    policies: dict[str, Policy] = {"GCRL shipped": shipped}
+    if isinstance(shipped, CalmPolicy):  # and the greedy policy inside it, eq. (4) argmax
+        policies["GCRL shipped, greedy"] = shipped.inner
     for item in args.policy:
         name, _, path = item.partition("=")
         policies[name] = load_policy(path)
@@ -341,7 +363,7 @@ def main(argv: list[str] | None = None) -> None:
             if args.exp02 > 0
             else {}
         )
-        _print_family(family, records, exp02, "rules tuned per goal")
+        _print_family(family, records, exp02, "rules tuned per goal", ("GCRL shipped",))
     print(
         "   change: share of all steps that change the levels; seek: of the steps before "
         "15 s in band; settled: of the steps after (share: of all steps)"
