@@ -107,28 +107,28 @@ def live_session(
         hub.subscribe(MarkLog(out / participant / "marks.csv"))
         try:
             capped = CappedRobot(hardware, SafetyCaps(max_volume=max_volume))
-            person = LiveParticipant(
-                open_camera_participant(source, aoi_map, robot=capped), live, guard
-            )
+            camera = open_camera_participant(source, aoi_map, robot=capped)
+            # the recorder outermost (the protocol records through it), each step told inside
+            person = LiveParticipant(TellingParticipant(camera, hub), live, guard)
             is_live = source.split(":", 1)[0] in ("camera", "pepper-camera")
             if ui is not None:
                 from regard.console.progress_feed import watch_participant
 
-                control.on_resume = person.resync
+                control.on_resume = camera.resync
                 hub.hold = control.hold
                 server, feed = open_console(
                     console, hub, control, hardware, ui, procedure="experiment",
                     info={"source": source, "robot": robot, "policy": policy,
                           "participant": participant},
                 )  # fmt: skip
-                watch_participant(feed, hub, person)
+                watch_participant(feed, hub, camera)
 
             def say(text: str) -> None:
                 hub.emit("experiment.say", text=text)
 
             try:
                 _, folder = run_live_session(
-                    chosen, TellingParticipant(person, hub), protocol, participant, out,
+                    chosen, person, protocol, participant, out,
                     settle_s=settle, countdown_s=countdown, say=say,
                     wait=time.sleep if is_live else (lambda s: None), policy_name=policy,
                     live=live,

@@ -341,13 +341,19 @@ class TellingParticipant:
     ``respond`` goes to ``inner`` and is then told with the levels sent and, for a camera
     participant, whether the step can be scored and why not; the hub's hold point (a pause)
     comes after it. The attributes a protocol reads or sets (``recorded``, ``steps``,
-    ``invalid_steps``, ``step_valid``) are the inner participant's.
+    ``invalid_steps``, ``step_valid``) are the inner participant's, and so is every other
+    attribute (``last_step``, a recorder's ``live``...).
     """
 
     def __init__(self, inner: Any, hub: ProgressHub) -> None:
         self.inner = inner
         self.hub = hub
         self._steps = 0
+
+    def __getattr__(self, name: str) -> Any:
+        if name == "inner":  # not set yet (a copy being made): never recurse
+            raise AttributeError(name)
+        return getattr(self.inner, name)
 
     def reset(self, rng: Any) -> None:
         self.inner.reset(rng)
@@ -370,6 +376,15 @@ class TellingParticipant:
     @property
     def step_valid(self) -> bool:
         return bool(getattr(self.inner, "step_valid", True))
+
+    @property
+    def on_frame(self) -> Any:
+        """The inner participant's per-frame hook."""
+        return getattr(self.inner, "on_frame", None)
+
+    @on_frame.setter
+    def on_frame(self, hook: Any) -> None:
+        self.inner.on_frame = hook
 
     @property
     def recorded(self) -> Any:
