@@ -211,14 +211,12 @@ def run_online(
         Told the run's start, every step (with its reward and goal band), every checkpoint
         and the end (:mod:`regard.runtime.progress`: what the terminal and the console show).
     """
-    from regard.behavior.modulation.calm_policy import CalmPolicy
     from regard.behavior.modulation.checkpoint import (
         has_checkpoint,
         load_checkpoint,
         save_checkpoint,
     )
-    from regard.behavior.modulation.dqn_policy import DQNPolicy
-    from regard.behavior.modulation.ensemble import QEnsemblePolicy
+    from regard.behavior.modulation.personalize import fine_tunable
     from regard.behavior.modulation.sb3_dqn import (
         build_dqn,
         export_policy,
@@ -231,13 +229,7 @@ def run_online(
     out.mkdir(parents=True, exist_ok=True)
     checkpoint = out / "checkpoint"
     train = train_config or load_train_config()
-    # Fine-tune the Q-policy inside a calm rule; an ensemble as its weight average.
-    network = policy.inner if isinstance(policy, CalmPolicy) else policy
-    if isinstance(network, QEnsemblePolicy):
-        network = network.averaged()
-    if not isinstance(network, DQNPolicy):
-        raise ConfigError(f"only a DQN policy can be fine-tuned, not {type(network).__name__}")
-    policy = network
+    policy = fine_tunable(policy)
     train = dataclasses.replace(train, observation=policy.observation_mode)
     dqn_config = dataclasses.replace(
         train.dqn,

@@ -25,12 +25,13 @@ from regard.behavior.modulation.calm_policy import CalmPolicy
 from regard.behavior.modulation.dqn_policy import DQNPolicy
 from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.goals import Goal
+from regard.behavior.modulation.policy import Policy
 from regard.behavior.modulation.sb3_dqn import build_dqn, export_policy, import_policy
 from regard.behavior.modulation.training import TrainConfig, evaluate_time_in_band
 from regard.errors import ConfigError
 from regard.types import Participant
 
-__all__ = ["PAPER_ONLINE_MINUTES", "PersonalizationResult", "personalize"]
+__all__ = ["PAPER_ONLINE_MINUTES", "PersonalizationResult", "fine_tunable", "personalize"]
 
 logger = logging.getLogger(__name__)
 
@@ -63,6 +64,23 @@ class PersonalizationResult:
         if self.minutes_to_target is None:
             return None
         return self.minutes_to_target / PAPER_ONLINE_MINUTES
+
+
+def fine_tunable(policy: Policy) -> DQNPolicy:
+    """The network to fine-tune for ``policy``: the Q-policy inside a calm rule, an ensemble as
+    its members' weight average (:meth:`QEnsemblePolicy.averaged`).
+
+    Raises
+    ------
+    ConfigError
+        If ``policy`` holds no DQN (the rules, a tabular policy).
+    """
+    network = policy.inner if isinstance(policy, CalmPolicy) else policy
+    if isinstance(network, QEnsemblePolicy):
+        network = network.averaged()
+    if not isinstance(network, DQNPolicy):
+        raise ConfigError(f"only a DQN policy can be fine-tuned, not {type(network).__name__}")
+    return network
 
 
 def personalize(
@@ -129,13 +147,7 @@ def personalize(
                 "personalize could not copy the participant for evaluation; pass "
                 "eval_participant (the same person as a separate object)"
             ) from exc
-    # Fine-tune the Q-policy inside a calm rule; an ensemble as its weight average.
-    network = policy.inner if isinstance(policy, CalmPolicy) else policy
-    if isinstance(network, QEnsemblePolicy):
-        network = network.averaged()
-    if not isinstance(network, DQNPolicy):
-        raise ConfigError(f"only a DQN policy can be fine-tuned, not {type(network).__name__}")
-    policy = network
+    policy = fine_tunable(policy)
     if policy.observation_mode != config.observation:
         config = dataclasses.replace(config, observation=policy.observation_mode)
     dqn_config = dataclasses.replace(
