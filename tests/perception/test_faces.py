@@ -140,3 +140,28 @@ def test_no_scheduled_detection_when_every_slot_is_taken(photo: np.ndarray) -> N
         for _ in range(20):
             assert len(detector.detect(frame)) == 2
         assert detector.detector_runs == 1
+
+
+def test_a_window_stays_put_on_a_still_face_and_moves_with_a_far_one(photo: np.ndarray) -> None:
+    """A still face keeps its window (the graph sees the same image); a face that leaves the
+    window's central part moves it, and the graph is shown one blank image first (its tracked
+    region belonged to the old window), without losing the face."""
+    still = photo_frame(photo, [Placement(320, 240, 0.9)])
+    with FaceDetector() as detector:
+        _run(detector, still, 3)
+        window = detector._slots[0].window
+        for _ in range(8):
+            assert len(detector.detect(still)) == 1
+        assert detector._slots[0].window == window
+        assert detector.blank_runs == 0
+        for x in np.linspace(320, 200, 9)[1:]:
+            faces = detector.detect(photo_frame(photo, [Placement(float(x), 240, 0.9)]))
+            assert len(faces) == 1
+            assert abs(faces[0].landmarks_px[1, 0] - x) < 12.0  # the nose tip follows
+        assert detector.blank_runs >= 1
+        assert detector._slots[0].window != window
+
+
+def test_recentre_fraction_is_checked() -> None:
+    with pytest.raises(ValueError, match=r"recentre_fraction=0.01 is outside 0.05..0.9"):
+        FaceDetectorConfig(recentre_fraction=0.01)

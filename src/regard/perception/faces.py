@@ -11,11 +11,15 @@ between the eye corners (about 1 m from a 60-degree camera). :class:`FaceDetecto
    face mesh expects; a single face's window at least that wide is used as it is);
 3. tiles the windows into one mosaic and runs face mesh with iris refinement
    (``refine_landmarks=True``, 478 landmarks, ``max_num_faces`` = the number of tiles, tracking
-   mode) once on it, then maps each tile's landmarks back to full-image pixels. Each window
-   follows its face (centred on it, sized by it), so the face keeps its place in its tile and
-   MediaPipe's tracking, which places each frame's landmark region from the last frame's
-   landmarks, holds without ever resetting the graph (a reset restarts the graph and reloads
-   its models: tens of milliseconds).
+   mode) once on it, then maps each tile's landmarks back to full-image pixels. A window stays
+   put while its face stays inside its central part and keeps its size (``recentre_fraction``):
+   a still face then gives the graph the same image, so its landmarks (and the gaze read from
+   the eyes) keep to MediaPipe's own frame-to-frame spread; a window that re-centred on every
+   frame's landmarks fed their noise back into the next frame's crop, which made the gaze
+   jitter by several degrees. When a window must move, the graph is shown one blank image of
+   the same size first: its tracked faces are lost, so the moved window starts from
+   MediaPipe's own detection, as after a reset, for about 10 ms instead of the 30 ms of a
+   reset (which restarts the graph and reloads its models).
 
 Between detections the slots follow their faces from their own landmarks, so detection is paid
 for every few frames only: with room for 4 faces and 1 present, the cost stays close to one face.
@@ -115,6 +119,9 @@ class FaceDetectorConfig:
     crop_px
         Side of each tile of the mosaic the windows are resized to, px; a single face's window
         at least this wide is meshed as it is, a smaller one is upscaled to it.
+    recentre_fraction
+        A window moves when its face's centre leaves this central fraction of it, or the face's
+        size changes by more than this fraction of the window's.
     max_missed
         Frames a slot may go without landmarks before it is dropped.
     merge_iou
@@ -130,6 +137,7 @@ class FaceDetectorConfig:
     min_tracking_confidence: float = 0.5
     crop_scale: float = 2.0
     crop_px: int = 256
+    recentre_fraction: float = 0.25
     max_missed: int = 2
     merge_iou: float = 0.4
     tile_min_width: int = 1280
@@ -150,6 +158,11 @@ class FaceDetectorConfig:
             raise ConfigError(f"FaceDetectorConfig.crop_scale={self.crop_scale} is outside 1.2..6")
         if not 96 <= self.crop_px <= 1024:
             raise ConfigError(f"FaceDetectorConfig.crop_px={self.crop_px} is outside 96..1024 px")
+        if not 0.05 <= self.recentre_fraction <= 0.9:
+            raise ConfigError(
+                f"FaceDetectorConfig.recentre_fraction={self.recentre_fraction} is outside "
+                "0.05..0.9"
+            )
         if not 0 <= self.max_missed <= 100:
             raise ConfigError(f"FaceDetectorConfig.max_missed={self.max_missed} is outside 0..100")
 
@@ -188,6 +201,7 @@ class _Slot:
     box: Box
     score: float
     window: Box | None = None
+    moved: bool = False
     missed: int = 0
     landmarks: FloatArray | None = field(default=None, repr=False)
 
@@ -205,7 +219,8 @@ class FaceDetector:
     mesh runs once on it, with ``max_num_faces`` equal to the number of tiles: MediaPipe then
     tracks every tile's face from its previous landmarks and runs its own detector only when it
     lost one, so 4 faces cost one graph call, as in face mesh alone, on a smaller image. A
-    graph is kept per tile count. When the tiles change (a face arrives or leaves) the graph's
+    graph is kept per tile count; a window that moves first shows its graph a blank image
+    (:meth:`_forget_if_moved`). When the tiles change (a face arrives or leaves) the graph's
     tracking state may point at the wrong tile for a frame: each face's landmarks are assigned
     to the tile they lie in, and MediaPipe re-detects in a tile whose face it lost.
 
@@ -236,6 +251,8 @@ class FaceDetector:
         """Frames on which the full-range detector ran."""
         self.mesh_runs = 0
         """Face-mesh graph calls (one per frame with a face followed)."""
+        self.blank_runs = 0
+        """Blank images shown to a face-mesh graph after a window moved."""
         self.model_s = 0.0
         """Seconds spent inside MediaPipe's graphs (detector and face mesh), cumulative."""
 
@@ -288,16 +305,29 @@ class FaceDetector:
         return kept
 
     def _window(self, slot: _Slot) -> Box:
-        """The slot's window: a square ``crop_scale`` times the face's size, centred on it.
+        """The slot's window: a square ``crop_scale`` times the face's size around it, kept
+        while the face's centre stays in its central ``recentre_fraction`` and the face keeps
+        its size, else re-centred on the face.
 
-        The window follows its face every frame, so the face keeps its place and size in its
-        tile: face mesh's tracking (which places this frame's landmark region from the last
-        frame's landmarks, in tile coordinates) stays valid without a reset, and a reset costs
-        a graph restart (about 30 ms; MediaPipe reloads its models)."""
+        A still face thus meets the graph in the same image each frame; re-centring on every
+        frame's landmarks would feed their noise back into the next crop (the gaze jittered
+        by several degrees on a still face)."""
         x0, y0, x1, y1 = slot.box
         cx, cy = (x0 + x1) / 2.0, (y0 + y1) / 2.0
-        half = self.config.crop_scale * max(x1 - x0, y1 - y0, 8.0) / 2.0
-        slot.window = (cx - half, cy - half, cx + half, cy + half)
+        side = self.config.crop_scale * max(x1 - x0, y1 - y0, 8.0)
+        if slot.window is not None:
+            wx0, wy0, wx1, wy1 = slot.window
+            wside = wx1 - wx0
+            f = self.config.recentre_fraction
+            wcx, wcy = (wx0 + wx1) / 2.0, (wy0 + wy1) / 2.0
+            if (
+                abs(cx - wcx) <= f * wside / 2.0
+                and abs(cy - wcy) <= f * wside / 2.0
+                and abs(side - wside) <= f * wside
+            ):
+                return slot.window
+        slot.moved = slot.window is not None
+        slot.window = (cx - side / 2.0, cy - side / 2.0, cx + side / 2.0, cy + side / 2.0)
         return slot.window
 
     def _tile(self, image: npt.NDArray[np.uint8], window: Box, out: Any) -> Box:
@@ -321,6 +351,24 @@ class FaceDetector:
             crop = crop[::2, ::2]
         cv2.resize(crop, (size, size), dst=out, interpolation=cv2.INTER_LINEAR)
         return (ix0, iy0, ix1, iy1)
+
+    def _forget_if_moved(self, graph: Any, rgb: npt.NDArray[np.uint8]) -> None:
+        """When a window moved, show the graph one blank image of the same size first.
+
+        MediaPipe's tracking would place the moved window's landmark region from the last
+        frame's landmarks, which no longer lie where the face is; left to itself it settles on a
+        different landmark region than a fresh detection does, a bias that outlasted a
+        fixation (the AOI calibration then failed). On a blank image its tracked faces are
+        lost, so the real frame starts from MediaPipe's own detection, as after a reset, for
+        one landmark pass instead of a graph restart (a reset reloads the models: tens of
+        milliseconds)."""
+        moved = False
+        for slot in self._slots:
+            moved |= slot.moved
+            slot.moved = False
+        if moved:
+            self.blank_runs += 1
+            run_solution(graph, np.zeros_like(rgb))
 
     def _mesh(self, image: npt.NDArray[np.uint8]) -> list[FloatArray | None]:
         """One face-mesh call on the mosaic of every slot's window: landmarks per slot."""
@@ -347,6 +395,7 @@ class FaceDetector:
         self.mesh_runs += 1
         rgb = cv2.cvtColor(mosaic, cv2.COLOR_BGR2RGB, dst=self._rgb)
         start = time.perf_counter()
+        self._forget_if_moved(graph, rgb)
         result = run_solution(graph, rgb)
         self.model_s += time.perf_counter() - start
         out: list[FloatArray | None] = [None] * n
@@ -389,8 +438,10 @@ class FaceDetector:
             rgb = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2RGB)
         tile_w, tile_h = rgb.shape[1], rgb.shape[0]
         self.mesh_runs += 1
+        graph = self._graph(1)
         start = time.perf_counter()
-        result = run_solution(self._graph(1), rgb)
+        self._forget_if_moved(graph, rgb)
+        result = run_solution(graph, rgb)
         self.model_s += time.perf_counter() - start
         faces = result.multi_face_landmarks
         if not faces:
@@ -424,6 +475,7 @@ class FaceDetector:
                     best.score = score
                     if best.missed:  # re-found a face its mesh lost: start from the detection
                         best.box = box
+                        best.window = None
                 elif len(self._slots) < config.max_faces:
                     self._slots.append(_Slot(box, score))
         if not self._slots:
