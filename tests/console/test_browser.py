@@ -15,7 +15,8 @@ pytest.importorskip("uvicorn")
 from regard.behavior.modulation.goals import Goal
 from regard.console.launch import serve_session
 from regard.runtime.config import SessionConfig
-from regard.runtime.session import Session, SessionSummary
+from regard.runtime.session import Session
+from regard.runtime.summary import SessionSummary
 
 pytestmark = pytest.mark.slow
 

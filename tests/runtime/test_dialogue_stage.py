@@ -20,7 +20,8 @@ from regard.runtime.dialogue_stage import LINE_KINDS, line_kind
 from regard.runtime.export import export_recording
 from regard.runtime.recorder import Recording, read_recording
 from regard.runtime.replay import replay_recording
-from regard.runtime.session import Session, SessionSummary
+from regard.runtime.session import Session
+from regard.runtime.summary import SessionSummary
 from regard.runtime.voice import VoiceArbiter
 from regard.types import CommandResult
 

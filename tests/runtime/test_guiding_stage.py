@@ -26,7 +26,8 @@ from regard.runtime.guiding_stage import (
 from regard.runtime.messages import AttentionSnapshot, EngagementSnapshot
 from regard.runtime.recorder import Recording, read_recording
 from regard.runtime.replay import replay_recording
-from regard.runtime.session import Session, SessionSummary
+from regard.runtime.session import Session
+from regard.runtime.summary import SessionSummary
 from regard.runtime.voice import SpeechRecord
 from regard.sim.following import FollowConfig
 from regard.study.report import write_report

@@ -70,7 +70,7 @@ def _kind_order(item: tuple[str, int]) -> int:
 def _conversations(summary: object) -> str:
     """``2 (lines said: greeted 2, answered 1, farewelled 2)``: 002's dialogue, by kind."""
     from regard.runtime.dialogue_stage import line_kind
-    from regard.runtime.session import SessionSummary
+    from regard.runtime.summary import SessionSummary
 
     assert isinstance(summary, SessionSummary)
     if not summary.conversations and not summary.dialogue:
@@ -85,7 +85,7 @@ def _conversations(summary: object) -> str:
 
 
 def _print_summary(console: Console, summary: object, report: Path | None = None) -> None:
-    from regard.runtime.session import SessionSummary
+    from regard.runtime.summary import SessionSummary
 
     assert isinstance(summary, SessionSummary)
     table = Table(title="regard session", show_header=True, header_style="bold")
@@ -161,7 +161,7 @@ def _recorded_routes(session: Path) -> list[Any]:
 
 def _exit_unless_healthy(summary: object) -> None:
     """Exit 1, saying why, when a stage was disabled or recorded inputs were skipped."""
-    from regard.runtime.session import SessionSummary
+    from regard.runtime.summary import SessionSummary
 
     assert isinstance(summary, SessionSummary)
     errors = err_console()

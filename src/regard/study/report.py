@@ -309,7 +309,7 @@ def write_report(
     out
         The HTML file; default the recording's path with ``.html``.
     summary
-        The :class:`regard.runtime.session.SessionSummary`, for the headline figures.
+        The :class:`regard.runtime.summary.SessionSummary`, for the headline figures.
 
     Raises
     ------

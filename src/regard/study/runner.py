@@ -38,8 +38,9 @@ from regard.behavior.modulation.random_policy import RandomPolicy
 from regard.errors import ConfigError
 from regard.runtime.bus import Envelope
 from regard.runtime.config import SessionConfig
-from regard.runtime.session import Session, SessionSummary
+from regard.runtime.session import Session
 from regard.runtime.stages import ModulationStage
+from regard.runtime.summary import SessionSummary
 from regard.study.folder import StudyFolder
 from regard.study.protocols import Controller, Phase
 from regard.types import BehaviorLevels
