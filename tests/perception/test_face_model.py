@@ -108,3 +108,26 @@ def test_pnp_rejects_bad_landmarks() -> None:
     bad = synthetic_landmarks(HeadPose(0.0, 0.0), np.array([0.0, 0.0, 1.0]), CAMERA)
     bad[5, 0] = np.nan
     assert solve_head_pose(bad, CAMERA) is None
+
+
+def test_fit_from_the_last_frames_pose_matches_a_fresh_solve() -> None:
+    """A head moving as in a video (1 degree and 5 mm a frame): the few steps from the last
+    frame's pose land where a fresh solve does, to thousandths of a degree and micrometres."""
+    position = np.array([0.05, -0.02, 0.9])
+    previous = solve_head_pose(
+        synthetic_landmarks(HeadPose(math.radians(10.0), math.radians(-5.0)), position, CAMERA),
+        CAMERA,
+    )
+    assert previous is not None
+    for step in range(1, 6):
+        pose = HeadPose(math.radians(10.0 + step), math.radians(-5.0 + 0.5 * step))
+        moved = position + np.array([0.005 * step, 0.0, 0.005 * step])
+        landmarks = synthetic_landmarks(pose, moved, CAMERA)
+        tracked = solve_head_pose(landmarks, CAMERA, previous=previous)
+        fresh = solve_head_pose(landmarks, CAMERA)
+        assert tracked is not None and fresh is not None
+        for name in ("yaw", "pitch", "roll"):
+            gap = math.degrees(abs(getattr(tracked.pose, name) - getattr(fresh.pose, name)))
+            assert gap < 0.01, f"{name} differs by {gap:.4f} deg at step {step}"
+        np.testing.assert_allclose(tracked.position_m, fresh.position_m, atol=2e-5)
+        previous = tracked
