@@ -244,7 +244,6 @@ class FaceDetector:
         self._slots: list[_Slot] = []
         self._graphs: dict[int, Any] = {}
         self._mosaic: npt.NDArray[np.uint8] | None = None
-        self._rgb: npt.NDArray[np.uint8] | None = None
         self._frame = 0
         self._lost = False
         self.detector_runs = 0
@@ -331,8 +330,12 @@ class FaceDetector:
         return slot.window
 
     def _tile(self, image: npt.NDArray[np.uint8], window: Box, out: Any) -> Box:
-        """The window cut from the frame (padded where it leaves it), resized into ``out``
-        (a ``crop_px`` square view of the mosaic); the window's integer span."""
+        """The window cut from the BGR frame (padded where it leaves it), in RGB, resized into
+        ``out`` (a ``crop_px`` square view of the mosaic); the window's integer span.
+
+        The colours are swapped on the cut window, before it is resized: the same pixels as
+        swapping them in the resized tile (both act on each channel alone), on fewer of them
+        when the window is smaller than the tile."""
         cv2 = self._cv2
         height, width = image.shape[:2]
         ix0, iy0 = math.floor(window[0]), math.floor(window[1])
@@ -349,6 +352,7 @@ class FaceDetector:
         # twice the tile is first taken every other pixel (free, a view)
         while crop.shape[0] >= 2 * size:
             crop = crop[::2, ::2]
+        crop = cv2.cvtColor(crop, cv2.COLOR_BGR2RGB)
         cv2.resize(crop, (size, size), dst=out, interpolation=cv2.INTER_LINEAR)
         return (ix0, iy0, ix1, iy1)
 
@@ -372,7 +376,6 @@ class FaceDetector:
 
     def _mesh(self, image: npt.NDArray[np.uint8]) -> list[FloatArray | None]:
         """One face-mesh call on the mosaic of every slot's window: landmarks per slot."""
-        cv2 = self._cv2
         n = len(self._slots)
         size = self.config.crop_px
         if n == 1:
@@ -381,8 +384,7 @@ class FaceDetector:
         shape = (rows * size, columns * size, 3)
         if self._mosaic is None or self._mosaic.shape != shape:
             self._mosaic = np.zeros(shape, np.uint8)
-            self._rgb = np.empty(shape, np.uint8)
-        mosaic = self._mosaic
+        mosaic = self._mosaic  # RGB: each tile is converted as it is cut
         spans: list[Box] = []
         for k, slot in enumerate(self._slots):
             r, c = divmod(k, columns)
@@ -393,10 +395,9 @@ class FaceDetector:
             mosaic[r * size : (r + 1) * size, c * size : (c + 1) * size] = 0
         graph = self._graph(n)
         self.mesh_runs += 1
-        rgb = cv2.cvtColor(mosaic, cv2.COLOR_BGR2RGB, dst=self._rgb)
         start = time.perf_counter()
-        self._forget_if_moved(graph, rgb)
-        result = run_solution(graph, rgb)
+        self._forget_if_moved(graph, mosaic)
+        result = run_solution(graph, mosaic)
         self.model_s += time.perf_counter() - start
         out: list[FloatArray | None] = [None] * n
         best = [math.inf] * n
@@ -431,9 +432,8 @@ class FaceDetector:
         x1, y1 = math.ceil(window[2]), math.ceil(window[3])
         size = self.config.crop_px
         if x1 - x0 < size or x0 < 0 or y0 < 0 or x1 > width or y1 > height:
-            tile = np.empty((size, size, 3), np.uint8)
-            self._tile(image, window, tile)
-            rgb = cv2.cvtColor(tile, cv2.COLOR_BGR2RGB, dst=tile)
+            rgb = np.empty((size, size, 3), np.uint8)
+            self._tile(image, window, rgb)
         else:
             rgb = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2RGB)
         tile_w, tile_h = rgb.shape[1], rgb.shape[0]
