@@ -165,3 +165,26 @@ def test_a_window_stays_put_on_a_still_face_and_moves_with_a_far_one(photo: np.n
 def test_recentre_fraction_is_checked() -> None:
     with pytest.raises(ValueError, match=r"recentre_fraction=0.01 is outside 0.05..0.9"):
         FaceDetectorConfig(recentre_fraction=0.01)
+
+
+def test_mesh_threads_is_checked() -> None:
+    with pytest.raises(ValueError, match=r"mesh_threads=0 is outside 1..8 threads"):
+        FaceDetectorConfig(mesh_threads=0)
+
+
+def test_four_faces_on_two_graphs_match_one_mosaic(photo: np.ndarray) -> None:
+    """Split into two mosaics of two faces, each on its own graph run on its own thread, the
+    four faces get the landmarks one 2x2 mosaic gives them, to a fraction of a pixel."""
+    layout = [(165.0, 125.0, 0.7), (475.0, 125.0, 0.7), (165.0, 360.0, 0.7), (475.0, 360.0, 0.7)]
+    frame = photo_frame(photo, [Placement(x, y, s) for x, y, s in layout])
+    found = {}
+    for threads in (1, 2):
+        with FaceDetector(FaceDetectorConfig(max_faces=4, mesh_threads=threads)) as detector:
+            faces = _run(detector, frame, 5)
+            found[threads] = sorted(faces, key=lambda f: f.centre_px)
+            assert sorted(detector._graphs) == ([(0, 4)] if threads == 1 else [(0, 2), (1, 2)])
+            assert detector.mesh_runs == 5
+    assert len(found[1]) == len(found[2]) == 4
+    for one, two in zip(found[1], found[2], strict=True):
+        gap = np.linalg.norm(one.landmarks_px[:, :2] - two.landmarks_px[:, :2], axis=1)
+        assert float(np.median(gap)) < 0.5 and float(gap.max()) < 2.0

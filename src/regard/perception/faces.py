@@ -11,15 +11,17 @@ between the eye corners (about 1 m from a 60-degree camera). :class:`FaceDetecto
    face mesh expects; a single face's window at least that wide is used as it is);
 3. tiles the windows into one mosaic and runs face mesh with iris refinement
    (``refine_landmarks=True``, 478 landmarks, ``max_num_faces`` = the number of tiles, tracking
-   mode) once on it, then maps each tile's landmarks back to full-image pixels. A window stays
-   put while its face stays inside its central part and keeps its size (``recentre_fraction``):
-   a still face then gives the graph the same image, so its landmarks (and the gaze read from
-   the eyes) keep to MediaPipe's own frame-to-frame spread; a window that re-centred on every
-   frame's landmarks fed their noise back into the next frame's crop, which made the gaze
-   jitter by several degrees. When a window must move, the graph is shown one blank image of
-   the same size first: its tracked faces are lost, so the moved window starts from
-   MediaPipe's own detection, as after a reset, for about 10 ms instead of the 30 ms of a
-   reset (which restarts the graph and reloads its models).
+   mode) once on it, then maps each tile's landmarks back to full-image pixels; with several
+   faces, the windows are split into ``mesh_threads`` mosaics (2 of 2 tiles for 4 faces), each
+   on its own graph, the graphs run at once on threads (MediaPipe releases the GIL inside
+   them). A window stays put while its face stays inside its central part and keeps its size
+   (``recentre_fraction``): a still face then gives the graph the same image, so its landmarks
+   (and the gaze read from the eyes) keep to MediaPipe's own frame-to-frame spread; a window
+   that re-centred on every frame's landmarks fed their noise back into the next frame's crop,
+   which made the gaze jitter by several degrees. When a window must move, the graph is shown
+   one blank image of the same size first: its tracked faces are lost, so the moved window
+   starts from MediaPipe's own detection, as after a reset, for about 10 ms instead of the
+   30 ms of a reset (which restarts the graph and reloads its models).
 
 Between detections the slots follow their faces from their own landmarks, so detection is paid
 for every few frames only: with room for 4 faces and 1 present, the cost stays close to one face.
@@ -36,6 +38,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -129,6 +132,11 @@ class FaceDetectorConfig:
     tile_min_width
         Frames at least this wide are also searched in 2x2 overlapping tiles, px (the camera's
         full resolution then reaches farther).
+    mesh_threads
+        With several faces, their windows are split into this many mosaics (at most one per
+        face), each meshed by its own graph, the graphs run at once on as many threads:
+        MediaPipe releases the GIL while a graph runs, so with a free core 4 faces cost about
+        two faces' time. 1 meshes every window in one mosaic on the caller's thread.
     """
 
     max_faces: int = 4
@@ -141,6 +149,7 @@ class FaceDetectorConfig:
     max_missed: int = 2
     merge_iou: float = 0.4
     tile_min_width: int = 1280
+    mesh_threads: int = 2
 
     def __post_init__(self) -> None:
         if not 1 <= self.max_faces <= 16:
@@ -165,6 +174,10 @@ class FaceDetectorConfig:
             )
         if not 0 <= self.max_missed <= 100:
             raise ConfigError(f"FaceDetectorConfig.max_missed={self.max_missed} is outside 0..100")
+        if not 1 <= self.mesh_threads <= 8:
+            raise ConfigError(
+                f"FaceDetectorConfig.mesh_threads={self.mesh_threads} is outside 1..8 threads"
+            )
 
 
 def _import_mediapipe() -> tuple[Any, Any]:
@@ -206,6 +219,17 @@ class _Slot:
     landmarks: FloatArray | None = field(default=None, repr=False)
 
 
+@dataclass(frozen=True, slots=True, eq=False)
+class _Job:
+    """One mosaic ready for its graph: the call's arguments (graph, RGB image, blank first),
+    each tile's window span in the frame and the mosaic's grid."""
+
+    call: tuple[Any, npt.NDArray[np.uint8], bool]
+    spans: list[Box]
+    columns: int
+    rows: int
+
+
 def _grid(n: int) -> tuple[int, int]:
     """(columns, rows) of the mosaic of ``n`` tiles."""
     columns = math.ceil(math.sqrt(n))
@@ -215,14 +239,16 @@ def _grid(n: int) -> tuple[int, int]:
 class FaceDetector:
     """Faces of a frame: full-range detection on a schedule, face mesh per face window.
 
-    The windows of the followed faces are tiled into one mosaic (2x2 for 4 faces) and face
-    mesh runs once on it, with ``max_num_faces`` equal to the number of tiles: MediaPipe then
-    tracks every tile's face from its previous landmarks and runs its own detector only when it
-    lost one, so 4 faces cost one graph call, as in face mesh alone, on a smaller image. A
-    graph is kept per tile count; a window that moves first shows its graph a blank image
-    (:meth:`_forget_if_moved`). When the tiles change (a face arrives or leaves) the graph's
-    tracking state may point at the wrong tile for a frame: each face's landmarks are assigned
-    to the tile they lie in, and MediaPipe re-detects in a tile whose face it lost.
+    The windows of the followed faces are tiled into mosaics (two of 2x1 for 4 faces with the
+    default ``mesh_threads=2``, one of 2x2 with 1) and face mesh runs once on each, with
+    ``max_num_faces`` equal to its number of tiles: MediaPipe then tracks every tile's face
+    from its previous landmarks and runs its own detector only when it lost one, so 4 faces
+    cost two graph calls run at once on two threads (one call with ``mesh_threads=1``, as in
+    face mesh alone, on a smaller image). A graph is kept per mosaic (group and tile count);
+    a window that moves first shows its graph a blank image (:meth:`_forget_if_moved`). When
+    the tiles change (a face arrives or leaves) the graph's tracking state may point at the
+    wrong tile for a frame: each face's landmarks are assigned to the tile they lie in, and
+    MediaPipe re-detects in a tile whose face it lost.
 
     Parameters
     ----------
@@ -242,21 +268,23 @@ class FaceDetector:
             model_selection=1, min_detection_confidence=self.config.min_detection_confidence
         )
         self._slots: list[_Slot] = []
-        self._graphs: dict[int, Any] = {}
-        self._mosaic: npt.NDArray[np.uint8] | None = None
+        self._graphs: dict[tuple[int, int], Any] = {}
+        self._mosaics: dict[tuple[int, int], npt.NDArray[np.uint8]] = {}
+        self._workers: ThreadPoolExecutor | None = None
         self._frame = 0
         self._lost = False
         self.detector_runs = 0
         """Frames on which the full-range detector ran."""
         self.mesh_runs = 0
-        """Face-mesh graph calls (one per frame with a face followed)."""
+        """Face-mesh passes (one per frame with a face followed, its graphs run at once)."""
         self.blank_runs = 0
         """Blank images shown to a face-mesh graph after a window moved."""
         self.model_s = 0.0
         """Seconds spent inside MediaPipe's graphs (detector and face mesh), cumulative."""
 
-    def _graph(self, n: int) -> Any:
-        graph = self._graphs.get(n)
+    def _graph(self, key: tuple[int, int], n: int) -> Any:
+        """The face-mesh graph of mosaic ``key`` (group, tiles), for ``n`` faces."""
+        graph = self._graphs.get(key)
         if graph is None:
             graph = self._mp_mesh.FaceMesh(
                 static_image_mode=False,
@@ -265,7 +293,7 @@ class FaceDetector:
                 min_detection_confidence=self.config.min_detection_confidence,
                 min_tracking_confidence=self.config.min_tracking_confidence,
             )
-            self._graphs[n] = graph
+            self._graphs[key] = graph
         return graph
 
     def _detect_in(self, rgb: npt.NDArray[np.uint8], x0: int, y0: int) -> list[tuple[Box, float]]:
@@ -356,8 +384,9 @@ class FaceDetector:
         cv2.resize(crop, (size, size), dst=out, interpolation=cv2.INTER_LINEAR)
         return (ix0, iy0, ix1, iy1)
 
-    def _forget_if_moved(self, graph: Any, rgb: npt.NDArray[np.uint8]) -> None:
-        """When a window moved, show the graph one blank image of the same size first.
+    def _forget_if_moved(self, slots: list[_Slot]) -> bool:
+        """Whether a window of ``slots`` moved: their graph is then shown one blank image of
+        the same size first (:meth:`_run_graph`).
 
         MediaPipe's tracking would place the moved window's landmark region from the last
         frame's landmarks, which no longer lie where the face is; left to itself it settles on a
@@ -367,38 +396,85 @@ class FaceDetector:
         one landmark pass instead of a graph restart (a reset reloads the models: tens of
         milliseconds)."""
         moved = False
-        for slot in self._slots:
+        for slot in slots:
             moved |= slot.moved
             slot.moved = False
         if moved:
             self.blank_runs += 1
+        return moved
+
+    @staticmethod
+    def _run_graph(graph: Any, rgb: npt.NDArray[np.uint8], blank_first: bool) -> Any:
+        """One face-mesh graph call (after a blank image when its window moved); safe on a
+        worker thread (each graph is called by one thread at a time)."""
+        if blank_first:
             run_solution(graph, np.zeros_like(rgb))
+        return run_solution(graph, rgb)
+
+    def _pool(self) -> ThreadPoolExecutor:
+        if self._workers is None:
+            self._workers = ThreadPoolExecutor(
+                self.config.mesh_threads - 1, thread_name_prefix="regard-mesh"
+            )
+        return self._workers
 
     def _mesh(self, image: npt.NDArray[np.uint8]) -> list[FloatArray | None]:
-        """One face-mesh call on the mosaic of every slot's window: landmarks per slot."""
+        """Face mesh on the mosaics of every slot's window: landmarks per slot.
+
+        With several slots and ``mesh_threads`` > 1 the slots are split, in order, into up to
+        ``mesh_threads`` groups of nearly equal size, each tiled into its own mosaic and meshed
+        by its own graph; the caller's thread runs the first graph while the workers run the
+        others (MediaPipe releases the GIL inside its graph calls)."""
         n = len(self._slots)
-        size = self.config.crop_px
         if n == 1:
             return [self._mesh_one(image)]
+        groups = min(self.config.mesh_threads, n)
+        bounds = [g * n // groups for g in range(groups + 1)]
+        members = [self._slots[bounds[g] : bounds[g + 1]] for g in range(groups)]
+        self.mesh_runs += 1
+        # the workers' mosaics first, each sent off once tiled; the caller's own tiling then
+        # overlaps their graph calls
+        jobs: list[_Job] = []
+        futures = []
+        for g in range(1, groups):
+            jobs.append(self._mosaic_job(image, g, members[g]))
+            futures.append(self._pool().submit(self._run_graph, *jobs[-1].call))
+        jobs.insert(0, self._mosaic_job(image, 0, members[0]))
+        start = time.perf_counter()
+        results = [self._run_graph(*jobs[0].call)]
+        results += [future.result() for future in futures]
+        self.model_s += time.perf_counter() - start
+        out: list[FloatArray | None] = []
+        for job, result in zip(jobs, results, strict=True):
+            out += self._assign(job, result)
+        return out
+
+    def _mosaic_job(self, image: npt.NDArray[np.uint8], group: int, slots: list[_Slot]) -> _Job:
+        """The mosaic of ``slots``' windows (RGB) and its graph, ready to run."""
+        n = len(slots)
+        size = self.config.crop_px
         columns, rows = _grid(n)
         shape = (rows * size, columns * size, 3)
-        if self._mosaic is None or self._mosaic.shape != shape:
-            self._mosaic = np.zeros(shape, np.uint8)
-        mosaic = self._mosaic  # RGB: each tile is converted as it is cut
+        key = (group, n)
+        mosaic = self._mosaics.get(key)
+        if mosaic is None:  # RGB: each tile is converted as it is cut
+            mosaic = self._mosaics[key] = np.zeros(shape, np.uint8)
         spans: list[Box] = []
-        for k, slot in enumerate(self._slots):
+        for k, slot in enumerate(slots):
             r, c = divmod(k, columns)
             cell = mosaic[r * size : (r + 1) * size, c * size : (c + 1) * size]
             spans.append(self._tile(image, self._window(slot), cell))
         for k in range(n, rows * columns):  # the unused cells of the last row stay blank
             r, c = divmod(k, columns)
             mosaic[r * size : (r + 1) * size, c * size : (c + 1) * size] = 0
-        graph = self._graph(n)
-        self.mesh_runs += 1
-        start = time.perf_counter()
-        self._forget_if_moved(graph, mosaic)
-        result = run_solution(graph, mosaic)
-        self.model_s += time.perf_counter() - start
+        graph = self._graph(key, n)
+        return _Job((graph, mosaic, self._forget_if_moved(slots)), spans, columns, rows)
+
+    def _assign(self, job: _Job, result: Any) -> list[FloatArray | None]:
+        """Each face of a mosaic's result to the tile it lies in, in full-image px."""
+        n = len(job.spans)
+        size = self.config.crop_px
+        columns, rows = job.columns, job.rows
         out: list[FloatArray | None] = [None] * n
         best = [math.inf] * n
         mosaic_w, mosaic_h = columns * size, rows * size
@@ -413,7 +489,7 @@ class FaceDetector:
             if off >= best[k]:
                 continue  # two faces in one tile: keep the central one
             best[k] = off
-            x0, y0, x1, y1 = spans[k]
+            x0, y0, x1, y1 = job.spans[k]
             scale_x, scale_y = (x1 - x0) / size, (y1 - y0) / size
             raw[:, 0] = (raw[:, 0] * mosaic_w - c * size) * scale_x + x0
             raw[:, 1] = (raw[:, 1] * mosaic_h - r * size) * scale_y + y0
@@ -438,10 +514,9 @@ class FaceDetector:
             rgb = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2RGB)
         tile_w, tile_h = rgb.shape[1], rgb.shape[0]
         self.mesh_runs += 1
-        graph = self._graph(1)
+        graph = self._graph((0, 1), 1)
         start = time.perf_counter()
-        self._forget_if_moved(graph, rgb)
-        result = run_solution(graph, rgb)
+        result = self._run_graph(graph, rgb, self._forget_if_moved(self._slots))
         self.model_s += time.perf_counter() - start
         faces = result.multi_face_landmarks
         if not faces:
@@ -509,7 +584,10 @@ class FaceDetector:
             graph.reset()
 
     def close(self) -> None:
-        """Free MediaPipe's graphs."""
+        """Free MediaPipe's graphs (after the mesh workers stop)."""
+        if self._workers is not None:
+            self._workers.shutdown(wait=True)
+            self._workers = None
         for graph in self._graphs.values():
             graph.close()
         self._graphs = {}
