@@ -250,8 +250,10 @@ def _estimate(
         k, dist = intrinsics.matrix, intrinsics.dist_coeffs
         projected, _ = cv2.projectPoints(model, rvec, tvec, k, dist)
         uv = np.asarray(projected, dtype=np.float64).reshape(-1, 2)
-    else:
-        uv = intrinsics.project(model @ matrix.T + tvec.reshape(1, 3))
+    else:  # Intrinsics.project's pinhole model, inline (this runs per face per frame)
+        cam = model @ matrix.T + tvec.reshape(1, 3)
+        uv = cam[:, :2] / cam[:, 2:3] * (intrinsics.fx, intrinsics.fy)
+        uv += (intrinsics.cx, intrinsics.cy)
     residual = uv - image.reshape(-1, 2)
     error = math.sqrt(float(np.einsum("ij,ij->", residual, residual)) / len(residual))
     return HeadPoseEstimate(
