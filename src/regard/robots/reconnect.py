@@ -36,7 +36,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from regard.errors import ConfigError, RobotError
-from regard.types import BehaviorLevels, CommandResult, MotorFrame, Robot, RobotState
+from regard.robots.wrapper import RobotWrapper
+from regard.types import BehaviorLevels, CommandResult, MotorFrame, Robot
 
 __all__ = ["ReconnectPolicy", "ReconnectingRobot", "RobotConnectionLost"]
 
@@ -91,8 +92,11 @@ class ReconnectPolicy:
         return out
 
 
-class ReconnectingRobot:
+class ReconnectingRobot(RobotWrapper):
     """A :class:`regard.types.Robot` whose lost connection is retried, then given up.
+
+    ``rest`` and ``state`` pass straight through: a rest is tried whatever the connection (the
+    adapter attempts one reconnection itself).
 
     Parameters
     ----------
@@ -115,7 +119,7 @@ class ReconnectingRobot:
         on_event: Callable[[str, str], None] | None = None,
         monotonic: Callable[[], float] = time.monotonic,
     ) -> None:
-        self.robot = robot
+        super().__init__(robot)
         self.policy = policy or ReconnectPolicy()
         self.on_event = on_event
         self._monotonic = monotonic
@@ -237,15 +241,3 @@ class ReconnectingRobot:
         if not self.check():
             return self._down()
         return self._after(self.robot.say(text, volume))
-
-    def rest(self) -> CommandResult:
-        """Rest the robot if it can be reached (the adapter tries one reconnection itself)."""
-        return self.robot.rest()
-
-    def state(self) -> RobotState:
-        return self.robot.state()
-
-    def mute_ladder(self, muted: bool) -> None:
-        mute = getattr(self.robot, "mute_ladder", None)
-        if callable(mute):
-            mute(muted)

@@ -55,9 +55,10 @@ from regard import __version__
 from regard.config import to_mapping
 from regard.engagement.dgei import DGEIBank, DGEIConfig
 from regard.robots.reconnect import ReconnectingRobot, RobotConnectionLost
+from regard.robots.wrapper import RobotWrapper
 from regard.runtime.messages import HealthEvent, MarkEvent, ObservationFrame
 from regard.runtime.recorder import Recorder, open_unique
-from regard.types import BehaviorLevels, CommandResult, GazeSample, MotorFrame, Robot, RobotState
+from regard.types import BehaviorLevels, CommandResult, GazeSample, Robot
 
 __all__ = [
     "LIVE_TOPICS",
@@ -344,12 +345,12 @@ class LiveRecorder:
             self.close()
 
 
-class RecordingRobot:
+class RecordingRobot(RobotWrapper):
     """A :class:`regard.types.Robot` that records every command on ``/robot/command`` and the
     levels it sent on ``/levels`` (motor frames pass unrecorded: ``regard run`` logs those)."""
 
     def __init__(self, robot: Robot, live: LiveRecorder) -> None:
-        self.robot = robot
+        super().__init__(robot)
         self.live = live
 
     def _log(self, command: str, detail: str, result: CommandResult) -> CommandResult:
@@ -361,9 +362,6 @@ class RecordingRobot:
 
     def connect(self) -> CommandResult:
         return self._log("connect", "", self.robot.connect())
-
-    def apply_motor_frame(self, frame: MotorFrame) -> CommandResult:
-        return self.robot.apply_motor_frame(frame)
 
     def apply_behavior(self, levels: BehaviorLevels) -> CommandResult:
         result = self.robot.apply_behavior(levels)
@@ -377,14 +375,6 @@ class RecordingRobot:
 
     def rest(self) -> CommandResult:
         return self._log("rest", "", self.robot.rest())
-
-    def state(self) -> RobotState:
-        return self.robot.state()
-
-    def mute_ladder(self, muted: bool) -> None:
-        mute = getattr(self.robot, "mute_ladder", None)
-        if callable(mute):
-            mute(muted)
 
 
 class LiveParticipant:

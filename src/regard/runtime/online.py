@@ -35,8 +35,9 @@ from pathlib import Path
 from typing import Any
 
 from regard.errors import ConfigError
+from regard.robots.wrapper import RobotWrapper
 from regard.runtime.progress import ProgressEvent
-from regard.types import BehaviorLevels, CommandResult, MotorFrame, Robot, RobotState
+from regard.types import BehaviorLevels, CommandResult, Robot
 
 __all__ = ["CappedRobot", "OnlineConfig", "OnlineResult", "SafetyCaps", "run_online"]
 
@@ -71,20 +72,14 @@ class SafetyCaps:
             raise ConfigError(f"SafetyCaps.max_minutes={self.max_minutes} is outside (0, 120]")
 
 
-class CappedRobot:
+class CappedRobot(RobotWrapper):
     """A :class:`regard.types.Robot` whose behaviour levels are clipped to :class:`SafetyCaps`."""
 
     def __init__(self, robot: Robot, caps: SafetyCaps) -> None:
-        self.robot = robot
+        super().__init__(robot)
         self.caps = caps
         self.clipped = 0
         """Level commands that were clipped."""
-
-    def connect(self) -> CommandResult:
-        return self.robot.connect()
-
-    def apply_motor_frame(self, frame: MotorFrame) -> CommandResult:
-        return self.robot.apply_motor_frame(frame)
 
     def apply_behavior(self, levels: BehaviorLevels) -> CommandResult:
         capped = dataclasses.replace(
@@ -98,12 +93,6 @@ class CappedRobot:
 
     def say(self, text: str, volume: float) -> CommandResult:
         return self.robot.say(text, min(volume, self.caps.max_volume / 10.0))
-
-    def rest(self) -> CommandResult:
-        return self.robot.rest()
-
-    def state(self) -> RobotState:
-        return self.robot.state()
 
 
 @dataclass(frozen=True, slots=True)

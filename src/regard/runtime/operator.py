@@ -19,6 +19,7 @@ import threading
 from collections.abc import Callable
 
 from regard.errors import RegardError
+from regard.robots.wrapper import RobotWrapper
 from regard.types import BehaviorLevels, CommandResult, MotorFrame, Robot, RobotState
 
 __all__ = ["HaltableRobot", "RunControl", "RunStopped"]
@@ -94,7 +95,7 @@ class RunControl:
             raise RunStopped("stopped by the operator")
 
 
-class HaltableRobot:
+class HaltableRobot(RobotWrapper):
     """A :class:`regard.types.Robot` that an operator can stop at once and release.
 
     Parameters
@@ -104,7 +105,7 @@ class HaltableRobot:
     """
 
     def __init__(self, robot: Robot) -> None:
-        self.robot = robot
+        super().__init__(robot)
         self._lock = threading.Lock()
         self.halted = False
         self.refused = 0
@@ -127,9 +128,6 @@ class HaltableRobot:
         self.refused += 1
         return CommandResult(False, "the robot is stopped by the operator")
 
-    def connect(self) -> CommandResult:
-        return self.robot.connect()
-
     def apply_motor_frame(self, frame: MotorFrame) -> CommandResult:
         with self._lock:
             return self._refusal() if self.halted else self.robot.apply_motor_frame(frame)
@@ -137,9 +135,6 @@ class HaltableRobot:
     def apply_behavior(self, levels: BehaviorLevels) -> CommandResult:
         with self._lock:
             return self._refusal() if self.halted else self.robot.apply_behavior(levels)
-
-    def say(self, text: str, volume: float) -> CommandResult:
-        return self.robot.say(text, volume)
 
     def rest(self) -> CommandResult:
         with self._lock:
