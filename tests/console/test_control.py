@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -14,24 +13,7 @@ from regard.runtime.config import SessionConfig
 from regard.runtime.control import SessionControls
 from regard.runtime.recorder import read_recording
 from regard.runtime.session import Session
-
-
-class Operator:
-    """A stage that does what an operator would at given session times (deterministic)."""
-
-    name = "operator"
-    period_s = 0.5
-
-    def __init__(self, actions: dict[float, Callable[[float], None]]) -> None:
-        self.actions = actions
-
-    def reset(self) -> None:
-        pass
-
-    def step(self, t: float) -> None:
-        action = self.actions.get(round(t, 3))
-        if action is not None:
-            action(t)
+from tests.console.operator import Operator
 
 
 def _session(tmp_path: Path, **overrides: object) -> Session:

@@ -32,24 +32,7 @@ from regard.runtime.recorder import read_recording
 from regard.runtime.session import Session
 from regard.transport.inproc import InProcessTransport
 from regard.transport.ros_types import ros_types
-
-
-class Operator:
-    """A stage that acts at given session times (deterministic)."""
-
-    name = "operator"
-    period_s = 0.5
-
-    def __init__(self, actions: dict[float, Callable[[float], None]]) -> None:
-        self.actions = actions
-
-    def reset(self) -> None:
-        pass
-
-    def step(self, t: float) -> None:
-        action = self.actions.get(round(t, 3))
-        if action is not None:
-            action(t)
+from tests.console.operator import Operator
 
 
 def _session(tmp_path: Path, **overrides: object) -> Session:
