@@ -123,3 +123,41 @@ def test_a_page_from_another_site_cannot_send_commands() -> None:
         ):
             ws.receive_json()
     assert controls.calls == []
+
+
+def test_updates_wait_for_the_real_time_loop_to_finish_a_tick() -> None:
+    """On a live session an update is built right after a tick ends, never in between."""
+    import threading
+    import time
+
+    from regard.runtime.slack import TickSlack
+
+    slack = TickSlack()
+    bus = Bus()
+    feed = ConsoleFeed(bus, info={"source": "test"})
+    app = ConsoleApp(feed, RecordingControls(), rate_hz=50.0, slack=slack)  # type: ignore[arg-type]
+    app.SLACK_WAIT_S = 30.0  # no tick, no update (for as long as the test looks)
+    built: list[float] = []
+    broadcast = app._broadcast
+
+    def timed() -> None:
+        built.append(time.monotonic())
+        broadcast()
+
+    app._broadcast = timed  # type: ignore[method-assign]
+    with TestClient(app):
+        deadline = time.monotonic() + 5.0
+        while slack.waiting == 0 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        time.sleep(0.2)
+        assert built == []  # waiting for a tick
+        ended = time.monotonic()
+        threading.Thread(target=slack.tick_done).start()
+        while not built and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert built and built[0] >= ended
+        assert len(built) == 1  # and it waits for the next tick again
+        app.SLACK_WAIT_S = 0.05
+        while slack.waiting:  # let the wait under way end, so that the app can stop
+            slack.tick_done()
+            time.sleep(0.01)

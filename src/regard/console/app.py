@@ -18,10 +18,15 @@ Routes
     ``history`` once, then an ``update`` at the console's rate; accepts the same commands and
     answers each with ``ack`` or ``error``.
 
-Updates are built once per tick and offered to every client; a client still busy receiving the
-previous one misses this one (counted in :attr:`ConsoleApp.dropped`), so a slow or stalled
-browser holds at most one pending update and never slows the others or the session. With no
-page connected only the history a page is sent first is kept up (:meth:`ConsoleFeed.idle`).
+Updates are built once per console period and offered to every client; a client still busy
+receiving the previous one misses this one (counted in :attr:`ConsoleApp.dropped`), so a slow
+or stalled browser holds at most one pending update and never slows the others or the
+session. With no page connected only the history a page is sent first is kept up
+(:meth:`ConsoleFeed.idle`).
+On a live session the console does its work in the slack of the 100-Hz animation and robot
+loop (:class:`regard.runtime.slack.TickSlack`): each update, and each camera image a page asks
+for, is built right after a tick has ended, so the console never holds the interpreter when
+a tick falls due.
 
 Security: with a token, every request and WebSocket must carry it (``?token=``, an
 ``Authorization: Bearer`` header, or the cookie the page sets), or it is refused (401 or a
@@ -37,9 +42,9 @@ import hmac
 import json
 import logging
 from collections import deque
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Callable
 from importlib.resources import files
-from typing import Any
+from typing import Any, TypeVar
 from urllib.parse import urlsplit
 
 from starlette.applications import Starlette
@@ -51,10 +56,13 @@ from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from regard.console.commands import CommandError, Controls, execute, parse_command
 from regard.console.feed import ConsoleFeed
+from regard.runtime.slack import WAIT_S, TickSlack
 
 __all__ = ["TOKEN_COOKIE", "ConsoleApp"]
 
 logger = logging.getLogger(__name__)
+
+_T = TypeVar("_T")
 
 TOKEN_COOKIE = "regard_console_token"
 """The cookie the page is given once it has been opened with the right ``?token=``."""
@@ -86,7 +94,14 @@ class ConsoleApp:
         Required on every request when not ``None``.
     rate_hz
         Updates per second pushed to each page (the console's bounded rate).
+    slack
+        The live session's real-time loop, whose slack the console works in; ``None`` (a
+        recording) works whenever its period is up.
     """
+
+    SLACK_WAIT_S = WAIT_S
+    """The longest the console waits for a tick to end before working anyway (s): a paused
+    or ended session has no ticks."""
 
     def __init__(
         self,
@@ -95,8 +110,10 @@ class ConsoleApp:
         *,
         token: str | None = None,
         rate_hz: float = 10.0,
+        slack: TickSlack | None = None,
     ) -> None:
         self.feed = feed
+        self.slack = slack
         self.controls = controls
         self.token = token
         self.rate_hz = float(rate_hz)
@@ -166,7 +183,7 @@ class ConsoleApp:
         return JSONResponse(self.feed.history())
 
     async def _frame(self, request: Request) -> Response:
-        frame = await asyncio.to_thread(self.feed.frame)  # drawn and encoded off the loop
+        frame = await asyncio.to_thread(self._in_slack, self.feed.frame)  # off the loop
         if frame is None:
             return JSONResponse({"ok": False, "error": "no camera image"}, 404)
         return Response(frame[1], media_type="image/jpeg", headers={"Cache-Control": "no-store"})
@@ -239,14 +256,24 @@ class ConsoleApp:
             client.update = text
             client.ready.set()
 
+    def _in_slack(self, work: Callable[[], _T]) -> _T:
+        """``work()`` right after the real-time loop's next tick (at once without one)."""
+        if self.slack is not None:
+            self.slack.wait(self.SLACK_WAIT_S)
+        return work()
+
     async def _tick(self) -> None:
         period = 1.0 / self.rate_hz
+        loop = asyncio.get_running_loop()
         while True:
+            due = loop.time() + period
+            if self.slack is not None:  # start right after a tick (waited for off the loop)
+                await asyncio.to_thread(self.slack.wait, self.SLACK_WAIT_S)
             try:
                 self._broadcast()
             except Exception:  # never let one bad sample end the console
                 logger.exception("console update failed")
-            await asyncio.sleep(period)
+            await asyncio.sleep(max(0.0, due - loop.time()))
 
     @contextlib.asynccontextmanager
     async def _lifespan(self, app: Starlette) -> AsyncIterator[None]:

@@ -53,7 +53,10 @@ def serve_session(
         positions=lambda: session.robot.state().positions,
     )
     _preview_camera(session, feed)
-    return ConsoleServer(feed, controls, host=host, port=port, token=token, rate_hz=rate_hz).start()
+    server = ConsoleServer(
+        feed, controls, host=host, port=port, token=token, rate_hz=rate_hz, slack=session.slack
+    )
+    return server.start()
 
 
 def _preview_camera(session: Session, feed: ConsoleFeed) -> None:

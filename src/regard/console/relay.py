@@ -28,8 +28,10 @@ It answers two queries:
 
 Like the local console, the relay reads the bus's latest values and bounded event queues and
 never taps the bus, so the session's loop pays nothing for it; a slow network slows the relay's
-thread, never the session. While no console listens (the subscriptions' liveliness tokens say
-so), a round only empties the event queues.
+thread, never the session. Each round starts right after a tick of the session's 100-Hz loop
+(:class:`regard.runtime.slack.TickSlack`), so it never holds the interpreter when one is due.
+While no console listens (the subscriptions' liveliness tokens say so), a round only empties
+the event queues.
 
 Anyone who reaches the session's Zenoh endpoints can send commands: they are loopback-only by
 default; open them to a lab's network with Zenoh's own TLS and access control (see the
@@ -49,6 +51,7 @@ from regard.console.feed import EVENT_TOPICS
 from regard.errors import ConfigError
 from regard.runtime.control import SessionControls
 from regard.runtime.encoding import to_json
+from regard.runtime.slack import WAIT_S, TickSlack
 from regard.transport.base import COMPLETE, DEFAULT_QOS, Handle, Publisher, Transport
 from regard.transport.ros_types import RosTypes, ros_types
 
@@ -255,7 +258,10 @@ class ConsoleRelay:
 
     def _run(self) -> None:
         period = 1.0 / self.rate_hz
+        slack: TickSlack | None = getattr(self.session, "slack", None)
         while not self._stop.wait(period):
+            if slack is not None:  # right after a tick of the 100-Hz loop, as a local console
+                slack.wait(WAIT_S)
             try:
                 self.tick()
             except Exception as exc:  # the transport closed with the session, or a bad value

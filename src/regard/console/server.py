@@ -22,6 +22,7 @@ from regard.console.app import ConsoleApp
 from regard.console.commands import Controls
 from regard.console.feed import ConsoleFeed
 from regard.errors import ConfigError, DependencyNotInstalled
+from regard.runtime.slack import TickSlack
 
 __all__ = ["ConsoleServer", "check_host", "is_loopback"]
 
@@ -73,6 +74,9 @@ class ConsoleServer:
         Required on every request; see :func:`check_host`.
     rate_hz
         Updates pushed per second.
+    slack
+        A live session's real-time loop, whose slack the console works in (see
+        :class:`regard.console.app.ConsoleApp`).
     """
 
     def __init__(
@@ -84,6 +88,7 @@ class ConsoleServer:
         port: int = 8765,
         token: str | None = None,
         rate_hz: float = 10.0,
+        slack: TickSlack | None = None,
     ) -> None:
         if not 0 <= port <= 65535:
             raise ConfigError(f"console port {port} is not in 0-65535")
@@ -91,7 +96,7 @@ class ConsoleServer:
             raise ConfigError(f"console rate {rate_hz} Hz is not in 0.5-60 Hz")
         self.host = host
         self.token = check_host(host, token)
-        self.app = ConsoleApp(feed, controls, token=self.token, rate_hz=rate_hz)
+        self.app = ConsoleApp(feed, controls, token=self.token, rate_hz=rate_hz, slack=slack)
         self._port = port
         self._server: Any = None
         self._socket: socket.socket | None = None

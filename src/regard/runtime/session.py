@@ -59,6 +59,7 @@ from regard.runtime.scene_stages import (
     SceneSource,
     frame_from_json,
 )
+from regard.runtime.slack import TickSlack
 from regard.runtime.stages import (
     AnimationStage,
     EngagementStage,
@@ -163,6 +164,8 @@ class Session:
         self._running.set()
         self._stalled = False
         self.deadline_misses = 0
+        self.slack = TickSlack()
+        """When the wall-clock animation and robot tick has just ended (for a console's work)."""
         period = 1.0 / cfg.camera_hz
         self.transport, self.guestbase = self._open_transport()
         self._remote: list[RemoteSource] = []
@@ -594,6 +597,8 @@ class Session:
                 ticks[i] += 1
                 if i == last_source:
                     self._check_stall(t)
+            if count_misses:
+                self.slack.tick_done()
             if self.recorder is not None and not count_misses:
                 self.recorder.drain()
         return min(t, duration)
