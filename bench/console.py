@@ -1,22 +1,27 @@
 """Console benchmark: the 100 Hz tick with and without a connected operator console.
 
-Run as ``python -m bench.console [--cycles C --segment S] [--blocks B --seconds S]``. The load
-is the same wall-clock session throughout (``sim:crowd``: ten people in view plus the seated
+Run as ``python -m bench.console [--cycles C --segment S] [--blocks B --seconds S]``, and
+``python -m bench.console --connections N [--hold S]`` for the memory check. The load is the
+same wall-clock session throughout (``sim:crowd``: ten people in view plus the seated
 participant, the animation and robot loop at 100 Hz on its own thread). The figure is the tick's
 wall duration (animation + robot step), its median and p99; the aim is within 5 % of the same
 tick without a page, and no memory growth with a stalled page (a frozen browser tab: a socket
 that completed the WebSocket handshake and never reads, its receive buffer kept small so the
-server's sends block).
+server's sends block). A reading page is a WebSocket client in a process of its own, as a
+browser is, decoding every update.
 
 On a shared machine the tick itself drifts by more than the 5 % aimed at between runs, so one
 pair of runs cannot judge it. Two designs, each with a bootstrap interval (seeded):
 
 1. **Segmented** (the finer one): one session with the console served, whose page comes and
-   goes: each cycle has a segment without a page, one with a page reading every update (10 Hz)
-   and one with a stalled page, in turn forwards and backwards (ABC CBA ...), so a drift slower
-   than a cycle falls on every arm alike. The ratio of the pooled median (and p99) of the
-   ticks with a page to those without, with a percentile-bootstrap interval that resamples
-   whole cycles; the resident memory after each stalled segment.
+   goes: each cycle has a segment without a page, one with a page reading every update (10 Hz),
+   one with a stalled page, and one with a reading page while the console works whenever its
+   period is up instead of in the tick's slack (``anytime``: how the console worked before
+   :class:`regard.runtime.slack.TickSlack`), in turn forwards and backwards (ABCD DCBA ...),
+   so a drift slower than a cycle falls on every arm alike. The ratio of the pooled median
+   (and p99) of the ticks with a page to those without, with a percentile-bootstrap interval
+   that resamples whole cycles; how late the ticks started (p99, and the share later than
+   1 ms: what working in the slack avoids); the resident memory over each arm's segments.
 2. **Blocks**: separate sessions without a console (baseline), with a page and with a stalled
    page, interleaved the same way (block 1: baseline, console, stalled; block 2: backwards...),
    each paired with the baseline of its block: the geometric mean of the per-block ratios with
@@ -24,6 +29,9 @@ pair of runs cannot judge it. Two designs, each with a bootstrap interval (seede
    being there at all, and reports the tick's CPU time on its own thread, its start lateness,
    the updates sent and missed, the console's CPU time per update (sampling the bus, the scene
    view, JSON) and each run's resident memory at start and end.
+3. **Memory** (``--connections``): pages that come and go, then one stalled page held for
+   ``--hold`` seconds, with Python's own allocations (``tracemalloc``) beside the resident
+   memory, which tells a leak from the allocator keeping freed pages.
 
 A verdict reads each interval against 0.95-1.05: ``within`` (wholly inside), ``not slower``
 (the upper bound inside), ``slower`` or ``faster`` (wholly outside, on that side) or
@@ -34,12 +42,14 @@ from __future__ import annotations
 
 import argparse
 import base64
-import json
 import logging
 import math
 import os
+import signal
 import socket
 import statistics
+import subprocess
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -81,27 +91,29 @@ def _timed(
 
 
 class Reader:
-    """A page that reads every update (a real WebSocket client on its own thread)."""
+    """A page that reads every update: a WebSocket client in a process of its own, as a
+    browser is (in the session's process its frame parsing and JSON decoding would share the
+    interpreter with the tick it is meant to measure)."""
 
     def __init__(self, port: int) -> None:
-        from websockets.sync.client import connect
-
-        self._connection = connect(f"ws://127.0.0.1:{port}/ws")
-        self.socket = self._connection.__enter__()
+        self._process = subprocess.Popen(
+            [sys.executable, "-m", "bench.console_page", str(port)],
+            stdout=subprocess.PIPE,
+            text=True,
+            cwd=os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+        )
+        assert self._process.stdout is not None
+        line = self._process.stdout.readline()  # "connected" once the history has arrived
+        if line.strip() != "connected":
+            self._process.kill()
+            raise RuntimeError(f"the page did not connect: {line!r}")
         self.received = 0
-        self._thread = threading.Thread(target=self._read, daemon=True)
-        self._thread.start()
-
-    def _read(self) -> None:
-        try:
-            while True:
-                json.loads(self.socket.recv())
-                self.received += 1
-        except Exception:
-            return
 
     def close(self) -> None:
-        self._connection.__exit__(None, None, None)
+        """Close the page; :attr:`received` is then the updates it read."""
+        self._process.send_signal(signal.SIGTERM)
+        out, _ = self._process.communicate(timeout=10.0)
+        self.received = int(out.split()[-1]) if out.split() else 0
 
 
 class StalledPage:
@@ -257,8 +269,76 @@ def verdict(low: float, high: float, tolerance: float = 0.05) -> str:
     return "undecided"
 
 
-ARMS = ("none", "page", "stalled")
-"""The arms of a segmented run: no page, a page reading every update, a stalled page."""
+ARMS = ("none", "page", "stalled", "anytime")
+"""The arms of a segmented run: no page, a page reading every update, a stalled page, and a
+reading page with the console working whenever its period is up rather than in the tick's
+slack (how it worked before; what the slack buys)."""
+
+
+def run_memory(connections: int, hold_s: float, every: int = 10) -> dict[str, Any]:
+    """Whether pages that come and go, or one that stalls for long, grow the session's memory.
+
+    One wall-clock session with the console served, its plot history cut to 10 s and full
+    before the first reading (a history still filling would grow memory whatever the pages
+    do): ``connections`` reading pages connect, read for 0.5 s and leave, one after the other,
+    then as many stalled pages; then ``hold_s`` with no page, and ``hold_s`` with one stalled
+    page held. Python's own allocations (``tracemalloc``, after a collection) and the
+    resident memory are read every ``every`` connections and every 10 s of the holds: memory
+    held by Python objects tells a leak from the allocator keeping pages it has freed (the
+    resident figure alone cannot).
+
+    Returns ``{"page": [...], "stalled": [...], "none": [...], "hold": [...]}``, each a list
+    of ``(connections or seconds, traced MiB, resident MiB)``.
+    """
+    import gc
+    import tracemalloc
+
+    config = SessionConfig(source="sim:crowd", policy="heuristic",
+                           duration_s=3600.0, clock="wall", record=False)  # fmt: skip
+    session = Session(config)
+    server = serve_session(session, port=0, rate_hz=10.0)
+    thread = threading.Thread(target=session.run, daemon=True)
+    server.app.feed.history_s = 10.0
+    readings: dict[str, list[tuple[float, float, float]]] = {
+        kind: [] for kind in ("page", "stalled", "none", "hold")
+    }
+
+    def read(kind: str, at: float) -> None:
+        gc.collect()
+        traced = tracemalloc.get_traced_memory()[0] / 2**20
+        readings[kind].append((at, traced, _rss_mib()))
+
+    def hold(kind: str) -> None:
+        start = time.perf_counter()
+        read(kind, 0.0)
+        while (elapsed := time.perf_counter() - start) < hold_s:
+            time.sleep(min(10.0, hold_s - elapsed))
+            read(kind, time.perf_counter() - start)
+
+    try:
+        thread.start()
+        time.sleep(12.0)  # the 10-s history full
+        Reader(server.port).close()  # the first page's one-off allocations (imports, caches)
+        StalledPage(server.port).close()
+        tracemalloc.start()
+        for kind in ("page", "stalled"):
+            read(kind, 0)
+            for k in range(1, connections + 1):
+                page = Reader(server.port) if kind == "page" else StalledPage(server.port)
+                time.sleep(0.5)
+                page.close()
+                if k % every == 0 or k == connections:
+                    read(kind, k)
+        hold("none")
+        stalled = StalledPage(server.port)
+        hold("hold")
+        stalled.close()
+    finally:
+        tracemalloc.stop()
+        session.stop()
+        thread.join(10.0)
+        server.stop()
+    return readings
 
 
 def run_segments(cycles: int, segment_s: float, skip_s: float = 0.25) -> dict[str, Any]:
@@ -268,31 +348,31 @@ def run_segments(cycles: int, segment_s: float, skip_s: float = 0.25) -> dict[st
     falls on every arm alike. Ticks are assigned to the segment they start in; the first
     ``skip_s`` of a segment (the page connecting) is left out.
 
-    Returns the tick durations per arm and cycle (``ticks[arm][cycle]``, s) and, per arm, the
+    Returns the tick durations per arm and cycle (``ticks[arm][cycle]``, s), how late each
+    tick started after it was due (``late[arm][cycle]``, s) and, per arm, the
     growth of the resident memory over its segments, from just before its page connected to
     just after it left, summed (``growth_mib[arm]``, MiB).
     """
-    total = cycles * len(ARMS) * segment_s + 3.0
-    config = SessionConfig(
-        source="sim:crowd", policy="heuristic", duration_s=total + 5.0, clock="wall", record=False
+    config = SessionConfig(  # stopped when the segments are done, however long pages take
+        source="sim:crowd", policy="heuristic", duration_s=3600.0, clock="wall", record=False
     )
     session = Session(config)
-    stamped: list[tuple[float, float]] = []
+    stamped: list[tuple[float, float, float]] = []
     pending: list[float] = []
     animation_step = session.animation.step
     robot_step = session.robot_stage.step
 
     def animation(t: float) -> None:
+        late = session.clock.now() - t
         start = time.perf_counter()
         animation_step(t)
-        pending.append(start)
-        pending.append(time.perf_counter() - start)
+        pending.extend((start, time.perf_counter() - start, late))
 
     def robot(t: float) -> None:
         start = time.perf_counter()
         robot_step(t)
-        if len(pending) == 2:
-            stamped.append((pending[0], pending[1] + time.perf_counter() - start))
+        if len(pending) == 3:
+            stamped.append((pending[0], pending[1] + time.perf_counter() - start, pending[2]))
         pending.clear()
 
     session.animation.step = animation  # type: ignore[method-assign]
@@ -308,7 +388,8 @@ def run_segments(cycles: int, segment_s: float, skip_s: float = 0.25) -> dict[st
             for arm in ARMS if cycle % 2 == 0 else ARMS[::-1]:
                 before = _rss_mib()
                 client: Reader | StalledPage | None = None
-                if arm == "page":
+                server.app.slack = None if arm == "anytime" else session.slack
+                if arm in ("page", "anytime"):
                     client = Reader(server.port)
                 elif arm == "stalled":
                     client = StalledPage(server.port)
@@ -323,10 +404,12 @@ def run_segments(cycles: int, segment_s: float, skip_s: float = 0.25) -> dict[st
         thread.join(10.0)
         server.stop()
     ticks: dict[str, list[list[float]]] = {arm: [[] for _ in range(cycles)] for arm in ARMS}
+    late: dict[str, list[list[float]]] = {arm: [[] for _ in range(cycles)] for arm in ARMS}
     for arm, cycle, begin, end in segments:
-        ticks[arm][cycle] = [d for t, d in stamped if begin <= t < end]
-    return {"ticks": ticks, "growth_mib": growth, "sent": server.app.feed.samples,
-            "missed": server.app.dropped}  # fmt: skip
+        ticks[arm][cycle] = [d for t, d, _ in stamped if begin <= t < end]
+        late[arm][cycle] = [lag for t, _, lag in stamped if begin <= t < end]
+    return {"ticks": ticks, "late": late, "growth_mib": growth,
+            "sent": server.app.feed.samples, "missed": server.app.dropped}  # fmt: skip
 
 
 def _pooled(ticks: list[list[float]], picks: npt.NDArray[np.intp]) -> npt.NDArray[np.float64]:
@@ -372,22 +455,51 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=6.0, help="wall seconds per block run")
     parser.add_argument("--blocks", type=int, default=6, help="blocks of the three runs")
     parser.add_argument("--seed", type=int, default=0, help="seed of the bootstraps")
+    parser.add_argument(
+        "--connections",
+        type=int,
+        default=0,
+        help="pages of each kind that come and go for the memory check (0: none)",
+    )
+    parser.add_argument(
+        "--hold",
+        type=float,
+        default=60.0,
+        help="seconds one stalled page is held in the memory check",
+    )
     args = parser.parse_args()
     logging.basicConfig(level=logging.ERROR)
     rng = np.random.default_rng(args.seed)
+    if args.connections > 0:
+        memory = run_memory(args.connections, args.hold)
+        print(
+            f"3. memory: {args.connections} reading pages, then as many stalled pages, coming "
+            f"and going; then {args.hold:g} s without a page ('none') and {args.hold:g} s with "
+            "one stalled page held ('hold') (MiB: Python's own allocations, tracemalloc | "
+            "resident)"
+        )
+        for kind, unit in (("page", "pages"), ("stalled", "pages"), ("none", "s"), ("hold", "s")):
+            print(f"  {kind:<8} " + "  ".join(
+                f"{at:g} {unit}: {traced:.2f} | {rss:.1f}" for at, traced, rss in memory[kind]
+            ))  # fmt: skip
+        return
     segmented = run_segments(args.cycles, args.segment)
     ticks = segmented["ticks"]
+    late = segmented["late"]
     print(
         f"1. one session, the console served, its page coming and going: {args.cycles} cycles "
-        f"of {args.segment:g} s without a page, with a page, with a stalled page"
+        f"of {args.segment:g} s without a page, with a page (another process), with a stalled "
+        "page, and with a page while the console works whenever its period is up ('anytime')"
     )
     for arm in ARMS:
         pooled = _pooled(ticks[arm], np.arange(args.cycles))
+        lags = _pooled(late[arm], np.arange(args.cycles))
         print(
             f"  {arm:<8} {pooled.size:>6} ticks  median {1e3 * np.median(pooled):.4f} ms  "
-            f"p99 {1e3 * np.quantile(pooled, 0.99):.4f} ms"
+            f"p99 {1e3 * np.quantile(pooled, 0.99):.4f} ms  started late: p99 "
+            f"{1e3 * np.quantile(lags, 0.99):.3f} ms, over 1 ms {np.mean(lags > 1e-3):.4f}"
         )
-    for arm in ("page", "stalled"):
+    for arm in ARMS[1:]:
         for label, q in (("median", 0.5), ("p99", 0.99)):
             ratio, low, high = cluster_ratio(ticks[arm], ticks["none"], q, rng)
             print(
@@ -401,6 +513,8 @@ def main() -> None:
         + f"; updates sent {segmented['sent']}, missed by slow pages {segmented['missed']}"
     )
     print()
+    if args.blocks < 1:
+        return
     run("console", min(args.seconds, 2.0))  # warm-up (imports, caches, first server): not kept
     blocks: list[dict[str, dict[str, Any]]] = []
     for block in range(args.blocks):

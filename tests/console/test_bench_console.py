@@ -41,6 +41,7 @@ def test_a_run_reports_its_tick_figures(kind: str) -> None:
                            "rss_end"}  # fmt: skip
     if kind == "console":
         assert result["sent"] >= 1  # a page was connected and the console sampled for it
+        assert result["received"] >= 1  # and the page, in its own process, read updates
     if kind == "stalled":
         assert result["sent"] >= 1 and result["received"] == 0  # it never reads
 
@@ -72,3 +73,16 @@ def test_a_segmented_run_assigns_ticks_to_every_arm() -> None:
     for arm in ARMS:
         assert len(result["ticks"][arm]) == 2 and all(result["ticks"][arm])
     assert set(result["growth_mib"]) == set(ARMS) and result["sent"] >= 1
+
+
+@pytest.mark.slow
+def test_the_memory_check_reads_python_and_resident_memory() -> None:
+    from bench.console import run_memory
+
+    readings = run_memory(2, 1.0, every=1)
+    assert [at for at, _, _ in readings["page"]] == [0, 1, 2]
+    assert [at for at, _, _ in readings["stalled"]] == [0, 1, 2]
+    for kind in ("none", "hold"):
+        assert len(readings[kind]) == 2 and readings[kind][-1][0] >= 1.0
+    for kind in readings.values():
+        assert all(traced > 0.0 and rss > traced for _, traced, rss in kind)
