@@ -3,6 +3,7 @@
 - :mod:`regard.dialogue.domain`: intents, prompts and catalogues from TOML (bundled: ``shop``).
 - :mod:`regard.dialogue.intents`: the offline intent matcher and its replaceable protocol.
 - :mod:`regard.dialogue.manager`: the turn-taking state machine, :class:`DialogueManager`.
+- :mod:`regard.dialogue.wording`: the lines put into words (variants, places, catalogue entries).
 - :mod:`regard.dialogue.inputs`: :class:`DialogueInputs`, built from the engagement stage.
 - :mod:`regard.dialogue.speech`: speech in (typed, scripted, WAV or microphone through a VAD and
   Vosk) and out (espeak-ng, silent, the robot's own voice), speaker attribution.

@@ -78,9 +78,10 @@ from types import MappingProxyType
 import numpy as np
 
 from regard.dialogue.config import DialogueConfig
-from regard.dialogue.domain import FALLBACK, CatalogueEntry, Domain, load_domain
+from regard.dialogue.domain import FALLBACK, Domain, load_domain
 from regard.dialogue.inputs import DialogueInputs
 from regard.dialogue.intents import IntentMatch, IntentMatcher, PatternMatcher
+from regard.dialogue.wording import Wording
 from regard.engagement.comfort import ComfortEvent, ComfortStage
 from regard.engagement.intention import IntentionState
 
@@ -250,6 +251,8 @@ class DialogueManager:
         self.rng = rng
         self.domain = domain if domain is not None else load_domain(self.config.domain)
         self.matcher = matcher if matcher is not None else PatternMatcher(self.domain)
+        self.wording = Wording(self.domain, rng, self.config.day_start_s)
+        """Puts the lines into words (:mod:`regard.dialogue.wording`)."""
         self.reset()
 
     def reset(self) -> None:
@@ -258,7 +261,7 @@ class DialogueManager:
         self._conversation = _Conversation()
         self._next_allowed_t = -math.inf
         self._last_t = -math.inf
-        self._last_variant: dict[str, int] = {}
+        self.wording.reset()
         self.utterances: deque[Utterance] = deque(maxlen=self.config.history)
         """The latest utterances, oldest first."""
         self.transitions: deque[Transition] = deque(maxlen=self.config.history)
@@ -574,7 +577,9 @@ class DialogueManager:
         if person.inputs.speaking and person.last_seen == t:  # (absent: not heard speaking)
             return []
         conv.agenda.pop(0)
-        text, intent = self._render(item, t)
+        text, intent = self.wording.words(
+            item.kind, item.match, t, apology=item.apology, go_on=item.go_on
+        )
         slots = MappingProxyType(dict(item.match.slots) if item.match is not None else {})
         utterance = Utterance(t, item.person_id, text, intent, self._volume(person), slots)
         duration = len(text.split()) / self.config.words_per_s
@@ -598,59 +603,8 @@ class DialogueManager:
         """The words of a prompt (``"greeting"``...) or of the answer to a match, drawn as in a
         conversation but outside the turn taking (a typed chat, a test)."""
         if isinstance(what, str):
-            return self._render(_Say(what, ""), t)[0]
-        return self._render(_Say("answer", "", match=what), t)[0]
-
-    def _variant(self, key: str, variants: tuple[str, ...]) -> str:
-        n = len(variants)
-        index = int(self.rng.integers(n))
-        last = self._last_variant.get(key)
-        if n > 1 and index == last:
-            index = (index + 1 + int(self.rng.integers(n - 1))) % n
-        self._last_variant[key] = index
-        return variants[index]
-
-    def _prompt(self, key: str, fields: Mapping[str, str]) -> str:
-        return self._variant(key, self.domain.prompts[key]).format(**fields)
-
-    def _time_of_day(self, t: float) -> str:
-        seconds = int(self.config.day_start_s + t) % 86_400
-        return f"{seconds // 3600:02d}:{seconds % 3600 // 60:02d}"
-
-    def _render(self, item: _Say, t: float) -> tuple[str, str]:
-        fields = {"place": self.domain.place, "time": self._time_of_day(t)}
-        if item.match is None:
-            return self._prompt(item.kind, fields), item.kind
-        match = item.match
-        if match.response is not None:
-            text = match.response
-        else:
-            intent = self.domain.intents.get(match.intent) or self.domain.intents[FALLBACK]
-            entry = self._entry(intent.slot, match.slots)
-            if entry is not None:
-                fields.update(entry.template_fields())
-                text = self._variant(intent.name, intent.responses).format(**fields)
-            elif intent.slot is not None:
-                key = f"{intent.name}.missing_slot"
-                text = self._variant(key, intent.missing_slot).format(**fields)
-            else:
-                text = self._variant(intent.name, intent.responses).format(**fields)
-        if item.apology:
-            text = f"{self._prompt('apology', fields)} {text}"
-        if item.go_on:
-            text = f"{text} {self._prompt('go_on', fields)}"
-        return text, match.intent
-
-    def _entry(self, slot: str | None, slots: Mapping[str, str]) -> CatalogueEntry | None:
-        """The catalogue entry a match names for ``slot``; ``None`` if it names none (or one the
-        catalogue lacks, as a plugged-in matcher might)."""
-        if slot is None or slot not in slots:
-            return None
-        try:
-            return self.domain.entry(slot, slots[slot])
-        except KeyError:
-            logger.warning("no %s entry %r in %s", slot, slots[slot], self.domain.source)
-            return None
+            return self.wording.words(what, None, t)[0]
+        return self.wording.words("answer", what, t)[0]
 
     def _volume(self, person: _Person) -> float:
         c = self.config
