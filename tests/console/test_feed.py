@@ -149,3 +149,25 @@ def test_idle_keeps_the_history_and_the_events_for_a_page_that_connects_later() 
     assert [p["t"] for p in history["series"]["/levels"]] == [3.0]
     assert [e["topic"] for e in history["events"]] == ["/events/mark"]
     assert feed.sample()["events"] == []  # already in the history, not sent again
+
+
+def test_the_history_is_joined_from_each_points_json_as_it_arrived() -> None:
+    """The history a page gets first holds the points as they were sent, NaN as null, in
+    order, with the events and facts around them; it is valid JSON however many points."""
+    bus = Bus()
+    feed = ConsoleFeed(bus, person_id="p0", info={"source": "test"})
+    scores = [12.5, float("nan"), 80.0]
+    for k, score in enumerate(scores):
+        bus.publish("/dgei", float(k), {"person_id": "p0", "score": score, "components": {}})
+        bus.publish("/levels", float(k), BehaviorLevels(head=k % 3))
+        feed.sample()
+    bus.publish("/events/mark", 3.0, MarkEvent(3.0, "a note", "console"))
+    feed.sample()
+    text = feed.history_text()
+    history = json.loads(text)
+    assert history["type"] == "history" and history["info"] == {"source": "test"}
+    assert [p["score"] for p in history["series"]["/dgei"]] == [12.5, None, 80.0]
+    assert [p["head"] for p in history["series"]["/levels"]] == [0, 1, 2]
+    assert history["series"]["/action"] == [] and history["series"]["/engagement"] == []
+    assert [e["topic"] for e in history["events"]] == ["/events/mark"]
+    assert "NaN" not in text and feed.history() == history

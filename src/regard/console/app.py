@@ -180,7 +180,8 @@ class ConsoleApp:
         return JSONResponse(self.latest)
 
     async def _history(self, request: Request) -> Response:
-        return JSONResponse(self.feed.history())
+        await self._after_tick()
+        return Response(self.feed.history_text(), media_type="application/json")
 
     async def _frame(self, request: Request) -> Response:
         frame = await asyncio.to_thread(self._in_slack, self.feed.frame)  # off the loop
@@ -218,7 +219,8 @@ class ConsoleApp:
         self._clients.add(client)
         sender = asyncio.create_task(self._send_to(websocket, client))
         try:
-            await websocket.send_text(json.dumps(self.feed.history()))
+            await self._after_tick()
+            await websocket.send_text(self.feed.history_text())
             while True:
                 message = await websocket.receive_text()
                 client.replies.append(json.dumps(await self._run(message)))
@@ -262,13 +264,18 @@ class ConsoleApp:
             self.slack.wait(self.SLACK_WAIT_S)
         return work()
 
+    async def _after_tick(self) -> None:
+        """Return right after the real-time loop's next tick (waited for off the loop), so that
+        what the caller does next on the loop falls in the tick's slack."""
+        if self.slack is not None:
+            await asyncio.to_thread(self.slack.wait, self.SLACK_WAIT_S)
+
     async def _tick(self) -> None:
         period = 1.0 / self.rate_hz
         loop = asyncio.get_running_loop()
         while True:
             due = loop.time() + period
-            if self.slack is not None:  # start right after a tick (waited for off the loop)
-                await asyncio.to_thread(self.slack.wait, self.SLACK_WAIT_S)
+            await self._after_tick()
             try:
                 self._broadcast()
             except Exception:  # never let one bad sample end the console

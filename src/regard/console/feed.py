@@ -10,6 +10,7 @@ session's 100 Hz loop; memory stays bounded by the history length.
 
 from __future__ import annotations
 
+import json
 import math
 import threading
 from collections import deque
@@ -80,7 +81,10 @@ class ConsoleFeed:
         self._event_log: deque[Json] = deque(maxlen=200)
         self._event_seq = 0
         self._sampled: dict[str, Envelope] = {}
-        self._history: dict[str, deque[Json]] = {topic: deque() for topic in _SERIES}
+        # each plot point kept as (t, its JSON), encoded once when it arrives, so that the
+        # history a page is sent first is joined, not encoded again (two minutes of plots
+        # take about 10 ms to encode, which would hold the interpreter past a 100-Hz tick)
+        self._history: dict[str, deque[tuple[float, str]]] = {topic: deque() for topic in _SERIES}
         self._frame: tuple[float, bytes] | None = None
         self._frame_lock = threading.Lock()
         self._frame_source: FrameSource | None = None
@@ -181,7 +185,7 @@ class ConsoleFeed:
 
     def _trim(self, now: float) -> None:
         for points in self._history.values():
-            while points and points[0]["t"] < now - self.history_s:
+            while points and points[0][0] < now - self.history_s:
                 points.popleft()
 
     def _drain_events(self) -> list[Json]:
@@ -224,7 +228,8 @@ class ConsoleFeed:
                 continue
             point = self._point(topic, envelope)
             if point is not None:
-                self._history[topic].append(point)
+                point = _finite(point)
+                self._history[topic].append((envelope.t, json.dumps(point)))
                 points[topic] = point
             now = max(now, envelope.t)
         return points, now
@@ -279,19 +284,27 @@ class ConsoleFeed:
         finite: Json = _finite(update)
         return finite
 
-    def history(self) -> Json:
-        """The ``history`` message a newly connected browser gets first: the session's facts,
-        the plot points of the last :attr:`history_s` and the recent events."""
-        history: Json = _finite(
-            {
-                "type": "history",
-                "info": self.info,
-                "person_id": self.person_id,
-                "series": {topic: list(points) for topic, points in self._history.items()},
-                "events": list(self._event_log),
-            }
+    def history_text(self) -> str:
+        """The ``history`` message a newly connected browser gets first, as JSON text: the
+        session's facts, the plot points of the last :attr:`history_s` and the recent events.
+        The points are joined from the JSON each was given when it arrived."""
+        head = json.dumps(_finite({"type": "history", "info": self.info,
+                                   "person_id": self.person_id, **self._history_extra(),
+                                   "events": list(self._event_log)}))  # fmt: skip
+        series = ",".join(
+            f"{json.dumps(topic)}:[{','.join(text for _, text in points)}]"
+            for topic, points in self._history.items()
         )
+        return f'{head[:-1]},"series":{{{series}}}}}'
+
+    def history(self) -> Json:
+        """:meth:`history_text` decoded (for scripts and tests)."""
+        history: Json = json.loads(self.history_text())
         return history
+
+    def _history_extra(self) -> Json:
+        """Fields a subclass adds to the ``history`` message."""
+        return {}
 
 
 def _turns(payload: Any) -> list[tuple[str, str, Emotion | None]]:

@@ -124,11 +124,10 @@ class ProgressFeed(ConsoleFeed):
             update["motor"] = dict(self.robot.state().positions)
         return update
 
-    def history(self) -> Json:
-        """The base ``history`` with the progress log (for a page that connects late)."""
-        history = super().history()
-        history["progress"] = _finite(self.board.snapshot())
-        return history
+    def _history_extra(self) -> Json:
+        """The progress log, for a page that connects late."""
+        progress: Json = _finite(self.board.snapshot())
+        return {"progress": progress}
 
 
 class ProgressControls:
