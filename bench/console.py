@@ -348,8 +348,9 @@ def run_segments(cycles: int, segment_s: float, skip_s: float = 0.25) -> dict[st
     falls on every arm alike. Ticks are assigned to the segment they start in; the first
     ``skip_s`` of a segment (the page connecting) is left out.
 
-    Returns the tick durations per arm and cycle (``ticks[arm][cycle]``, s), how late each
-    tick started after it was due (``late[arm][cycle]``, s) and, per arm, the
+    Returns the tick durations per arm and cycle (``ticks[arm][cycle]``, s), their CPU time on
+    the tick's thread (``cpu[arm][cycle]``, s), how late each tick started after it was due
+    (``late[arm][cycle]``, s) and, per arm, the
     growth of the resident memory over its segments, from just before its page connected to
     just after it left, summed (``growth_mib[arm]``, MiB).
     """
@@ -357,22 +358,23 @@ def run_segments(cycles: int, segment_s: float, skip_s: float = 0.25) -> dict[st
         source="sim:crowd", policy="heuristic", duration_s=3600.0, clock="wall", record=False
     )
     session = Session(config)
-    stamped: list[tuple[float, float, float]] = []
+    stamped: list[tuple[float, float, float, float]] = []
     pending: list[float] = []
     animation_step = session.animation.step
     robot_step = session.robot_stage.step
 
     def animation(t: float) -> None:
         late = session.clock.now() - t
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.thread_time()
         animation_step(t)
-        pending.extend((start, time.perf_counter() - start, late))
+        pending.extend((start, start_cpu, late))
 
     def robot(t: float) -> None:
-        start = time.perf_counter()
         robot_step(t)
         if len(pending) == 3:
-            stamped.append((pending[0], pending[1] + time.perf_counter() - start, pending[2]))
+            start, start_cpu, lag = pending
+            cpu = time.thread_time() - start_cpu
+            stamped.append((start, time.perf_counter() - start, lag, cpu))
         pending.clear()
 
     session.animation.step = animation  # type: ignore[method-assign]
@@ -405,10 +407,12 @@ def run_segments(cycles: int, segment_s: float, skip_s: float = 0.25) -> dict[st
         server.stop()
     ticks: dict[str, list[list[float]]] = {arm: [[] for _ in range(cycles)] for arm in ARMS}
     late: dict[str, list[list[float]]] = {arm: [[] for _ in range(cycles)] for arm in ARMS}
+    cpu: dict[str, list[list[float]]] = {arm: [[] for _ in range(cycles)] for arm in ARMS}
     for arm, cycle, begin, end in segments:
-        ticks[arm][cycle] = [d for t, d, _ in stamped if begin <= t < end]
-        late[arm][cycle] = [lag for t, _, lag in stamped if begin <= t < end]
-    return {"ticks": ticks, "late": late, "growth_mib": growth,
+        ticks[arm][cycle] = [d for t, d, _, _ in stamped if begin <= t < end]
+        late[arm][cycle] = [lag for t, _, lag, _ in stamped if begin <= t < end]
+        cpu[arm][cycle] = [c for t, _, _, c in stamped if begin <= t < end]
+    return {"ticks": ticks, "late": late, "cpu": cpu, "growth_mib": growth,
             "sent": server.app.feed.samples, "missed": server.app.dropped}  # fmt: skip
 
 
@@ -499,11 +503,13 @@ def main() -> None:
             f"p99 {1e3 * np.quantile(pooled, 0.99):.4f} ms  started late: p99 "
             f"{1e3 * np.quantile(lags, 0.99):.3f} ms, over 1 ms {np.mean(lags > 1e-3):.4f}"
         )
+    cpu = segmented["cpu"]
     for arm in ARMS[1:]:
-        for label, q in (("median", 0.5), ("p99", 0.99)):
-            ratio, low, high = cluster_ratio(ticks[arm], ticks["none"], q, rng)
+        for label, q, figure in (("median", 0.5, ticks), ("p99", 0.99, ticks),
+                                 ("cpu med", 0.5, cpu)):  # fmt: skip
+            ratio, low, high = cluster_ratio(figure[arm], figure["none"], q, rng)
             print(
-                f"  {arm:<8} tick {label:<6} {ratio:.3f}x the no-page segments  "
+                f"  {arm:<8} tick {label:<7} {ratio:.3f}x the no-page segments  "
                 f"[{low:.3f}, {high:.3f}] (95 %, cycles resampled)  {verdict(low, high)}"
             )
     growth = segmented["growth_mib"]
