@@ -454,7 +454,7 @@ def cluster_ratio(
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--cycles", type=int, default=40, help="cycles of the segmented run")
+    parser.add_argument("--cycles", type=int, default=120, help="cycles of the segmented run")
     parser.add_argument("--segment", type=float, default=1.5, help="seconds per segment")
     parser.add_argument("--seconds", type=float, default=6.0, help="wall seconds per block run")
     parser.add_argument("--blocks", type=int, default=6, help="blocks of the three runs")
