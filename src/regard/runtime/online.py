@@ -4,7 +4,9 @@
 a :class:`regard.perception.participant.CameraParticipant`, the way
 :func:`regard.behavior.modulation.personalize.personalize` does on a simulated one: a DQN
 initialised with the policy's weights (an ensemble's weight average), a constant small
-exploration rate and a fifth of the learning rate. It differs where a person is involved:
+exploration rate and a fifth of the learning rate; a policy in a calm decision rule (the shipped
+default) keeps its rule, and acts through it while it learns
+(:mod:`regard.behavior.modulation.calm_learning`). It differs where a person is involved:
 
 - no evaluation sessions: the report gives the time in band of the training steps themselves;
 - a step the camera participant marks invalid (the person left, the camera stalled) is not
@@ -18,8 +20,8 @@ exploration rate and a fifth of the learning rate. It differs where a person is 
 
 Files in ``out_dir``: ``checkpoint/`` (``arrays.npz`` and ``state.json``, data only:
 :mod:`regard.behavior.modulation.checkpoint`),
-``policy.npz`` (the fine-tuned greedy policy), ``steps.csv`` (one row per step: time, goal,
-score, levels, valid) and ``report.json``.
+``policy.npz`` (the fine-tuned greedy policy, in the calm rule it started from, if any),
+``steps.csv`` (one row per step: time, goal, score, levels, valid) and ``report.json``.
 """
 
 from __future__ import annotations
@@ -115,6 +117,9 @@ class OnlineConfig:
         Stored steps before the first update.
     seed
         Seeds the DQN.
+    calm_while_learning
+        For a policy in a calm rule: act through the rule while learning, from the first step
+        (no random warm-up); false acts as SB3's DQN does.
     """
 
     minutes: float = 10.0
@@ -124,6 +129,7 @@ class OnlineConfig:
     learning_rate: float | None = None
     learning_starts: int = 20
     seed: int = 0
+    calm_while_learning: bool = True
 
     def __post_init__(self) -> None:
         if not self.minutes > 0:
@@ -179,7 +185,8 @@ def run_online(
     Parameters
     ----------
     policy
-        An :class:`~regard.behavior.modulation.dqn_policy.DQNPolicy` or an ensemble.
+        An :class:`~regard.behavior.modulation.dqn_policy.DQNPolicy`, an ensemble, or either in
+        a :class:`~regard.behavior.modulation.calm_policy.CalmPolicy` (its rule is kept).
     participant
         The person (a camera participant; any :class:`regard.types.Participant` works).
     out_dir
@@ -200,6 +207,8 @@ def run_online(
         Told the run's start, every step (with its reward and goal band), every checkpoint
         and the end (:mod:`regard.runtime.progress`: what the terminal and the console show).
     """
+    from regard.behavior.modulation.calm_learning import act_through_rule, keep_rule
+    from regard.behavior.modulation.calm_policy import CalmPolicy
     from regard.behavior.modulation.checkpoint import (
         has_checkpoint,
         load_checkpoint,
@@ -218,6 +227,7 @@ def run_online(
     out.mkdir(parents=True, exist_ok=True)
     checkpoint = out / "checkpoint"
     train = train_config or load_train_config()
+    start = policy
     policy = fine_tunable(policy)
     train = dataclasses.replace(train, observation=policy.observation_mode)
     dqn_config = dataclasses.replace(
@@ -235,6 +245,9 @@ def run_online(
     env = train.make_env(participant)
     model = build_dqn(env, dqn_config, seed=cfg.seed, skip_invalid=True)
     import_policy(model, policy)
+    calm_callbacks = []
+    if cfg.calm_while_learning and isinstance(start, CalmPolicy):
+        calm_callbacks.append(act_through_rule(model, start, policy.observation_mode))
     state: dict[str, Any] = {"steps": 0, "valid_steps": 0, "skipped": 0, "session_s": 0.0,
                              "in_band": 0}  # fmt: skip
     if resume and has_checkpoint(checkpoint):
@@ -311,10 +324,12 @@ def run_online(
         try:
             if state["session_s"] < limit_s:
                 model.learn(total_timesteps=remaining, reset_num_timesteps=not resume,
-                            callback=_Hook())  # fmt: skip
+                            callback=[_Hook(), *calm_callbacks])  # fmt: skip
         finally:
             save()
-    current = export_policy(model, policy.observation_mode, {"online_steps": state["steps"]})
+    current = keep_rule(
+        start, export_policy(model, policy.observation_mode, {"online_steps": state["steps"]})
+    )
     policy_path = current.save(out / "policy.npz")
     valid_steps = int(state["valid_steps"])
     result = OnlineResult(

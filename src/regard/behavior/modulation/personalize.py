@@ -9,7 +9,12 @@ the policy reaches the target time-in-band on that person.
 A snapshot ensemble (the shipped default) is fine-tuned as one network, the members' weight
 average (:meth:`~regard.behavior.modulation.ensemble.QEnsemblePolicy.averaged`): fine-tuning
 every member online would multiply the updates of each real step by the ensemble's size. Its
-starting score on the person is measured, like any policy's.
+starting score on the person is measured, like any policy's, and so is the ensemble's own.
+
+A policy acting through a calm decision rule (:class:`CalmPolicy`, the shipped default) keeps
+its rule (:mod:`~regard.behavior.modulation.calm_learning`): the network inside is fine-tuned,
+every evaluation scores it through the rule, the result is the tuned network in the same rule,
+and (``calm_while_learning``) the robot acts through the rule while it learns too.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from regard.behavior.modulation.calm_learning import act_through_rule, keep_rule
 from regard.behavior.modulation.calm_policy import CalmPolicy
 from regard.behavior.modulation.dqn_policy import DQNPolicy
 from regard.behavior.modulation.ensemble import QEnsemblePolicy
@@ -55,8 +61,11 @@ class PersonalizationResult:
     """Time-in-band per goal after fine-tuning."""
     curve: list[tuple[int, float]]
     """(step, mean time-in-band) at every evaluation."""
-    policy: DQNPolicy
-    """The fine-tuned policy."""
+    policy: DQNPolicy | CalmPolicy
+    """The fine-tuned policy (in the calm rule it started from, if any)."""
+    given: dict[Goal, float] | None = None
+    """Time-in-band per goal of the policy as given, on the same episodes, where fine-tuning
+    starts from another network (an ensemble's weight average); ``None`` otherwise."""
 
     @property
     def paper_ratio(self) -> float | None:
@@ -96,6 +105,7 @@ def personalize(
     seed: int = 0,
     learning_rate: float | None = None,
     eval_participant: Participant | None = None,
+    calm_while_learning: bool = True,
 ) -> PersonalizationResult:
     """Fine-tune ``policy`` online on ``participant`` until it reaches ``target``.
 
@@ -130,6 +140,10 @@ def personalize(
         The same person for the evaluation sessions, as a separate object (a participant's
         session time only runs forwards, and training and evaluation interleave); default a
         deep copy of ``participant``.
+    calm_while_learning
+        For a policy in a calm rule: act through the rule while fine-tuning
+        (:func:`~regard.behavior.modulation.calm_learning.act_through_rule`); false acts as
+        SB3's DQN does (epsilon-greedy on the network, at random before the first update).
     """
     if not 0.0 < target <= 1.0:
         raise ConfigError(f"personalize target={target} is outside (0, 1]")
@@ -147,6 +161,7 @@ def personalize(
                 "personalize could not copy the participant for evaluation; pass "
                 "eval_participant (the same person as a separate object)"
             ) from exc
+    start: Policy = policy
     policy = fine_tunable(policy)
     if policy.observation_mode != config.observation:
         config = dataclasses.replace(config, observation=policy.observation_mode)
@@ -163,27 +178,36 @@ def personalize(
     env.reset(seed=seed)
     model = build_dqn(env, dqn_config, seed=seed, skip_invalid=True)
     import_policy(model, policy)
+    callback = None
+    if calm_while_learning and isinstance(start, CalmPolicy):
+        callback = act_through_rule(model, start, config.observation)
 
-    def score(current: DQNPolicy) -> dict[Goal, float]:
+    def score(current: Policy) -> dict[Goal, float]:
         return evaluate_time_in_band(
             current, evaluated, config, sessions=eval_sessions, seed=seed + 7_919
         )
 
-    initial = score(policy)
+    inner = start.inner if isinstance(start, CalmPolicy) else start
+    given = score(start) if isinstance(inner, QEnsemblePolicy) else None
+    current: DQNPolicy | CalmPolicy = keep_rule(start, policy)
+    initial = score(current)
     curve = [(0, float(np.mean(list(initial.values()))))]
-    current, final, reached = policy, initial, None
+    final, reached = initial, None
     if curve[0][1] >= target:
         reached = 0
     steps = 0
     while reached is None and steps < max_steps:
         chunk = min(eval_every, max_steps - steps)
-        model.learn(total_timesteps=chunk, reset_num_timesteps=False)
+        model.learn(total_timesteps=chunk, reset_num_timesteps=False, callback=callback)
         steps += chunk
-        current = export_policy(model, config.observation, {"personalized_steps": steps})
+        tuned = export_policy(model, config.observation, {"personalized_steps": steps})
+        current = keep_rule(start, tuned)
         final = score(current)
         curve.append((steps, float(np.mean(list(final.values())))))
         logger.info("personalisation step %d: mean time in band %.2f", steps, curve[-1][1])
         if curve[-1][1] >= target:
             reached = steps
     minutes = None if reached is None else reached * config.step_s / 60.0
-    return PersonalizationResult(target, reached, minutes, initial, final, curve, current)
+    return PersonalizationResult(
+        target, reached, minutes, initial, final, curve, current, given
+    )
