@@ -7,8 +7,11 @@ writes checkpoints (model and replay buffer) that a second call with the same ``
 resumes, a metrics CSV, snapshots of the greedy policy, the final policy ``policy.npz``, the
 best evaluated one ``best_policy.npz`` and the snapshot ensemble of the run's second half
 ``ensemble_policy.npz`` (load any with ``--policy runs/default/ensemble_policy.npz`` or
-``load_policy``). Training is deterministic for a config, seed and population: the shipped
-``regard/data/policies/default.npz`` is that command's ``ensemble_policy.npz``, unchanged.
+``load_policy``). With a ``[calm_rule]`` table in the config (the shipped one has it) it then
+chooses the calm decision rule per goal for the ensemble on selection people of the same
+population and writes ``calm_policy.npz``. Training is deterministic for a config, seed and
+population: the shipped ``regard/data/policies/default.npz`` is that command's
+``calm_policy.npz``.
 """
 
 from __future__ import annotations
@@ -149,6 +152,14 @@ def register(app: typer.Typer) -> None:
             held_out = SampledParticipant(
                 people, config.eval_participants * 10, offset=config.eval_offset
             )
+            selection = None
+            if config.calm_rule is not None:  # the calm rule is chosen on its own mixture
+                choosing = ParticipantPopulation(
+                    population, PopulationConfig(latent_share=config.calm_rule.latent_share)
+                )
+                selection = SampledParticipant(
+                    choosing, config.calm_rule.people, offset=config.calm_rule.offset
+                )
             with Progress(
                 TextColumn("[bold]training"),
                 BarColumn(),
@@ -164,7 +175,18 @@ def register(app: typer.Typer) -> None:
                         bar.update(task, tib=f"{progress.metrics['tib_mean']:.2f}")
                     bar.update(task, completed=progress.step, eps=progress.epsilon)
 
-                trainer = Trainer(config, trainee, out, eval_participant=held_out, progress=on_step)
+                calm_task = None
+
+                def on_rule(done: int, total: int) -> None:
+                    nonlocal calm_task
+                    if calm_task is None:
+                        calm_task = bar.add_task("calm", total=total, eps=0.0, tib="calm rule")
+                    bar.update(calm_task, completed=done)
+
+                trainer = Trainer(
+                    config, trainee, out, eval_participant=held_out, progress=on_step,
+                    calm_participant=selection, calm_progress=on_rule,
+                )  # fmt: skip
                 if resume and trainer.has_checkpoint():
                     console.print(f"resuming the checkpoint in {escape(out)}", highlight=False)
                 result = trainer.train(resume=resume)
@@ -203,5 +225,14 @@ def register(app: typer.Typer) -> None:
             )
             console.print(
                 f"snapshot ensemble{scored}: {escape(result.ensemble_policy_path)}",
+                highlight=False,
+            )
+        if result.calm_policy_path is not None and result.calm_rules is not None:
+            from regard.behavior.modulation.calm_selection import rule_label
+
+            kept = result.calm_rules.items()
+            rules = ", ".join(f"{goal.name.lower()} {rule_label(rule)}" for goal, rule in kept)
+            console.print(
+                f"calm rule per goal ({rules}): {escape(result.calm_policy_path)}",
                 highlight=False,
             )

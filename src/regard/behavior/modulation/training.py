@@ -29,6 +29,11 @@ Files written under ``out_dir``:
     (:class:`~regard.behavior.modulation.ensemble.QEnsemblePolicy`) of the snapshots from
     ``ensemble_from`` of the steps on; it needs no model selection, and is steadier than any one
     snapshot (see :mod:`~regard.behavior.modulation.ensemble`).
+``calm_policy.npz``, ``calm_selection.csv``
+    With a ``[calm_rule]`` table in the config (:class:`CalmSelectionConfig`), the ensemble
+    acting through the calm decision rule per goal chosen on the selection people after
+    training (:mod:`~regard.behavior.modulation.calm_selection`; the shipped ``default.npz``),
+    and the counts of every rule tried.
 ``tensorboard/``
     SB3's TensorBoard log, when ``tensorboard`` is installed.
 """
@@ -49,6 +54,7 @@ import numpy as np
 import numpy.typing as npt
 
 from regard.behavior.modulation import checkpoint
+from regard.behavior.modulation.calm_policy import CalmConfig
 from regard.behavior.modulation.dqn_policy import DQNPolicy
 from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.env import OBSERVATION_MODES, make_env
@@ -67,6 +73,7 @@ from regard.errors import ConfigError, DataFormatError
 from regard.types import Clock, Participant, Robot
 
 __all__ = [
+    "CalmSelectionConfig",
     "TrainConfig",
     "TrainProgress",
     "TrainResult",
@@ -90,6 +97,57 @@ METRIC_FIELDS: tuple[str, ...] = (
     "tib_high",
     "tib_mean",
 )
+
+
+@dataclass(frozen=True)
+class CalmSelectionConfig:
+    """The ``[calm_rule]`` table of a training config: after training, choose the calm decision
+    rule per goal for the run's snapshot ensemble on selection people
+    (:func:`~regard.behavior.modulation.calm_selection.select_calm_rule`) and write
+    ``calm_policy.npz``. The defaults are those the shipped ``default.npz`` was chosen with."""
+
+    people: int = 48
+    """Selection people (>= 1): participants ``offset``.. of the training population's seed."""
+    offset: int = 10_000
+    """First index of the selection people (>= 0), clear of the training people."""
+    latent_share: float = 0.5
+    """Share of the selection people from the latent-interest family (0-1; read by ``regard
+    train`` when it builds them): 0.5, both trained families alike."""
+    episodes: int = 40
+    """Episodes per goal and rule (>= 1), the same for every rule."""
+    seed: int = 9_000
+    """Seed of the first episode (>= 0); the episodes are seeds ``seed``.."""
+    episode_steps: int = 20
+    """Steps per episode (>= 2): 20 x 3 s, the one-minute episodes of figure 3b."""
+    settle_steps: int = 7
+    """Steps not scored at the start of each episode (>= 0, < ``episode_steps``): 20 s."""
+    change_aim: float = 0.30
+    """Largest share of steps that change the levels, pooled over the goals (0-1): the aim of
+    0.35 with a margin (a rule chosen at 0.35 changed 0.36 of the latent family's held-out
+    steps)."""
+    settled_aim: float = 0.15
+    """Largest share of the steps taken after 15 s in band that change the levels (0-1)."""
+
+    def __post_init__(self) -> None:
+        for name in ("people", "episodes"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"CalmSelectionConfig.{name}={getattr(self, name)} must be >= 1")
+        for name in ("offset", "seed", "settle_steps"):
+            if getattr(self, name) < 0:
+                raise ConfigError(f"CalmSelectionConfig.{name}={getattr(self, name)} must be >= 0")
+        if self.episode_steps < 2:
+            raise ConfigError(
+                f"CalmSelectionConfig.episode_steps={self.episode_steps} must be >= 2"
+            )
+        if self.settle_steps >= self.episode_steps:
+            raise ConfigError(
+                f"CalmSelectionConfig.settle_steps={self.settle_steps} must be below "
+                f"episode_steps={self.episode_steps}"
+            )
+        for name in ("latent_share", "change_aim", "settled_aim"):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:
+                raise ConfigError(f"CalmSelectionConfig.{name}={value} is outside 0..1")
 
 
 @dataclass(frozen=True)
@@ -144,6 +202,9 @@ class TrainConfig:
     """Goal bands (default: the engagement categories)."""
     dqn: DQNConfig = field(default_factory=DQNConfig)
     """The DQN's hyperparameters."""
+    calm_rule: CalmSelectionConfig | None = None
+    """Choose the calm decision rule per goal for the ensemble after training and write
+    ``calm_policy.npz`` (:class:`CalmSelectionConfig`); ``None`` (no table): do not."""
 
     def __post_init__(self) -> None:
         if self.observation not in OBSERVATION_MODES:
@@ -316,6 +377,11 @@ class TrainResult:
     evaluation (``None`` without evaluation participants or ensemble)."""
     metrics: list[dict[str, float]]
     """The evaluation rows of this call."""
+    calm_policy_path: Path | None = None
+    """The ensemble in the calm rule per goal chosen after training (``None``: the config has
+    no ``calm_rule``, the run is not finished, or no rules met the calm aims)."""
+    calm_rules: dict[Goal, CalmConfig] | None = None
+    """The rule kept per goal."""
 
 
 class Trainer:
@@ -337,6 +403,11 @@ class Trainer:
         For online training against the real world (wall clock, live robot).
     progress
         Called after every step with a :class:`TrainProgress`.
+    calm_participant
+        The selection people the calm rule is chosen on when the config has a ``calm_rule``
+        (required then): never the people the policy is reported on.
+    calm_progress
+        Called after each rule of the calm selection with (rules done, rules in all).
     """
 
     def __init__(
@@ -349,8 +420,17 @@ class Trainer:
         clock: Clock | None = None,
         robot: Robot | None = None,
         progress: Callable[[TrainProgress], None] | None = None,
+        calm_participant: Participant | None = None,
+        calm_progress: Callable[[int, int], None] | None = None,
     ) -> None:
         require_sb3()
+        if config.calm_rule is not None and calm_participant is None:
+            raise ConfigError(
+                "TrainConfig.calm_rule chooses a calm rule after training: pass "
+                "calm_participant (the selection people)"
+            )
+        self.calm_participant = calm_participant
+        self.calm_progress = calm_progress
         self.config = config
         self.out_dir = Path(out_dir)
         self.eval_participant = eval_participant
@@ -524,6 +604,8 @@ class Trainer:
         policy_path = self.policy().save(self.out_dir / "policy.npz")
         best = self.out_dir / "best_policy.npz"
         ensemble_path, ensemble_score = None, None
+        calm_path: Path | None = None
+        calm_rules: dict[Goal, CalmConfig] | None = None
         if not paused and self.steps_done >= total:
             ensemble = self.ensemble(total)
             if ensemble is not None:
@@ -535,6 +617,7 @@ class Trainer:
                     }
                 ensemble_path = ensemble.save(self.out_dir / "ensemble_policy.npz")
                 logger.info("snapshot ensemble of %d: %s", ensemble.size, ensemble_score)
+                calm_path, calm_rules = self._choose_calm_rule(ensemble)
         return TrainResult(
             self.steps_done,
             time.perf_counter() - started,
@@ -545,6 +628,8 @@ class Trainer:
             ensemble_path,
             ensemble_score,
             rows,
+            calm_path,
+            calm_rules,
         )
 
     def ensemble(self, total: int | None = None) -> QEnsemblePolicy | None:
@@ -573,6 +658,69 @@ class Trainer:
                 "train_config": to_mapping(self.config),
             },
         )
+
+    def _choose_calm_rule(
+        self, ensemble: QEnsemblePolicy
+    ) -> tuple[Path | None, dict[Goal, CalmConfig] | None]:
+        """With ``config.calm_rule``: choose the rule per goal for ``ensemble``, write
+        ``calm_selection.csv`` and ``calm_policy.npz``."""
+        selection = self.config.calm_rule
+        if selection is None or self.calm_participant is None:
+            return None, None
+        # calm_selection plays its episodes with this module's evaluation protocol
+        from regard.behavior.modulation.calm_selection import (
+            COUNT_FIELDS,
+            rule_grid,
+            rule_label,
+            select_calm_rule,
+        )
+
+        grid = rule_grid()
+
+        def told(done: int, _rule: CalmConfig, _counts: npt.NDArray[np.float64]) -> None:
+            logger.info("calm rule %d of %d: %s", done + 1, len(grid), rule_label(_rule))
+            if self.calm_progress is not None:
+                self.calm_progress(done + 1, len(grid))
+
+        chosen = select_calm_rule(
+            ensemble, self.calm_participant, self.config, selection, grid=grid, progress=told
+        )
+        with (self.out_dir / "calm_selection.csv").open("w", newline="") as handle:
+            writer = csv.writer(handle)
+            writer.writerow(["rule", "goal", *COUNT_FIELDS])
+            for r, rule in enumerate(grid):
+                for goal in Goal:
+                    writer.writerow(
+                        [
+                            rule_label(rule),
+                            goal.name.lower(),
+                            *(int(v) for v in chosen.stats[r, goal]),
+                        ]
+                    )
+        rules = chosen.rules
+        if rules is None:
+            logger.warning(
+                "no calm rules per goal meet the aims (change <= %s, after 15 s in band <= %s); "
+                "no calm_policy.npz written",
+                selection.change_aim,
+                selection.settled_aim,
+            )
+            return None, None
+        tib, change, settled = chosen.kept()
+        summary = {
+            "rules": {goal.name.lower(): rule_label(rule) for goal, rule in rules.items()},
+            "time_in_band": {goal.name.lower(): round(v, 4) for goal, v in tib.items()},
+            "change_rate": round(change, 4),
+            "settled_change_rate": round(settled, 4),
+            "selection": to_mapping(selection),
+        }
+        ensemble.meta["calm_selection"] = summary
+        try:
+            path = chosen.policy(ensemble).save(self.out_dir / "calm_policy.npz")
+        finally:
+            ensemble.meta.pop("calm_selection", None)
+        logger.info("calm rule per goal: %s", summary["rules"])
+        return path, rules
 
     # -- internals ---------------------------------------------------------------------------
 

@@ -1,0 +1,234 @@
+"""Choosing the calm decision rule per goal for a Q-policy, on selection people only.
+
+For a trained Q-policy (a training run's snapshot ensemble), every rule of a small grid of
+:class:`~regard.behavior.modulation.calm_policy.CalmConfig` (:func:`rule_grid`: the plain greedy
+policy; hold in band always or unless the greedy action beats "keep" by a band margin of 0.1,
+0.2 or 0.4; patience 1 or 2; wait 0, 1 or 2 steps, always or only within 15 points of the
+band) plays the same ``episodes`` one-minute episodes per goal (the figure-3b protocol: random
+start levels, the first 20 s not scored) on the selection people the caller gives (for the
+shipped policy: population 0's participants 10000.., the 50/50 mixture of the response and
+latent families, never the held-out population the policy is reported on). Of the
+``len(grid) ** 3`` combinations of one rule per goal, the one with the best mean time in band
+whose change rates, pooled over the goals, meet the calm aims (at most ``change_aim`` of all
+steps change the levels, at most ``settled_aim`` of the steps taken once the score has been in
+band for 15 s) is kept (:func:`best_per_goal`).
+
+``regard train`` runs it after training when the config has a ``[calm_rule]`` table
+(:class:`CalmSelectionConfig`), and writes ``calm_policy.npz``: the ensemble acting through the
+rules chosen, the shipped ``default.npz``. ``python -m bench.calm_rule`` runs it on any policy
+file and prints the whole grid.
+
+No library chooses a decision rule this way; it is an exhaustive search over a grid of 41 rules
+(68,921 combinations of counts, a fraction of a second) after the episodes are played.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from regard.behavior.modulation.calm import calm_episodes
+from regard.behavior.modulation.calm_policy import CalmConfig, CalmPolicy, QPolicy
+from regard.behavior.modulation.goals import Goal
+from regard.behavior.modulation.training import CalmSelectionConfig, TrainConfig
+from regard.errors import ConfigError
+from regard.types import Participant
+
+__all__ = [
+    "CalmSelection",
+    "CalmSelectionConfig",
+    "best_per_goal",
+    "rule_counts",
+    "rule_grid",
+    "rule_label",
+    "select_calm_rule",
+]
+
+F64 = npt.NDArray[np.float64]
+
+COUNT_FIELDS = ("hits", "scored", "steps", "changes", "settled_steps", "settled_changes")
+"""The columns of the counts per rule and goal (:func:`rule_counts`)."""
+
+
+def rule_grid() -> list[CalmConfig]:
+    """The rules tried (41), the plain greedy policy first, then every rule that holds in band:
+    band margin none/0.1/0.2/0.4 x patience 1/2 x wait 0, 1 or 2 (always or within 15 points)."""
+    rules = [CalmConfig.plain()]
+    for band_margin, patience, wait, within in itertools.product(
+        (None, 0.1, 0.2, 0.4), (1, 2), (0, 1, 2), (None, 15.0)
+    ):
+        if wait == 0 and within is not None:
+            continue
+        rules.append(
+            CalmConfig(patience=patience, wait=wait, wait_within=within, band_margin=band_margin)
+        )
+    return rules
+
+
+def rule_label(rule: CalmConfig) -> str:
+    """A short name: ``hold``/``bM`` (band margin), ``pN`` patience, ``wN[<D]`` wait, ``mM``."""
+    if not rule.hold_in_band and rule.margin == 0 and rule.wait == 0:
+        return "plain greedy"
+    band = "hold" if rule.band_margin is None else f"b{rule.band_margin:g}"
+    within = "" if rule.wait_within is None else f"<{rule.wait_within:g}"
+    return f"{band} p{rule.patience} w{rule.wait}{within} m{rule.margin:g}"
+
+
+def selection_protocol(config: TrainConfig, selection: CalmSelectionConfig) -> TrainConfig:
+    """``config`` with the selection's episodes (length and unscored settling steps)."""
+    return dataclasses.replace(
+        config, episode_steps=selection.episode_steps, eval_settle_steps=selection.settle_steps
+    )
+
+
+def rule_counts(
+    policy: QPolicy,
+    rule: CalmConfig,
+    participant: Participant,
+    config: TrainConfig,
+    seeds: Sequence[int],
+) -> F64:
+    """Counts per goal (rows in :class:`Goal` order, columns :data:`COUNT_FIELDS`) of ``policy``
+    acting through ``rule`` on one episode per seed and goal."""
+    records = calm_episodes(CalmPolicy(policy, rule), participant, config, seeds=seeds)
+    counts = np.zeros((len(Goal), len(COUNT_FIELDS)))
+    for goal, rec in records.items():
+        counts[goal] = (
+            rec.hits.sum(),
+            len(rec.hits) * rec.scored,
+            rec.settled_steps.sum() + rec.seeking_steps.sum(),
+            rec.settled_changes.sum() + rec.seeking_changes.sum(),
+            rec.settled_steps.sum(),
+            rec.settled_changes.sum(),
+        )
+    return counts
+
+
+def pooled_rates(counts: F64) -> tuple[float, float]:
+    """(share of all steps that change the levels, share of the settled steps that do), pooled
+    over the goals of ``counts`` (rows as :func:`rule_counts` gives them)."""
+    settled = counts[:, 4].sum()
+    return (
+        float(counts[:, 3].sum() / counts[:, 2].sum()),
+        float(counts[:, 5].sum() / settled) if settled else 0.0,
+    )
+
+
+def meets_aims(counts: F64, change_aim: float, settled_aim: float) -> bool:
+    """Whether the pooled change rates of ``counts`` are within the aims."""
+    change, settled = pooled_rates(counts)
+    return change <= change_aim and settled <= settled_aim
+
+
+def best_per_goal(stats: F64, change_aim: float, settled_aim: float) -> dict[Goal, int] | None:
+    """The rule per goal (indices into the grid) with the best mean time in band whose pooled
+    change rates meet the aims, every combination tried; ``None`` if none does.
+
+    ``stats`` has one row of counts per rule (``(rules, goals, fields)``, as
+    :func:`rule_counts` gives one rule's). A tie keeps the first combination in grid order.
+    """
+    n = stats.shape[0]
+    goals = list(range(len(Goal)))
+    tib = stats[:, :, 0] / stats[:, :, 1]
+    best: tuple[float, dict[Goal, int]] | None = None
+    for combo in itertools.product(range(n), repeat=len(Goal)):
+        rows = stats[list(combo), goals]
+        if not meets_aims(rows, change_aim, settled_aim):
+            continue
+        mean = float(np.mean(tib[list(combo), goals]))
+        if best is None or mean > best[0]:
+            best = (mean, {g: combo[g] for g in Goal})
+    return None if best is None else best[1]
+
+
+@dataclass(frozen=True)
+class CalmSelection:
+    """The outcome of :func:`select_calm_rule`."""
+
+    grid: list[CalmConfig]
+    """The rules tried."""
+    stats: F64
+    """Counts per rule, goal and field (:data:`COUNT_FIELDS`)."""
+    chosen: dict[Goal, int] | None
+    """The rule kept per goal (indices into ``grid``), ``None`` if no combination meets the
+    aims."""
+    selection: CalmSelectionConfig
+    """The selection's settings."""
+
+    @property
+    def rules(self) -> dict[Goal, CalmConfig] | None:
+        """The rule kept per goal."""
+        return None if self.chosen is None else {g: self.grid[i] for g, i in self.chosen.items()}
+
+    def time_in_band(self, rule: int) -> dict[Goal, float]:
+        """Time in band per goal of rule ``rule`` on the selection episodes."""
+        return {g: float(self.stats[rule, g, 0] / self.stats[rule, g, 1]) for g in Goal}
+
+    def kept(self) -> tuple[dict[Goal, float], float, float]:
+        """(time in band per goal, change rate, settled change rate) of the rules kept."""
+        if self.chosen is None:
+            raise ConfigError("no rules per goal meet the calm aims")
+        rows = np.stack([self.stats[self.chosen[g], g] for g in Goal])
+        change, settled = pooled_rates(rows)
+        return {g: float(rows[g, 0] / rows[g, 1]) for g in Goal}, change, settled
+
+    def policy(self, inner: QPolicy) -> CalmPolicy:
+        """``inner`` acting through the rules kept (the medium goal's as the default rule)."""
+        rules = self.rules
+        if rules is None:
+            raise ConfigError(
+                f"no rules per goal meet the calm aims (change <= {self.selection.change_aim}, "
+                f"after 15 s in band <= {self.selection.settled_aim})"
+            )
+        return CalmPolicy(inner, rules[Goal.MEDIUM], per_goal={g: r for g, r in rules.items()})
+
+
+def select_calm_rule(
+    policy: QPolicy,
+    participant: Participant,
+    config: TrainConfig,
+    selection: CalmSelectionConfig | None = None,
+    *,
+    grid: Sequence[CalmConfig] | None = None,
+    progress: Callable[[int, CalmConfig, F64], None] | None = None,
+) -> CalmSelection:
+    """Play every rule of ``grid`` (default :func:`rule_grid`) on the selection episodes and
+    keep the best rule per goal within the calm aims (module docstring).
+
+    Parameters
+    ----------
+    policy
+        The Q-policy (a DQN or an ensemble; a :class:`CalmPolicy` is unwrapped).
+    participant
+        The selection people (a population sampler), never those the policy is reported on.
+    config
+        The training config (bands, step, observation); its episodes are replaced by the
+        selection's (:func:`selection_protocol`).
+    selection
+        Episodes, seeds and aims (default :class:`CalmSelectionConfig`'s).
+    grid
+        The rules to try.
+    progress
+        Called after each rule with (index, rule, its counts).
+    """
+    selection = CalmSelectionConfig() if selection is None else selection
+    inner: QPolicy = policy.inner if isinstance(policy, CalmPolicy) else policy
+    if not callable(getattr(inner, "q_values", None)):
+        raise ConfigError(f"a calm rule is chosen for a Q-policy, not {type(inner).__name__}")
+    rules = list(rule_grid() if grid is None else grid)
+    if not rules:
+        raise ConfigError("the calm rule selection needs at least one rule to try")
+    protocol = selection_protocol(config, selection)
+    seeds = range(selection.seed, selection.seed + selection.episodes)
+    stats = np.zeros((len(rules), len(Goal), len(COUNT_FIELDS)))
+    for r, rule in enumerate(rules):
+        stats[r] = rule_counts(inner, rule, participant, protocol, seeds)
+        if progress is not None:
+            progress(r, rule, stats[r])
+    chosen = best_per_goal(stats, selection.change_aim, selection.settled_aim)
+    return CalmSelection(rules, stats, chosen, selection)
