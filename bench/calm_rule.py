@@ -76,6 +76,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--settled-aim", type=float, default=defaults.settled_aim, help="largest once in band"
     )
+    parser.add_argument(
+        "--towards-extreme",
+        action="store_true",
+        help="also try each rule moving only towards the extreme at low and high (81 rules)",
+    )
     parser.add_argument("--stats", help="cache of the grid's counts (.npy): read if it exists")
     args = parser.parse_args(argv)
     started = time.perf_counter()
@@ -85,7 +90,7 @@ def main(argv: list[str] | None = None) -> None:
     if not callable(getattr(inner, "q_values", None)):
         parser.error(f"{args.policy}: not a Q-policy")
     q_inner: QPolicy = inner  # type: ignore[assignment]
-    rules = rule_grid()
+    rules = rule_grid(args.towards_extreme)
     if args.quick:
         rules, args.episodes, args.people = rules[:3], 2, 2
     selection = CalmSelectionConfig(
@@ -93,6 +98,7 @@ def main(argv: list[str] | None = None) -> None:
         episodes=args.episodes,
         change_aim=args.change_aim,
         settled_aim=args.settled_aim,
+        towards_extreme=args.towards_extreme,
     )
     config = load_train_config()
     people = ParticipantPopulation(0, PopulationConfig(latent_share=selection.latent_share))

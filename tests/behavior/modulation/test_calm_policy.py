@@ -8,7 +8,7 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
-from regard.behavior.modulation.actions import KEEP, N_ACTIONS, apply_action
+from regard.behavior.modulation.actions import KEEP, N_ACTIONS, apply_action, delta_to_action
 from regard.behavior.modulation.calm_policy import CalmConfig, CalmPolicy
 from regard.behavior.modulation.dqn_policy import DQNPolicy
 from regard.behavior.modulation.env import build_observation, observation_size
@@ -275,3 +275,47 @@ def test_personalisation_fine_tunes_the_q_policy_inside() -> None:
     calm = CalmPolicy(FixedQ())  # type: ignore[arg-type]
     with pytest.raises(ConfigError, match="only a DQN policy can be fine-tuned, not FixedQ"):
         personalize(calm, ScriptedParticipant(), TrainConfig())
+
+
+class TwoQ(FixedQ):
+    """Q 1.0 for ``best``, 0.5 for ``second``, 0 elsewhere."""
+
+    def __init__(self, best: int, second: int) -> None:
+        super().__init__(best=best, gap=1.0)
+        self.second = second
+
+    def q_values(self, observation: object) -> npt.NDArray[np.float64]:
+        q = super().q_values(observation)
+        q[self.second] = 0.5
+        return q
+
+
+MIXED = delta_to_action((-1, 1, 1, 1))
+"""Head down, the rest up: away from both extremes."""
+ALL_UP = delta_to_action((1, 1, 1, 1))
+ALL_DOWN = delta_to_action((-1, -1, -1, -1))
+
+
+def test_towards_the_extreme_takes_the_best_action_that_lowers_nothing_on_high() -> None:
+    """Q: MIXED 1.0, UP 0.5, the rest 0. High (67-100), score 20: the plain rule takes MIXED;
+    towards the extreme UP, the best of the actions with no -1. Low (0-33), score 80: MIXED
+    and UP both raise a level; the best allowed action is worth 0, no more than keep: keep."""
+    plain = CalmPolicy(TwoQ(MIXED, ALL_UP), rule())  # type: ignore[arg-type]
+    towards = CalmPolicy(TwoQ(MIXED, ALL_UP), rule(towards_extreme=True))  # type: ignore[arg-type]
+    assert run(plain, [20, 20], goal=Goal.HIGH) == [MIXED, MIXED]
+    assert run(towards, [20, 20], goal=Goal.HIGH) == [ALL_UP, ALL_UP]
+    assert run(towards, [80, 80], goal=Goal.LOW) == [KEEP, KEEP]
+
+
+def test_towards_the_extreme_on_low_and_not_at_medium() -> None:
+    """Q: MIXED 1.0, ALL_DOWN 0.5. Low, score 80: ALL_DOWN (MIXED raises three levels).
+    Medium, score 20: no effect, MIXED."""
+    towards = CalmPolicy(TwoQ(MIXED, ALL_DOWN), rule(towards_extreme=True))  # type: ignore[arg-type]
+    assert run(towards, [80, 80], goal=Goal.LOW) == [ALL_DOWN, ALL_DOWN]
+    assert run(towards, [20], goal=Goal.MEDIUM) == [MIXED]
+
+
+def test_towards_the_extreme_keeps_when_the_best_allowed_action_is_no_better_than_keep() -> None:
+    """Q: MIXED 1.0, the rest 0 (keep included): on high nothing allowed beats keep, so keep."""
+    towards = CalmPolicy(FixedQ(best=MIXED), rule(towards_extreme=True))  # type: ignore[arg-type]
+    assert run(towards, [20], goal=Goal.HIGH) == [KEEP]

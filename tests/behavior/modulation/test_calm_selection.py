@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -65,6 +66,10 @@ def test_the_grid_is_the_documented_one() -> None:
     assert rule_label(grid[0]) == "plain greedy"
     assert len({rule_label(rule) for rule in grid}) == 41
     assert all(rule.hold_in_band for rule in grid[1:])
+    wider = rule_grid(towards_extreme=True)
+    assert wider[:41] == grid and len(wider) == 81
+    assert [dataclasses.replace(r, towards_extreme=False) for r in wider[41:]] == grid[1:]
+    assert len({rule_label(rule) for rule in wider}) == 81
 
 
 @pytest.mark.parametrize(

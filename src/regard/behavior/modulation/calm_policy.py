@@ -19,10 +19,19 @@ the decision rule of a careful operator around the greedy policy, without retrai
   fastest approach);
 - **action persistence** (``margin``): change only when the greedy action's Q-value beats
   "keep" (the zero delta, :data:`~regard.behavior.modulation.actions.KEEP`) by more than
-  ``margin`` (in the Q-network's units: eq. (4) points times the training's reward scale).
+  ``margin`` (in the Q-network's units: eq. (4) points times the training's reward scale);
+- **towards the extreme** (``towards_extreme``): at the low and high goals, the greedy action is
+  the best-valued one among those that move no level away from that goal's extreme (on high
+  none is lowered, on low none raised). Both extremes are best served by the extreme levels
+  for nearly every simulated person (``bench/calm_bounds.py``: the maximal levels give high,
+  the inactive ones low), while a Q-policy on people unlike those it trained on lowers one
+  level while raising others on the way up (on the latent family, the shipped ensemble ended
+  its high episodes with the head at 1.7 of 2 and gestures at 8 of 10, where the rules reach
+  2 and 10), a change that a later step undoes.
 
-Every rule keeps the levels or passes the greedy action through; none invents an action, so
-the policy inside decides where to go and the rule only when. The wrapped policy and eq. (4)
+Every rule keeps the levels or passes a greedy action through; none invents an action, so
+the policy inside decides where to go and the rule only when (and, towards the extreme, only
+which way). The wrapped policy and eq. (4)
 stay as they are (``CalmPolicy.inner``, the plain greedy policy).
 
 The score and the goal are read from the observation's goal vectors (present in every
@@ -55,7 +64,7 @@ from typing import Any, ClassVar, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from regard.behavior.modulation.actions import KEEP, LEVEL_HIGH
+from regard.behavior.modulation.actions import KEEP, LEVEL_HIGH, N_ACTIONS, action_to_delta
 from regard.behavior.modulation.goals import Goal, GoalBands, parse_goal
 from regard.behavior.modulation.policy import Observation, Policy
 from regard.config import from_mapping, to_mapping
@@ -70,6 +79,12 @@ _SCORE_INDEX = len(Goal) + 1
 """Where the current score / 100 sits in the achieved-goal vector (see ``reward``)."""
 _LEVELS = slice(len(Goal), len(Goal) + 4)
 """Where the scaled levels sit in the ``"rich"`` and ``"history"`` observations."""
+_DELTAS = np.array([action_to_delta(a) for a in range(N_ACTIONS)])
+_TOWARDS: dict[Goal, npt.NDArray[np.bool_]] = {
+    Goal.LOW: (_DELTAS <= 0).all(axis=1),
+    Goal.HIGH: (_DELTAS >= 0).all(axis=1),
+}
+"""The actions that move no level away from each extreme goal's levels."""
 
 
 class QPolicy(Policy, Protocol):
@@ -109,6 +124,9 @@ class CalmConfig:
     through when ``max_a Q - Q(keep)`` exceeds it (Q units, >= ``margin``)."""
     bands: GoalBands = field(default_factory=GoalBands)
     """The goal bands (those the policy was trained and is evaluated with)."""
+    towards_extreme: bool = False
+    """At the low and high goals, take the best action among those that lower no level (high)
+    or raise none (low); no effect at medium."""
 
     def __post_init__(self) -> None:
         if self.smoothing < 1:
@@ -234,12 +252,14 @@ class CalmPolicy:
         smoothed = float(np.mean(recent))
         t_min, t_max = cfg.bands.band(goal)
         distance = max(t_min - smoothed, smoothed - t_max, 0.0)
-        action = self._decide(cfg, observation, distance)
+        action = self._decide(cfg, observation, distance, goal)
         if action != KEEP and self._levels is None:  # "paper" mode: no levels to compare
             self._changed()
         return action
 
-    def _decide(self, cfg: CalmConfig, observation: Observation, distance: float) -> int:
+    def _decide(
+        self, cfg: CalmConfig, observation: Observation, distance: float, goal: Goal
+    ) -> int:
         """The action under rule ``cfg``, ``distance`` points (smoothed score) from the band."""
         in_band = distance == 0.0
         margin = cfg.margin
@@ -259,6 +279,8 @@ class CalmPolicy:
         if cfg.hold_in_band and not in_band and self._reached and self._out < cfg.patience:
             return KEEP
         q = np.asarray(self.inner.q_values(observation), dtype=np.float64)
+        if cfg.towards_extreme and goal in _TOWARDS:
+            q = np.where(_TOWARDS[goal], q, -np.inf)
         best = int(np.argmax(q))
         if best == KEEP or q[best] - q[KEEP] <= margin:
             return KEEP

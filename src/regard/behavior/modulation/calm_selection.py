@@ -4,9 +4,10 @@ For a trained Q-policy (a training run's snapshot ensemble), every rule of a sma
 :class:`~regard.behavior.modulation.calm_policy.CalmConfig` (:func:`rule_grid`: the plain greedy
 policy; hold in band always or unless the greedy action beats "keep" by a band margin of 0.1,
 0.2 or 0.4; patience 1 or 2; wait 0, 1 or 2 steps, always or only within 15 points of the
-band) plays the same ``episodes`` one-minute episodes per goal (the figure-3b protocol: random
-start levels, the first 20 s not scored) on the selection people the caller gives (for the
-shipped policy: population 0's participants 10000.., the 50/50 mixture of the response and
+band; optionally each of those again moving only towards the extreme at low and high) plays
+the same ``episodes`` one-minute episodes per goal (the figure-3b protocol: random start
+levels, the first 20 s not scored) on the selection people the caller gives (for the shipped
+policy: population 0's participants 10000.., the 50/50 mixture of the response and
 latent families, never the held-out population the policy is reported on). Of the
 ``len(grid) ** 3`` combinations of one rule per goal, the one with the best mean time in band
 whose change rates, pooled over the goals, meet the calm aims (at most ``change_aim`` of all
@@ -18,8 +19,9 @@ band for 15 s) is kept (:func:`best_per_goal`).
 rules chosen, the shipped ``default.npz``. ``python -m bench.calm_rule`` runs it on any policy
 file and prints the whole grid.
 
-No library chooses a decision rule this way; it is an exhaustive search over a grid of 41 rules
-(68,921 combinations of counts, a fraction of a second) after the episodes are played.
+No library chooses a decision rule this way; it is an exhaustive search over a grid of 41 (or
+81) rules, every combination of counts (68,921 or 531,441: seconds) after the episodes are
+played.
 """
 
 from __future__ import annotations
@@ -55,9 +57,10 @@ COUNT_FIELDS = ("hits", "scored", "steps", "changes", "settled_steps", "settled_
 """The columns of the counts per rule and goal (:func:`rule_counts`)."""
 
 
-def rule_grid() -> list[CalmConfig]:
+def rule_grid(towards_extreme: bool = False) -> list[CalmConfig]:
     """The rules tried (41), the plain greedy policy first, then every rule that holds in band:
-    band margin none/0.1/0.2/0.4 x patience 1/2 x wait 0, 1 or 2 (always or within 15 points)."""
+    band margin none/0.1/0.2/0.4 x patience 1/2 x wait 0, 1 or 2 (always or within 15 points);
+    with ``towards_extreme``, each of the 40 again with ``towards_extreme`` (81 in all)."""
     rules = [CalmConfig.plain()]
     for band_margin, patience, wait, within in itertools.product(
         (None, 0.1, 0.2, 0.4), (1, 2), (0, 1, 2), (None, 15.0)
@@ -67,16 +70,20 @@ def rule_grid() -> list[CalmConfig]:
         rules.append(
             CalmConfig(patience=patience, wait=wait, wait_within=within, band_margin=band_margin)
         )
+    if towards_extreme:
+        rules += [dataclasses.replace(rule, towards_extreme=True) for rule in rules[1:]]
     return rules
 
 
 def rule_label(rule: CalmConfig) -> str:
-    """A short name: ``hold``/``bM`` (band margin), ``pN`` patience, ``wN[<D]`` wait, ``mM``."""
+    """A short name: ``hold``/``bM`` (band margin), ``pN`` patience, ``wN[<D]`` wait, ``mM``
+    margin, ``x`` towards the extreme."""
+    extreme = " x" if rule.towards_extreme else ""
     if not rule.hold_in_band and rule.margin == 0 and rule.wait == 0:
-        return "plain greedy"
+        return "plain greedy" + extreme
     band = "hold" if rule.band_margin is None else f"b{rule.band_margin:g}"
     within = "" if rule.wait_within is None else f"<{rule.wait_within:g}"
-    return f"{band} p{rule.patience} w{rule.wait}{within} m{rule.margin:g}"
+    return f"{band} p{rule.patience} w{rule.wait}{within} m{rule.margin:g}{extreme}"
 
 
 def selection_protocol(config: TrainConfig, selection: CalmSelectionConfig) -> TrainConfig:
@@ -212,7 +219,7 @@ def select_calm_rule(
     selection
         Episodes, seeds and aims (default :class:`CalmSelectionConfig`'s).
     grid
-        The rules to try.
+        The rules to try (default :func:`rule_grid` with the selection's ``towards_extreme``).
     progress
         Called after each rule with (index, rule, its counts).
     """
@@ -220,7 +227,7 @@ def select_calm_rule(
     inner: QPolicy = policy.inner if isinstance(policy, CalmPolicy) else policy
     if not callable(getattr(inner, "q_values", None)):
         raise ConfigError(f"a calm rule is chosen for a Q-policy, not {type(inner).__name__}")
-    rules = list(rule_grid() if grid is None else grid)
+    rules = list(rule_grid(selection.towards_extreme) if grid is None else grid)
     if not rules:
         raise ConfigError("the calm rule selection needs at least one rule to try")
     protocol = selection_protocol(config, selection)

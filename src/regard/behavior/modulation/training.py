@@ -127,6 +127,9 @@ class CalmSelectionConfig:
     steps)."""
     settled_aim: float = 0.15
     """Largest share of the steps taken after 15 s in band that change the levels (0-1)."""
+    towards_extreme: bool = False
+    """Also try every rule moving only towards the extreme at the low and high goals
+    (``CalmConfig.towards_extreme``): 81 rules instead of 41."""
 
     def __post_init__(self) -> None:
         for name in ("people", "episodes"):
@@ -675,7 +678,7 @@ class Trainer:
             select_calm_rule,
         )
 
-        grid = rule_grid()
+        grid = rule_grid(selection.towards_extreme)
 
         def told(done: int, _rule: CalmConfig, _counts: npt.NDArray[np.float64]) -> None:
             logger.info("calm rule %d of %d: %s", done + 1, len(grid), rule_label(_rule))
