@@ -20,7 +20,8 @@ episodes (overall, and once 15 s in band). Two arms: the robot acts through the 
 learns (``calm``, the default of ``personalize``) or as SB3's DQN does (``greedy``:
 epsilon-greedy on the network, random before the first update); both are scored in the rule.
 
-Run: ``.venv/bin/python -m bench.calm_personalize`` (``--quick`` for a smoke run).
+Run: ``.venv/bin/python -m bench.calm_personalize`` (``--quick`` for a smoke run;
+``--learning-rate`` for another step size, ``--policy`` for another calm policy file).
 """
 
 from __future__ import annotations
@@ -54,6 +55,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--eval-every", type=int, default=100, help="steps between scores")
     parser.add_argument("--sessions", type=int, default=10, help="episodes per goal and score")
     parser.add_argument("--arms", default="calm,greedy", help="calm, greedy or both")
+    parser.add_argument(
+        "--learning-rate", type=float, help="Adam step (default: a fifth of the training's)"
+    )
     parser.add_argument("--quick", action="store_true", help="a smoke run")
     args = parser.parse_args(argv)
     if args.quick:
@@ -93,6 +97,7 @@ def main(argv: list[str] | None = None) -> None:
                     seed=j,
                     eval_participant=person(j),
                     calm_while_learning=arm == "calm",
+                    learning_rate=args.learning_rate,
                 )
                 given = result.given if result.given is not None else result.initial
                 curve = [value for _, value in result.curve]
@@ -108,8 +113,7 @@ def main(argv: list[str] | None = None) -> None:
                     int(r.settled_steps.sum() + r.seeking_steps.sum()) for r in records.values()
                 )
                 moved = sum(
-                    int(r.settled_changes.sum() + r.seeking_changes.sum())
-                    for r in records.values()
+                    int(r.settled_changes.sum() + r.seeking_changes.sum()) for r in records.values()
                 )
                 changes.append((moved / total, changed / settled if settled else 0.0))
                 cells = " ".join(f"{v:.2f}" for v in rows[-1])

@@ -1,4 +1,4 @@
-"""bench/calm_rule.py and bench/calm_bounds.py end to end (the choice: test_calm_selection)."""
+"""bench/calm_rule.py, bench/calm_personalize.py and bench/calm_bounds.py, end to end."""
 
 from __future__ import annotations
 
@@ -30,4 +30,17 @@ def test_bench_calm_bounds_quick_prints_each_family(capsys: pytest.CaptureFixtur
     main(["--quick", "--mechanisms"])
     printed = capsys.readouterr().out
     for line in ("response", "latent", "switching", "response, no annoyance", "oracle"):
+        assert line in printed
+
+
+@pytest.mark.slow
+def test_bench_calm_personalize_quick_prints_each_family(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    pytest.importorskip("stable_baselines3")
+    from bench.calm_personalize import main
+
+    main(["--quick"])
+    printed = capsys.readouterr().out
+    for line in ("response (calm while learning)", "latent (greedy while learning)"):
         assert line in printed
