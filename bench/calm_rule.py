@@ -78,7 +78,8 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument(
         "--towards-extreme",
-        action="store_true",
+        action=argparse.BooleanOptionalAction,
+        default=defaults.towards_extreme,
         help="also try each rule moving only towards the extreme at low and high (81 rules)",
     )
     parser.add_argument("--stats", help="cache of the grid's counts (.npy): read if it exists")

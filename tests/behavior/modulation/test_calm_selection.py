@@ -101,9 +101,11 @@ def test_a_bad_calm_rule_table_names_the_file_and_field(
 
 
 def test_the_shipped_config_chooses_the_calm_rule_as_shipped() -> None:
-    """The shipped default's rule was chosen at a change aim of 0.30 on 48 people, 40 episodes."""
+    """The shipped default's rule was chosen at a change aim of 0.30 on 48 people, 40 episodes,
+    with the rules towards the extreme in the grid."""
     assert load_train_config().calm_rule == CalmSelectionConfig()
     assert CalmSelectionConfig().change_aim == 0.30
+    assert CalmSelectionConfig().towards_extreme
 
 
 pytest.importorskip("stable_baselines3")
@@ -119,7 +121,13 @@ TINY = TrainConfig(
     snapshot_every=100,
     dqn=DQNConfig(learning_starts=100, buffer_size=2_000, batch_size=16, net_arch=(8,), her=False),
     calm_rule=CalmSelectionConfig(
-        people=1, episodes=2, episode_steps=6, settle_steps=2, change_aim=0.5, settled_aim=0.5
+        people=1,
+        episodes=2,
+        episode_steps=6,
+        settle_steps=2,
+        change_aim=0.5,
+        settled_aim=0.5,
+        towards_extreme=False,
     ),
 )
 

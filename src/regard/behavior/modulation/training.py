@@ -127,9 +127,9 @@ class CalmSelectionConfig:
     steps)."""
     settled_aim: float = 0.15
     """Largest share of the steps taken after 15 s in band that change the levels (0-1)."""
-    towards_extreme: bool = False
+    towards_extreme: bool = True
     """Also try every rule moving only towards the extreme at the low and high goals
-    (``CalmConfig.towards_extreme``): 81 rules instead of 41."""
+    (``CalmConfig.towards_extreme``): 81 rules instead of 41 (false: the 41 alone)."""
 
     def __post_init__(self) -> None:
         for name in ("people", "episodes"):
