@@ -175,14 +175,16 @@ def test_shipped_default_policy_loads_and_acts() -> None:
     assert default_policy_path().stat().st_size < 2_000_000
     policy = load_policy("default")
     # The snapshot ensemble of default.toml acting through the calm rule chosen on population 0
-    # (the policies README: bench.calm_rule, --change-aim 0.30).
+    # (the policies README: bench.calm_rule --towards-extreme, as default.toml's [calm_rule]).
     assert isinstance(policy, CalmPolicy)
     assert policy.inner.kind == "dqn-ensemble"
     # What default.toml and the policies README say: the snapshots of steps 75,000-150,000.
     assert policy.meta["member_steps"] == list(range(75_000, 150_001, 2_500))
     assert policy.rule("low") == CalmConfig(patience=1, wait=0, wait_within=None, band_margin=0.1)
     assert policy.rule("medium") == CalmConfig(patience=1, wait=2, wait_within=15.0)
-    assert policy.rule("high") == CalmConfig(patience=2, wait=2, wait_within=None, band_margin=0.2)
+    assert policy.rule("high") == CalmConfig(
+        patience=2, wait=1, wait_within=15.0, band_margin=0.4, towards_extreme=True
+    )
     env = GazeModulationEnv(
         ScriptedParticipant(),
         observation=getattr(policy, "observation_mode", "rich"),
