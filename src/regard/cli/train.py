@@ -175,21 +175,22 @@ def register(app: typer.Typer) -> None:
                         bar.update(task, tib=f"{progress.metrics['tib_mean']:.2f}")
                     bar.update(task, completed=progress.step, eps=progress.epsilon)
 
-                calm_task = None
-
-                def on_rule(done: int, total: int) -> None:
-                    nonlocal calm_task
-                    if calm_task is None:
-                        calm_task = bar.add_task("calm", total=total, eps=0.0, tib="calm rule")
-                    bar.update(calm_task, completed=done)
-
-                trainer = Trainer(
-                    config, trainee, out, eval_participant=held_out, progress=on_step,
-                    calm_participant=selection, calm_progress=on_rule,
-                )  # fmt: skip
+                trainer = Trainer(config, trainee, out, eval_participant=held_out, progress=on_step)
                 if resume and trainer.has_checkpoint():
                     console.print(f"resuming the checkpoint in {escape(out)}", highlight=False)
                 result = trainer.train(resume=resume)
+                calm_path, calm_rules = None, None
+                if selection is not None:
+                    from regard.behavior.modulation.calm_selection import choose_after_training
+
+                    calm_task = bar.add_task("calm", total=None, eps=0.0, tib="calm rule")
+
+                    def on_rule(done: int, total: int) -> None:
+                        bar.update(calm_task, completed=done, total=total)
+
+                    calm_path, calm_rules = choose_after_training(
+                        config, result, selection, progress=on_rule
+                    )
         except RegardError as exc:
             fail(exc)
         table = Table(
@@ -227,12 +228,9 @@ def register(app: typer.Typer) -> None:
                 f"snapshot ensemble{scored}: {escape(result.ensemble_policy_path)}",
                 highlight=False,
             )
-        if result.calm_policy_path is not None and result.calm_rules is not None:
+        if calm_path is not None and calm_rules is not None:
             from regard.behavior.modulation.calm_selection import rule_label
 
-            kept = result.calm_rules.items()
+            kept = calm_rules.items()
             rules = ", ".join(f"{goal.name.lower()} {rule_label(rule)}" for goal, rule in kept)
-            console.print(
-                f"calm rule per goal ({rules}): {escape(result.calm_policy_path)}",
-                highlight=False,
-            )
+            console.print(f"calm rule per goal ({rules}): {escape(calm_path)}", highlight=False)

@@ -13,6 +13,7 @@ from regard.behavior.modulation.calm_policy import CalmConfig, CalmPolicy
 from regard.behavior.modulation.calm_selection import (
     CalmSelectionConfig,
     best_per_goal,
+    choose_after_training,
     rule_grid,
     rule_label,
     select_calm_rule,
@@ -132,24 +133,21 @@ TINY = TrainConfig(
 )
 
 
-def test_a_calm_rule_needs_the_selection_people(tmp_path: Path) -> None:
-    with pytest.raises(ConfigError, match="pass calm_participant"):
-        Trainer(TINY, ScriptedParticipant(), tmp_path)
-
-
 @pytest.mark.slow
 @pytest.mark.usefixtures("deterministic_torch")
 def test_a_run_with_a_calm_rule_writes_the_rule_the_selection_chose(tmp_path: Path) -> None:
+    """After a tiny run, the [calm_rule] step writes the ensemble (unchanged arrays) in the
+    rules that the same selection, run again on the saved ensemble, chooses; and a run without
+    the table, or without an ensemble, writes nothing."""
     person = ScriptedParticipant(weights=(1.0, 1.0, 0.0, 0.0))
     told: list[tuple[int, int]] = []
-    trainer = Trainer(
+    result = Trainer(TINY, person, tmp_path).train()
+    calm_path, calm_rules = choose_after_training(
         TINY,
-        person,
-        tmp_path,
-        calm_participant=ScriptedParticipant(weights=(1.0, 1.0, 0.0, 0.0)),
-        calm_progress=lambda done, total: told.append((done, total)),
+        result,
+        ScriptedParticipant(weights=(1.0, 1.0, 0.0, 0.0)),
+        progress=lambda done, total: told.append((done, total)),
     )
-    result = trainer.train()
     assert told == [(i, 41) for i in range(1, 42)]
     ensemble = load_policy(tmp_path / "ensemble_policy.npz")
     assert isinstance(ensemble, QEnsemblePolicy)
@@ -158,9 +156,9 @@ def test_a_run_with_a_calm_rule_writes_the_rule_the_selection_chose(tmp_path: Pa
         ensemble, ScriptedParticipant(weights=(1.0, 1.0, 0.0, 0.0)), TINY, TINY.calm_rule
     )
     assert again.rules is not None and again.chosen is not None
-    assert result.calm_rules == again.rules
-    assert result.calm_policy_path == tmp_path / "calm_policy.npz"
-    calm = load_policy(result.calm_policy_path)
+    assert calm_rules == again.rules
+    assert calm_path == tmp_path / "calm_policy.npz"
+    calm = load_policy(calm_path)
     assert isinstance(calm, CalmPolicy) and isinstance(calm.inner, QEnsemblePolicy)
     for goal in Goal:
         assert calm.rule(goal) == again.rules[goal]
@@ -175,3 +173,7 @@ def test_a_run_with_a_calm_rule_writes_the_rule_the_selection_chose(tmp_path: Pa
     kept_low = rule_label(again.rules[Goal.LOW])
     low = next(r for r in rows if r["rule"] == kept_low and r["goal"] == "low")
     assert int(low["hits"]) == int(again.stats[again.chosen[Goal.LOW], Goal.LOW, 0])
+    plain = dataclasses.replace(TINY, calm_rule=None)
+    assert choose_after_training(plain, result, person) == (None, None)
+    paused = dataclasses.replace(result, ensemble_policy_path=None)
+    assert choose_after_training(TINY, paused, person) == (None, None)

@@ -11,9 +11,11 @@ The pieces, each in its own module:
 - :mod:`~regard.behavior.modulation.policy`: the :class:`Policy` interface, policy files and
   :func:`load_policy`; the policies in ``random_policy``, ``heuristic``, ``qlearning``,
   ``dqn_policy`` and ``ensemble`` (a training run's snapshot ensemble); ``calm_policy`` (a calm
-  decision rule around a Q-policy: the shipped default is the ensemble acting through it).
+  decision rule around a Q-policy: the shipped default is the ensemble acting through it),
+  ``calm_selection`` (the rule chosen per goal on selection people, after training).
 - :mod:`~regard.behavior.modulation.sb3_dqn`, ``training``, ``personalize``: Stable-Baselines3 DQN
-  (+HER) training, checkpoints, pause/resume, fine-tuning on one person (torch imported lazily).
+  (+HER) training, checkpoints, pause/resume, fine-tuning on one person (torch imported lazily);
+  ``calm_learning``: a fine-tuned calm policy keeps its rule and acts through it while learning.
 
 Participants come from the caller (``regard.sim`` or a live camera pipeline), never from here.
 """

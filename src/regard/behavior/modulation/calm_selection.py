@@ -15,9 +15,9 @@ steps change the levels, at most ``settled_aim`` of the steps taken once the sco
 band for 15 s) is kept (:func:`best_per_goal`).
 
 ``regard train`` runs it after training when the config has a ``[calm_rule]`` table
-(:class:`CalmSelectionConfig`), and writes ``calm_policy.npz``: the ensemble acting through the
-rules chosen, the shipped ``default.npz``. ``python -m bench.calm_rule`` runs it on any policy
-file and prints the whole grid.
+(:class:`CalmSelectionConfig`; :func:`choose_after_training`), and writes ``calm_policy.npz``:
+the ensemble acting through the rules chosen, the form of the shipped ``default.npz``.
+``python -m bench.calm_rule`` runs it on any policy file and prints the whole grid.
 
 No library chooses a decision rule this way; it is an exhaustive search over a grid of 41 (or
 81) rules, every combination of counts (68,921 or 531,441: seconds) after the episodes are
@@ -26,30 +26,39 @@ played.
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 import itertools
+import logging
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
 
 from regard.behavior.modulation.calm import calm_episodes
 from regard.behavior.modulation.calm_policy import CalmConfig, CalmPolicy, QPolicy
+from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.goals import Goal
-from regard.behavior.modulation.training import CalmSelectionConfig, TrainConfig
-from regard.errors import ConfigError
+from regard.behavior.modulation.loading import load_policy
+from regard.behavior.modulation.training import CalmSelectionConfig, TrainConfig, TrainResult
+from regard.config import to_mapping
+from regard.errors import ConfigError, DataFormatError
 from regard.types import Participant
 
 __all__ = [
     "CalmSelection",
     "CalmSelectionConfig",
     "best_per_goal",
+    "choose_after_training",
     "rule_counts",
     "rule_grid",
     "rule_label",
     "select_calm_rule",
 ]
+
+logger = logging.getLogger(__name__)
 
 F64 = npt.NDArray[np.float64]
 
@@ -239,3 +248,77 @@ def select_calm_rule(
             progress(r, rule, stats[r])
     chosen = best_per_goal(stats, selection.change_aim, selection.settled_aim)
     return CalmSelection(rules, stats, chosen, selection)
+
+
+def choose_after_training(
+    config: TrainConfig,
+    result: TrainResult,
+    participant: Participant,
+    *,
+    progress: Callable[[int, int], None] | None = None,
+) -> tuple[Path | None, dict[Goal, CalmConfig] | None]:
+    """The ``[calm_rule]`` step of a training run: choose the rule per goal for the run's
+    snapshot ensemble and write ``calm_policy.npz`` and ``calm_selection.csv`` beside it.
+
+    Parameters
+    ----------
+    config
+        The run's config; nothing is done without its ``calm_rule``.
+    result
+        The run's :class:`~regard.behavior.modulation.training.TrainResult`; nothing is done
+        without its ensemble (a paused run, or ``ensemble_from`` unset).
+    participant
+        The selection people (for ``regard train``: ``calm_rule.people`` participants from
+        ``calm_rule.offset`` of the training population's seed, drawn with
+        ``calm_rule.latent_share``), never those the policy is reported on.
+    progress
+        Called after each rule with (rules done, rules in all).
+
+    Returns
+    -------
+    tuple
+        The calm policy's path and the rule kept per goal, or ``(None, None)`` when nothing
+        was chosen (no table, no ensemble, or no combination within the aims: logged).
+    """
+    selection = config.calm_rule
+    if selection is None or result.ensemble_policy_path is None:
+        return None, None
+    path = result.ensemble_policy_path
+    ensemble = load_policy(path)
+    if not isinstance(ensemble, QEnsemblePolicy):
+        raise DataFormatError(f"expected a snapshot ensemble, got {ensemble.kind!r}", path=path)
+    grid = rule_grid(selection.towards_extreme)
+
+    def told(done: int, rule: CalmConfig, _counts: F64) -> None:
+        logger.info("calm rule %d of %d: %s", done + 1, len(grid), rule_label(rule))
+        if progress is not None:
+            progress(done + 1, len(grid))
+
+    chosen = select_calm_rule(ensemble, participant, config, selection, grid=grid, progress=told)
+    with (path.parent / "calm_selection.csv").open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["rule", "goal", *COUNT_FIELDS])
+        for r, rule in enumerate(grid):
+            for goal in Goal:
+                counts = (int(v) for v in chosen.stats[r, goal])
+                writer.writerow([rule_label(rule), goal.name.lower(), *counts])
+    rules = chosen.rules
+    if rules is None:
+        logger.warning(
+            "no calm rules per goal meet the aims (change <= %s, after 15 s in band <= %s); "
+            "no calm_policy.npz written",
+            selection.change_aim,
+            selection.settled_aim,
+        )
+        return None, None
+    tib, change, settled = chosen.kept()
+    ensemble.meta["calm_selection"] = {
+        "rules": {goal.name.lower(): rule_label(rule) for goal, rule in rules.items()},
+        "time_in_band": {goal.name.lower(): round(v, 4) for goal, v in tib.items()},
+        "change_rate": round(change, 4),
+        "settled_change_rate": round(settled, 4),
+        "selection": to_mapping(selection),
+    }
+    written = chosen.policy(ensemble).save(path.parent / "calm_policy.npz")
+    logger.info("calm rule per goal: %s", ensemble.meta["calm_selection"]["rules"])
+    return written, rules

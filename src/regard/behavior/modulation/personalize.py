@@ -208,6 +208,4 @@ def personalize(
         if curve[-1][1] >= target:
             reached = steps
     minutes = None if reached is None else reached * config.step_s / 60.0
-    return PersonalizationResult(
-        target, reached, minutes, initial, final, curve, current, given
-    )
+    return PersonalizationResult(target, reached, minutes, initial, final, curve, current, given)

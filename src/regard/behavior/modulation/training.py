@@ -30,10 +30,10 @@ Files written under ``out_dir``:
     ``ensemble_from`` of the steps on; it needs no model selection, and is steadier than any one
     snapshot (see :mod:`~regard.behavior.modulation.ensemble`).
 ``calm_policy.npz``, ``calm_selection.csv``
-    With a ``[calm_rule]`` table in the config (:class:`CalmSelectionConfig`), the ensemble
-    acting through the calm decision rule per goal chosen on the selection people after
-    training (:mod:`~regard.behavior.modulation.calm_selection`; the shipped ``default.npz``),
-    and the counts of every rule tried.
+    With a ``[calm_rule]`` table in the config (:class:`CalmSelectionConfig`), after training,
+    :func:`~regard.behavior.modulation.calm_selection.choose_after_training` (``regard train``
+    calls it) writes the ensemble acting through the calm decision rule per goal chosen on the
+    selection people, and the counts of every rule tried.
 ``tensorboard/``
     SB3's TensorBoard log, when ``tensorboard`` is installed.
 """
@@ -54,7 +54,6 @@ import numpy as np
 import numpy.typing as npt
 
 from regard.behavior.modulation import checkpoint
-from regard.behavior.modulation.calm_policy import CalmConfig
 from regard.behavior.modulation.dqn_policy import DQNPolicy
 from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.env import OBSERVATION_MODES, make_env
@@ -102,9 +101,10 @@ METRIC_FIELDS: tuple[str, ...] = (
 @dataclass(frozen=True)
 class CalmSelectionConfig:
     """The ``[calm_rule]`` table of a training config: after training, choose the calm decision
-    rule per goal for the run's snapshot ensemble on selection people
-    (:func:`~regard.behavior.modulation.calm_selection.select_calm_rule`) and write
-    ``calm_policy.npz``. The defaults are those the shipped ``default.npz`` was chosen with."""
+    rule per goal for the run's snapshot ensemble on selection people and write
+    ``calm_policy.npz`` (:func:`~regard.behavior.modulation.calm_selection.choose_after_training`,
+    which ``regard train`` calls). The defaults are those the shipped ``default.npz`` was chosen
+    with."""
 
     people: int = 48
     """Selection people (>= 1): participants ``offset``.. of the training population's seed."""
@@ -380,11 +380,6 @@ class TrainResult:
     evaluation (``None`` without evaluation participants or ensemble)."""
     metrics: list[dict[str, float]]
     """The evaluation rows of this call."""
-    calm_policy_path: Path | None = None
-    """The ensemble in the calm rule per goal chosen after training (``None``: the config has
-    no ``calm_rule``, the run is not finished, or no rules met the calm aims)."""
-    calm_rules: dict[Goal, CalmConfig] | None = None
-    """The rule kept per goal."""
 
 
 class Trainer:
@@ -406,11 +401,6 @@ class Trainer:
         For online training against the real world (wall clock, live robot).
     progress
         Called after every step with a :class:`TrainProgress`.
-    calm_participant
-        The selection people the calm rule is chosen on when the config has a ``calm_rule``
-        (required then): never the people the policy is reported on.
-    calm_progress
-        Called after each rule of the calm selection with (rules done, rules in all).
     """
 
     def __init__(
@@ -423,17 +413,8 @@ class Trainer:
         clock: Clock | None = None,
         robot: Robot | None = None,
         progress: Callable[[TrainProgress], None] | None = None,
-        calm_participant: Participant | None = None,
-        calm_progress: Callable[[int, int], None] | None = None,
     ) -> None:
         require_sb3()
-        if config.calm_rule is not None and calm_participant is None:
-            raise ConfigError(
-                "TrainConfig.calm_rule chooses a calm rule after training: pass "
-                "calm_participant (the selection people)"
-            )
-        self.calm_participant = calm_participant
-        self.calm_progress = calm_progress
         self.config = config
         self.out_dir = Path(out_dir)
         self.eval_participant = eval_participant
@@ -607,8 +588,6 @@ class Trainer:
         policy_path = self.policy().save(self.out_dir / "policy.npz")
         best = self.out_dir / "best_policy.npz"
         ensemble_path, ensemble_score = None, None
-        calm_path: Path | None = None
-        calm_rules: dict[Goal, CalmConfig] | None = None
         if not paused and self.steps_done >= total:
             ensemble = self.ensemble(total)
             if ensemble is not None:
@@ -620,7 +599,6 @@ class Trainer:
                     }
                 ensemble_path = ensemble.save(self.out_dir / "ensemble_policy.npz")
                 logger.info("snapshot ensemble of %d: %s", ensemble.size, ensemble_score)
-                calm_path, calm_rules = self._choose_calm_rule(ensemble)
         return TrainResult(
             self.steps_done,
             time.perf_counter() - started,
@@ -631,8 +609,6 @@ class Trainer:
             ensemble_path,
             ensemble_score,
             rows,
-            calm_path,
-            calm_rules,
         )
 
     def ensemble(self, total: int | None = None) -> QEnsemblePolicy | None:
@@ -661,69 +637,6 @@ class Trainer:
                 "train_config": to_mapping(self.config),
             },
         )
-
-    def _choose_calm_rule(
-        self, ensemble: QEnsemblePolicy
-    ) -> tuple[Path | None, dict[Goal, CalmConfig] | None]:
-        """With ``config.calm_rule``: choose the rule per goal for ``ensemble``, write
-        ``calm_selection.csv`` and ``calm_policy.npz``."""
-        selection = self.config.calm_rule
-        if selection is None or self.calm_participant is None:
-            return None, None
-        # calm_selection plays its episodes with this module's evaluation protocol
-        from regard.behavior.modulation.calm_selection import (
-            COUNT_FIELDS,
-            rule_grid,
-            rule_label,
-            select_calm_rule,
-        )
-
-        grid = rule_grid(selection.towards_extreme)
-
-        def told(done: int, _rule: CalmConfig, _counts: npt.NDArray[np.float64]) -> None:
-            logger.info("calm rule %d of %d: %s", done + 1, len(grid), rule_label(_rule))
-            if self.calm_progress is not None:
-                self.calm_progress(done + 1, len(grid))
-
-        chosen = select_calm_rule(
-            ensemble, self.calm_participant, self.config, selection, grid=grid, progress=told
-        )
-        with (self.out_dir / "calm_selection.csv").open("w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(["rule", "goal", *COUNT_FIELDS])
-            for r, rule in enumerate(grid):
-                for goal in Goal:
-                    writer.writerow(
-                        [
-                            rule_label(rule),
-                            goal.name.lower(),
-                            *(int(v) for v in chosen.stats[r, goal]),
-                        ]
-                    )
-        rules = chosen.rules
-        if rules is None:
-            logger.warning(
-                "no calm rules per goal meet the aims (change <= %s, after 15 s in band <= %s); "
-                "no calm_policy.npz written",
-                selection.change_aim,
-                selection.settled_aim,
-            )
-            return None, None
-        tib, change, settled = chosen.kept()
-        summary = {
-            "rules": {goal.name.lower(): rule_label(rule) for goal, rule in rules.items()},
-            "time_in_band": {goal.name.lower(): round(v, 4) for goal, v in tib.items()},
-            "change_rate": round(change, 4),
-            "settled_change_rate": round(settled, 4),
-            "selection": to_mapping(selection),
-        }
-        ensemble.meta["calm_selection"] = summary
-        try:
-            path = chosen.policy(ensemble).save(self.out_dir / "calm_policy.npz")
-        finally:
-            ensemble.meta.pop("calm_selection", None)
-        logger.info("calm rule per goal: %s", summary["rules"])
-        return path, rules
 
     # -- internals ---------------------------------------------------------------------------
 
