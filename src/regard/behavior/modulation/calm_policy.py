@@ -25,9 +25,9 @@ the decision rule of a careful operator around the greedy policy, without retrai
   none is lowered, on low none raised). Both extremes are best served by the extreme levels
   for nearly every simulated person (``bench/calm_bounds.py``: the maximal levels give high,
   the inactive ones low), while a Q-policy on people unlike those it trained on lowers one
-  level while raising others on the way up (on the latent family, the shipped ensemble ended
-  its high episodes with the head at 1.7 of 2 and gestures at 8 of 10, where the rules reach
-  2 and 10), a change that a later step undoes.
+  level while raising others on the way up (on selection people of the latent family, the
+  shipped ensemble through its first rule ended its high minutes with the head at 1.7 of 2 and
+  gestures at 8 of 10, where the rules tuned per goal reach 2 and 10).
 
 Every rule keeps the levels or passes a greedy action through; none invents an action, so
 the policy inside decides where to go and the rule only when (and, towards the extreme, only
