@@ -21,7 +21,8 @@ learns (``calm``, the default of ``personalize``) or as SB3's DQN does (``greedy
 epsilon-greedy on the network, random before the first update); both are scored in the rule.
 
 Run: ``.venv/bin/python -m bench.calm_personalize`` (``--quick`` for a smoke run;
-``--learning-rate`` for another step size, ``--policy`` for another calm policy file).
+``--learning-rate`` for another step size, ``--last-layer`` to fine-tune the output layer
+alone, ``--policy`` for another calm policy file).
 """
 
 from __future__ import annotations
@@ -57,6 +58,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--arms", default="calm,greedy", help="calm, greedy or both")
     parser.add_argument(
         "--learning-rate", type=float, help="Adam step (default: a fifth of the training's)"
+    )
+    parser.add_argument(
+        "--last-layer", action="store_true", help="fine-tune the output layer alone"
     )
     parser.add_argument("--quick", action="store_true", help="a smoke run")
     args = parser.parse_args(argv)
@@ -98,6 +102,7 @@ def main(argv: list[str] | None = None) -> None:
                     eval_participant=person(j),
                     calm_while_learning=arm == "calm",
                     learning_rate=args.learning_rate,
+                    last_layer_only=args.last_layer,
                 )
                 given = result.given if result.given is not None else result.initial
                 curve = [value for _, value in result.curve]

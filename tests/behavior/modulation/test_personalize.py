@@ -69,3 +69,22 @@ def test_an_ensemble_is_fine_tuned_from_its_weight_average(rng: np.random.Genera
 def test_bad_arguments(rng: np.random.Generator) -> None:
     with pytest.raises(ConfigError, match=r"personalize target=1.5 is outside \(0, 1\]"):
         personalize(_policy(rng), ScriptedParticipant(), CONFIG, target=1.5)
+
+
+@pytest.mark.slow
+def test_last_layer_only_keeps_the_hidden_layers(rng: np.random.Generator) -> None:
+    start = _policy(rng)
+    result = personalize(
+        start,
+        ScriptedParticipant(),
+        CONFIG,
+        target=1.0,
+        max_steps=100,
+        eval_every=100,
+        last_layer_only=True,
+    )
+    tuned = result.policy
+    assert isinstance(tuned, DQNPolicy)
+    np.testing.assert_allclose(tuned.layers[0][0], start.layers[0][0], rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(tuned.layers[0][1], start.layers[0][1], rtol=1e-6, atol=1e-6)
+    assert not np.allclose(tuned.layers[1][0], start.layers[1][0], atol=1e-6)

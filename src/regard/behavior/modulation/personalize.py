@@ -32,7 +32,12 @@ from regard.behavior.modulation.dqn_policy import DQNPolicy
 from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.goals import Goal
 from regard.behavior.modulation.policy import Policy
-from regard.behavior.modulation.sb3_dqn import build_dqn, export_policy, import_policy
+from regard.behavior.modulation.sb3_dqn import (
+    build_dqn,
+    export_policy,
+    freeze_hidden_layers,
+    import_policy,
+)
 from regard.behavior.modulation.training import TrainConfig, evaluate_time_in_band
 from regard.errors import ConfigError
 from regard.types import Participant
@@ -106,6 +111,7 @@ def personalize(
     learning_rate: float | None = None,
     eval_participant: Participant | None = None,
     calm_while_learning: bool = True,
+    last_layer_only: bool = False,
 ) -> PersonalizationResult:
     """Fine-tune ``policy`` online on ``participant`` until it reaches ``target``.
 
@@ -144,6 +150,8 @@ def personalize(
         For a policy in a calm rule: act through the rule while fine-tuning
         (:func:`~regard.behavior.modulation.calm_learning.act_through_rule`); false acts as
         SB3's DQN does (epsilon-greedy on the network, at random before the first update).
+    last_layer_only
+        Fine-tune the output layer alone (the hidden layers keep the population's features).
     """
     if not 0.0 < target <= 1.0:
         raise ConfigError(f"personalize target={target} is outside (0, 1]")
@@ -178,6 +186,8 @@ def personalize(
     env.reset(seed=seed)
     model = build_dqn(env, dqn_config, seed=seed, skip_invalid=True)
     import_policy(model, policy)
+    if last_layer_only:
+        freeze_hidden_layers(model)
     callback = None
     if calm_while_learning and isinstance(start, CalmPolicy):
         callback = act_through_rule(model, start, config.observation)

@@ -33,6 +33,7 @@ __all__ = [
     "configure_torch",
     "dqn_class",
     "export_policy",
+    "freeze_hidden_layers",
     "import_policy",
     "require_sb3",
 ]
@@ -295,6 +296,15 @@ def _linear_layers(q_net: Any) -> list[Any]:
     import torch
 
     return [m for m in q_net.q_net.modules() if isinstance(m, torch.nn.Linear)]
+
+
+def freeze_hidden_layers(model: Any) -> int:
+    """Let only the output layer of the DQN's online network learn (the hidden layers keep
+    their weights: no gradient reaches them); returns the layers frozen."""
+    layers = _linear_layers(model.q_net)
+    for layer in layers[:-1]:
+        layer.requires_grad_(False)
+    return len(layers) - 1
 
 
 def export_policy(
