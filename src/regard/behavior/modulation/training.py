@@ -29,6 +29,11 @@ Files written under ``out_dir``:
     (:class:`~regard.behavior.modulation.ensemble.QEnsemblePolicy`) of the snapshots from
     ``ensemble_from`` of the steps on; it needs no model selection, and is steadier than any one
     snapshot (see :mod:`~regard.behavior.modulation.ensemble`).
+``calm_policy.npz``, ``calm_selection.csv``
+    With a ``[calm_rule]`` table in the config (:class:`CalmSelectionConfig`), after training,
+    :func:`~regard.behavior.modulation.calm_selection.choose_after_training` (``regard train``
+    calls it) writes the ensemble acting through the calm decision rule per goal chosen on the
+    selection people, and the counts of every rule tried.
 ``tensorboard/``
     SB3's TensorBoard log, when ``tensorboard`` is installed.
 """
@@ -67,6 +72,7 @@ from regard.errors import ConfigError, DataFormatError
 from regard.types import Clock, Participant, Robot
 
 __all__ = [
+    "CalmSelectionConfig",
     "TrainConfig",
     "TrainProgress",
     "TrainResult",
@@ -90,6 +96,61 @@ METRIC_FIELDS: tuple[str, ...] = (
     "tib_high",
     "tib_mean",
 )
+
+
+@dataclass(frozen=True)
+class CalmSelectionConfig:
+    """The ``[calm_rule]`` table of a training config: after training, choose the calm decision
+    rule per goal for the run's snapshot ensemble on selection people and write
+    ``calm_policy.npz`` (:func:`~regard.behavior.modulation.calm_selection.choose_after_training`,
+    which ``regard train`` calls). The defaults are those the shipped ``default.npz`` was chosen
+    with."""
+
+    people: int = 48
+    """Selection people (>= 1): participants ``offset``.. of the training population's seed."""
+    offset: int = 10_000
+    """First index of the selection people (>= 0), clear of the training people."""
+    latent_share: float = 0.5
+    """Share of the selection people from the latent-interest family (0-1; read by ``regard
+    train`` when it builds them): 0.5, both trained families alike."""
+    episodes: int = 40
+    """Episodes per goal and rule (>= 1), the same for every rule."""
+    seed: int = 9_000
+    """Seed of the first episode (>= 0); the episodes are seeds ``seed``.."""
+    episode_steps: int = 20
+    """Steps per episode (>= 2): 20 x 3 s, the one-minute episodes of figure 3b."""
+    settle_steps: int = 7
+    """Steps not scored at the start of each episode (>= 0, < ``episode_steps``): 20 s."""
+    change_aim: float = 0.30
+    """Largest share of steps that change the levels, pooled over the goals (0-1): the aim of
+    0.35 with a margin (a rule chosen at 0.35 changed 0.36 of the latent family's held-out
+    steps)."""
+    settled_aim: float = 0.15
+    """Largest share of the steps taken after 15 s in band that change the levels (0-1)."""
+    towards_extreme: bool = True
+    """Also try every rule moving only towards the extreme at the low and high goals
+    (``CalmConfig.towards_extreme``): 81 rules instead of 41 (false: the 41 alone)."""
+
+    def __post_init__(self) -> None:
+        for name in ("people", "episodes"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"CalmSelectionConfig.{name}={getattr(self, name)} must be >= 1")
+        for name in ("offset", "seed", "settle_steps"):
+            if getattr(self, name) < 0:
+                raise ConfigError(f"CalmSelectionConfig.{name}={getattr(self, name)} must be >= 0")
+        if self.episode_steps < 2:
+            raise ConfigError(
+                f"CalmSelectionConfig.episode_steps={self.episode_steps} must be >= 2"
+            )
+        if self.settle_steps >= self.episode_steps:
+            raise ConfigError(
+                f"CalmSelectionConfig.settle_steps={self.settle_steps} must be below "
+                f"episode_steps={self.episode_steps}"
+            )
+        for name in ("latent_share", "change_aim", "settled_aim"):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:
+                raise ConfigError(f"CalmSelectionConfig.{name}={value} is outside 0..1")
 
 
 @dataclass(frozen=True)
@@ -144,6 +205,9 @@ class TrainConfig:
     """Goal bands (default: the engagement categories)."""
     dqn: DQNConfig = field(default_factory=DQNConfig)
     """The DQN's hyperparameters."""
+    calm_rule: CalmSelectionConfig | None = None
+    """Choose the calm decision rule per goal for the ensemble after training and write
+    ``calm_policy.npz`` (:class:`CalmSelectionConfig`); ``None`` (no table): do not."""
 
     def __post_init__(self) -> None:
         if self.observation not in OBSERVATION_MODES:
