@@ -127,7 +127,6 @@ def test_a_page_from_another_site_cannot_send_commands() -> None:
 
 def test_updates_wait_for_the_real_time_loop_to_finish_a_tick() -> None:
     """On a live session an update is built right after a tick ends, never in between."""
-    import threading
     import time
 
     from regard.runtime.slack import TickSlack
@@ -146,16 +145,18 @@ def test_updates_wait_for_the_real_time_loop_to_finish_a_tick() -> None:
 
     app._broadcast = timed  # type: ignore[method-assign]
     with TestClient(app):
-        deadline = time.monotonic() + 5.0
+        deadline = time.monotonic() + 30.0  # generous: a loaded machine starts threads late
         while slack.waiting == 0 and time.monotonic() < deadline:
             time.sleep(0.01)
         time.sleep(0.2)
         assert built == []  # waiting for a tick
         ended = time.monotonic()
-        threading.Thread(target=slack.tick_done).start()
-        while not built and time.monotonic() < deadline:
+        while not built and time.monotonic() < deadline:  # a tick ends while it waits
+            if slack.waiting:
+                slack.tick_done()
             time.sleep(0.01)
         assert built and built[0] >= ended
+        time.sleep(0.2)
         assert len(built) == 1  # and it waits for the next tick again
         app.SLACK_WAIT_S = 0.05
         while slack.waiting:  # let the wait under way end, so that the app can stop

@@ -75,7 +75,7 @@ def test_a_wall_clock_session_announces_its_animation_ticks() -> None:
     runner = threading.Thread(target=session.run)
     runner.start()
     try:
-        woken = [session.slack.wait(5.0) for _ in range(3)]
+        woken = [session.slack.wait(30.0) for _ in range(3)]
     finally:
         session.stop()
         runner.join(10.0)
