@@ -57,6 +57,7 @@ from regard.engagement.dgei import DGEIBank, DGEIConfig
 from regard.robots.reconnect import ReconnectingRobot, RobotConnectionLost
 from regard.robots.wrapper import RobotWrapper
 from regard.runtime.messages import HealthEvent, MarkEvent, ObservationFrame
+from regard.runtime.participant_wrapper import ParticipantWrapper
 from regard.runtime.recorder import Recorder, open_unique
 from regard.types import BehaviorLevels, CommandResult, GazeSample, Robot
 
@@ -377,7 +378,7 @@ class RecordingRobot(RobotWrapper):
         return self._log("rest", "", self.robot.rest())
 
 
-class LiveParticipant:
+class LiveParticipant(ParticipantWrapper):
     """A camera participant whose every step is recorded and checked against the robot link.
 
     It is a :class:`regard.types.Participant` like the one it wraps (``GazeModulationEnv``,
@@ -409,7 +410,7 @@ class LiveParticipant:
         *,
         before_step: Callable[[float], None] | None = None,
     ) -> None:
-        self.inner = inner
+        super().__init__(inner)
         self.live = live
         self.guard = guard
         self.before_step = before_step
@@ -420,32 +421,6 @@ class LiveParticipant:
         self.invalid_steps = 0
         self.invalid_reasons: dict[str, int] = {}
         """Invalid steps per reason."""
-
-    def __getattr__(self, name: str) -> Any:
-        if name == "inner":  # not set yet (a copy being made): never recurse
-            raise AttributeError(name)
-        return getattr(self.inner, name)
-
-    @property
-    def on_frame(self) -> Any:
-        """The wrapped participant's per-frame hook (a live view, a latency probe)."""
-        return getattr(self.inner, "on_frame", None)
-
-    @on_frame.setter
-    def on_frame(self, hook: Any) -> None:
-        self.inner.on_frame = hook
-
-    @property
-    def source(self) -> Any:
-        return self.inner.source
-
-    @property
-    def recorded(self) -> Any:
-        return self.inner.recorded
-
-    @recorded.setter
-    def recorded(self, value: Any) -> None:
-        self.inner.recorded = value
 
     @property
     def step_valid(self) -> bool:

@@ -58,6 +58,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from regard.runtime.participant_wrapper import ParticipantWrapper
+
 __all__ = [
     "KINDS",
     "MarkLog",
@@ -334,7 +336,7 @@ class Countdown:
         )
 
 
-class TellingParticipant:
+class TellingParticipant(ParticipantWrapper):
     """A participant that tells each of its steps (``experiment.step``) to a hub.
 
     It is the participant a protocol runs (:func:`regard.study.live.run_live_session`): every
@@ -346,17 +348,9 @@ class TellingParticipant:
     """
 
     def __init__(self, inner: Any, hub: ProgressHub) -> None:
-        self.inner = inner
+        super().__init__(inner)
         self.hub = hub
         self._steps = 0
-
-    def __getattr__(self, name: str) -> Any:
-        if name == "inner":  # not set yet (a copy being made): never recurse
-            raise AttributeError(name)
-        return getattr(self.inner, name)
-
-    def reset(self, rng: Any) -> None:
-        self.inner.reset(rng)
 
     def respond(self, behavior: Any, t: float, dt: float) -> Any:
         samples = self.inner.respond(behavior, t, dt)
@@ -372,28 +366,6 @@ class TellingParticipant:
             frames=getattr(report, "frames", len(samples)),
         )
         return samples
-
-    @property
-    def step_valid(self) -> bool:
-        return bool(getattr(self.inner, "step_valid", True))
-
-    @property
-    def on_frame(self) -> Any:
-        """The inner participant's per-frame hook."""
-        return getattr(self.inner, "on_frame", None)
-
-    @on_frame.setter
-    def on_frame(self, hook: Any) -> None:
-        self.inner.on_frame = hook
-
-    @property
-    def recorded(self) -> Any:
-        return getattr(self.inner, "recorded", None)
-
-    @recorded.setter
-    def recorded(self, value: Any) -> None:
-        if hasattr(self.inner, "recorded"):
-            self.inner.recorded = value
 
     @property
     def steps(self) -> int:
