@@ -14,6 +14,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -63,6 +64,30 @@ def naoqi() -> Iterator[object]:
     server.close()
 
 
+class Restarts:
+    """Starts the stand-in NAOqi again on the first one's address, once per call (an action
+    for :func:`after_step`); the servers started are closed when the test ends."""
+
+    def __init__(self, url: str) -> None:
+        self.url = url
+        self.servers: list[Any] = []
+
+    def __call__(self) -> None:
+        from regard.robots.naoqi_standin import StandInNaoqi
+
+        server = StandInNaoqi(listen=self.url)
+        server.start()
+        self.servers.append(server)
+
+
+@pytest.fixture
+def restarts(naoqi: object) -> Iterator[Restarts]:
+    restarter = Restarts(naoqi.url)  # type: ignore[attr-defined]
+    yield restarter
+    for server in restarter.servers:
+        server.close()
+
+
 @pytest.fixture
 def after_step(monkeypatch: pytest.MonkeyPatch) -> Callable[[dict[int, Callable[[], None]]], None]:
     """Run ``actions[n]`` right after the n-th step (from 1) is recorded."""
@@ -98,32 +123,24 @@ def _only(folder: Path, pattern: str = "*.mcap") -> Path:
 
 
 def test_online_run_reconnects_to_a_restarted_naoqi(
-    tmp_path: Path, naoqi: object, after_step: Callable[[dict[int, Callable[[], None]]], None]
+    tmp_path: Path,
+    naoqi: object,
+    restarts: Restarts,
+    after_step: Callable[[dict[int, Callable[[], None]]], None],
 ) -> None:
     from rich.console import Console
 
     from regard.cli.train_online import train_online
-    from regard.robots.naoqi_standin import StandInNaoqi
 
     url = naoqi.url  # type: ignore[attr-defined]
-    restarted: list[StandInNaoqi] = []
-
-    def restart() -> None:
-        restarted.append(StandInNaoqi(listen=url))
-        restarted[0].start()
-
-    after_step({2: naoqi.close, 3: restart, **_real_time(4, 10)})  # type: ignore[attr-defined]
+    after_step({2: naoqi.close, 3: restarts, **_real_time(4, 10)})  # type: ignore[attr-defined]
     video = _video(tmp_path / "p.avi", 60.0)
-    try:
-        result = train_online(
-            Console(file=io.StringIO()), source=f"video:{video}",
-            robot=f"pepper:{url}", aois=_aois(tmp_path / "aois.toml"), start_from="default",
-            minutes=0.5, out=tmp_path / "run", resume=False, max_volume=6, max_minutes=30.0,
-            config_path=None,
-        )  # fmt: skip
-    finally:
-        for server in restarted:
-            server.close()
+    result = train_online(
+        Console(file=io.StringIO()), source=f"video:{video}",
+        robot=f"pepper:{url}", aois=_aois(tmp_path / "aois.toml"), start_from="default",
+        minutes=0.5, out=tmp_path / "run", resume=False, max_volume=6, max_minutes=30.0,
+        config_path=None,
+    )  # fmt: skip
     assert result.stopped_by == "minutes" and result.steps == 10
     recording = read_recording(_only(tmp_path / "run"))
     assert recording.complete
@@ -137,7 +154,7 @@ def test_online_run_reconnects_to_a_restarted_naoqi(
     report = json.loads(result.report_path.read_text())
     assert report["replay_buffer_skipped"] == result.skipped
     # the second NAOqi was taken over again, driven, and the robot rested on it
-    second = restarted[0]
+    second = restarts.servers[0]
     assert second.calls_to("ALAutonomousLife", "setState")[0].args == ("disabled",)
     assert second.calls_to("ALMotion", "wakeUp") and second.calls_to("ALMotion", "rest")
     assert recording.of("/live/end")[0].data["reason"] == "minutes"
@@ -239,34 +256,26 @@ def test_online_run_past_the_window_ends_with_the_reason(
 
 
 def test_experiment_reconnects_and_combines_from_the_recordings(
-    tmp_path: Path, naoqi: object, after_step: Callable[[dict[int, Callable[[], None]]], None]
+    tmp_path: Path,
+    naoqi: object,
+    restarts: Restarts,
+    after_step: Callable[[dict[int, Callable[[], None]]], None],
 ) -> None:
     from typer.testing import CliRunner
 
     from regard.cli.main import build_app
-    from regard.robots.naoqi_standin import StandInNaoqi
 
     url = naoqi.url  # type: ignore[attr-defined]
-    restarted: list[StandInNaoqi] = []
-
-    def restart() -> None:
-        restarted.append(StandInNaoqi(listen=url))
-        restarted[0].start()
-
-    after_step({3: naoqi.close, 4: restart, **_real_time(5, 14)})  # type: ignore[attr-defined]
+    after_step({3: naoqi.close, 4: restarts, **_real_time(5, 14)})  # type: ignore[attr-defined]
     video = _video(tmp_path / "p.avi", 60.0)
     out = tmp_path / "exp02"
     runner = CliRunner()
-    try:
-        result = runner.invoke(
-            build_app(),
-            ["experiment", "02", "--source", f"video:{video}", "--robot", f"pepper:{url}",
-             "--aois", str(_aois(tmp_path / "aois.toml")), "--participant", "P01", "--out",
-             str(out), "--inactive-s", "9", "--active-s", "30", "--settle", "0"],
-        )  # fmt: skip
-    finally:
-        for server in restarted:
-            server.close()
+    result = runner.invoke(
+        build_app(),
+        ["experiment", "02", "--source", f"video:{video}", "--robot", f"pepper:{url}",
+         "--aois", str(_aois(tmp_path / "aois.toml")), "--participant", "P01", "--out",
+         str(out), "--inactive-s", "9", "--active-s", "30", "--settle", "0"],
+    )  # fmt: skip
     assert result.exit_code == 0, result.output
     recording = read_recording(_only(out / "P01"))
     assert recording.complete
@@ -277,7 +286,7 @@ def test_experiment_reconnects_and_combines_from_the_recordings(
     assert any(s["reason"] == "robot connection lost" for s in steps)
     session = json.loads((out / "P01" / "session.json").read_text())
     assert session["invalid_reasons"]["robot connection lost"] >= 1
-    assert restarted[0].calls_to("ALMotion", "rest")
+    assert restarts.servers[0].calls_to("ALMotion", "rest")
     # the phases on /study/phase are the recording's own DGEI 2.0 scores in each phase
     dgei = {round(m.data["t"], 6): m.data["score"] for m in recording.of("/dgei")}
     start = 3.0  # the warm-up
