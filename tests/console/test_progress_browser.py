@@ -8,6 +8,7 @@ import math
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +43,50 @@ def _until(condition: Callable[[], bool], timeout_s: float = 30.0) -> None:
 
 def _text(page: Any, selector: str) -> str:
     return str(page.text_content(selector) or "")
+
+
+@dataclass
+class Rig:
+    """A live procedure's console on a test-made video: the robot (a simulated one behind an
+    operator's stop and the safety caps), the camera participant, the control, the hub and
+    the console serving them."""
+
+    hardware: Any
+    halting: HaltableRobot
+    participant: Any
+    control: RunControl
+    hub: ProgressHub
+    server: Any
+
+
+def _rig(video: Path, procedure: str, *, raise_on_stop: bool = False) -> Rig:
+    from regard.engagement.aoi import AOI, AOIMap
+    from regard.robots.simulated import SimulatedRobot
+    from regard.runtime.live import open_camera_participant
+    from regard.runtime.online import CappedRobot, SafetyCaps
+
+    hardware = SimulatedRobot()
+    halting = HaltableRobot(hardware)
+    aois = AOIMap((AOI("robot_head", 0.0, math.radians(4.0), 0.2, 0.2),))
+    participant = open_camera_participant(
+        f"video:{video}", aois, robot=CappedRobot(halting, SafetyCaps())
+    )
+    control = RunControl(raise_on_stop=raise_on_stop, on_resume=participant.resync)
+    hub = ProgressHub(hold=control.hold)
+    server, feed = serve_progress(hub, control, halting, procedure=procedure, port=0)
+    watch_participant(feed, hub, participant)
+    return Rig(hardware, halting, participant, control, hub, server)
+
+
+def _robot_stop_and_release(page: Any, rig: Rig, screenshot: Path) -> None:
+    """Robot stop from the page rests the robot at once and shows it; release lets it go."""
+    page.click("#robot-stop")
+    _until(lambda: rig.halting.halted, 5.0)
+    assert rig.hardware.state().behavior == BehaviorLevels()
+    page.wait_for_function("document.getElementById('status').textContent === 'robot stopped'")
+    page.screenshot(path=str(screenshot), full_page=True)
+    page.click("#robot-stop")  # Release robot
+    _until(lambda: not rig.halting.halted, 5.0)
 
 
 def _calibrate(video: Path, hub: ProgressHub, result: dict[str, Any]) -> threading.Thread:
@@ -163,22 +208,11 @@ def test_online_training_progress_updates_and_robot_stop_reaches_the_robot(
     browser: Any, tmp_path: Path, screenshot_dir: Path
 ) -> None:
     from regard.behavior.modulation.loading import load_policy
-    from regard.engagement.aoi import AOI, AOIMap
-    from regard.robots.simulated import SimulatedRobot
-    from regard.runtime.live import open_camera_participant
-    from regard.runtime.online import CappedRobot, OnlineConfig, SafetyCaps, run_online
+    from regard.runtime.online import OnlineConfig, run_online
     from tests.runtime.test_online import _short_episodes, _video
 
-    video = _video(tmp_path / "p.avi", 60.0)
-    hardware = SimulatedRobot()
-    halting = HaltableRobot(hardware)
-    capped = CappedRobot(halting, SafetyCaps())
-    aois = AOIMap((AOI("robot_head", 0.0, math.radians(4.0), 0.2, 0.2),))
-    participant = open_camera_participant(f"video:{video}", aois, robot=capped)
-    control = RunControl(on_resume=participant.resync)
-    hub = ProgressHub(hold=control.hold)
-    server, feed = serve_progress(hub, control, halting, procedure="online", port=0)
-    watch_participant(feed, hub, participant)
+    rig = _rig(_video(tmp_path / "p.avi", 60.0), "online")
+    participant, control, hub, halting = rig.participant, rig.control, rig.hub, rig.halting
     outcome: dict[str, Any] = {}
 
     def run() -> None:
@@ -198,7 +232,7 @@ def test_online_training_progress_updates_and_robot_stop_reaches_the_robot(
     errors: list[str] = []
     page.on("pageerror", lambda exc: errors.append(str(exc)))
     try:
-        page.goto(server.url)
+        page.goto(rig.server.url)
         steps = "document.querySelector('[data-fact=steps]')"
         page.wait_for_function(f"{steps} && {steps}.textContent.startsWith('1 ')", timeout=60000)
         page.wait_for_function("document.getElementById('status').textContent === 'paused'")
@@ -206,13 +240,7 @@ def test_online_training_progress_updates_and_robot_stop_reaches_the_robot(
         assert "band" in _text(page, "[data-fact=goal]")
         page.wait_for_function("+(document.getElementById('plot-dgei').dataset.points || 0) >= 1")
         # robot stop: at rest at once, and nothing moves it until released
-        page.click("#robot-stop")
-        _until(lambda: halting.halted, 5.0)
-        assert hardware.state().behavior == BehaviorLevels()
-        page.wait_for_function("document.getElementById('status').textContent === 'robot stopped'")
-        page.screenshot(path=str(screenshot_dir / "online-robot-stopped.png"), full_page=True)
-        page.click("#robot-stop")  # Release robot
-        _until(lambda: not halting.halted, 5.0)
+        _robot_stop_and_release(page, rig, screenshot_dir / "online-robot-stopped.png")
         page.click("#pause")  # Resume
         page.wait_for_function(
             f"+{steps}.textContent.split(' ')[0] >= 3", timeout=60000, polling=100
@@ -236,33 +264,20 @@ def test_online_training_progress_updates_and_robot_stop_reaches_the_robot(
         thread.join(60.0)
         participant.close()
         page.close()
-        server.stop()
+        rig.server.stop()
 
 
 def test_a_live_experiment_shows_its_lines_and_steps_and_stops_the_robot(
     browser: Any, tmp_path: Path, screenshot_dir: Path
 ) -> None:
     from regard.behavior.modulation.loading import load_policy
-    from regard.engagement.aoi import AOI, AOIMap
-    from regard.robots.simulated import SimulatedRobot
-    from regard.runtime.live import open_camera_participant
-    from regard.runtime.online import CappedRobot, SafetyCaps
     from regard.runtime.progress import TellingParticipant
     from regard.study.live import run_live_session
     from regard.study.protocols import Experiment02
     from tests.study.test_live import _video
 
-    video = _video(tmp_path / "p.avi", 40.0)
-    hardware = SimulatedRobot()
-    halting = HaltableRobot(hardware)
-    aois = AOIMap((AOI("robot_head", 0.0, math.radians(4.0), 0.2, 0.2),))
-    person = open_camera_participant(
-        f"video:{video}", aois, robot=CappedRobot(halting, SafetyCaps())
-    )
-    control = RunControl(raise_on_stop=True, on_resume=person.resync)
-    hub = ProgressHub(hold=control.hold)
-    server, feed = serve_progress(hub, control, halting, procedure="experiment", port=0)
-    watch_participant(feed, hub, person)
+    rig = _rig(_video(tmp_path / "p.avi", 40.0), "experiment", raise_on_stop=True)
+    person, control, hub = rig.participant, rig.control, rig.hub
     outcome: dict[str, Any] = {}
 
     def say(text: str) -> None:
@@ -287,7 +302,7 @@ def test_a_live_experiment_shows_its_lines_and_steps_and_stops_the_robot(
     errors: list[str] = []
     page.on("pageerror", lambda exc: errors.append(str(exc)))
     try:
-        page.goto(server.url)
+        page.goto(rig.server.url)
         steps = "document.querySelector('[data-fact=steps]')"
         page.wait_for_function(f"{steps} && {steps}.textContent.startsWith('1 ')", timeout=60000)
         page.wait_for_function("document.getElementById('status').textContent === 'paused'")
@@ -295,13 +310,7 @@ def test_a_live_experiment_shows_its_lines_and_steps_and_stops_the_robot(
         assert lines[0] == "Experiment 02, participant P07: condition LGM"
         assert "starting in 1..." in lines
         assert _text(page, "[data-fact='last step']").startswith("scored")
-        page.click("#robot-stop")
-        _until(lambda: halting.halted, 5.0)
-        assert hardware.state().behavior == BehaviorLevels()
-        page.wait_for_function("document.getElementById('status').textContent === 'robot stopped'")
-        page.screenshot(path=str(screenshot_dir / "experiment-robot-stopped.png"), full_page=True)
-        page.click("#robot-stop")  # Release robot
-        _until(lambda: not halting.halted, 5.0)
+        _robot_stop_and_release(page, rig, screenshot_dir / "experiment-robot-stopped.png")
         page.click("#pause")  # Resume
         page.wait_for_function(
             "document.getElementById('exp-line').textContent.startsWith('session done')",
@@ -322,4 +331,4 @@ def test_a_live_experiment_shows_its_lines_and_steps_and_stops_the_robot(
         thread.join(30.0)
         person.close()
         page.close()
-        server.stop()
+        rig.server.stop()
