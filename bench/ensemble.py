@@ -15,8 +15,12 @@ per goal on seeds no evaluation of the run used) and on held-out population 1 wi
 how restless the policy is), in one-minute episodes whatever the run trained on. Last, the
 cost of acting: microseconds per ``act`` of the ensemble against one of its networks.
 
+Given the directory of a run of several seeds pooled (``run_K`` folders,
+:mod:`regard.behavior.modulation.multi_run`), it scores each run's snapshot ensemble and the
+pooled one instead, with the cost of acting of the pool.
+
 Run: ``.venv/bin/python -m bench.ensemble runs/default`` (after ``regard train --population 0
---out runs/default``).
+--out runs/default``), or on any single run folder.
 """
 
 from __future__ import annotations
@@ -75,15 +79,22 @@ def main(argv: list[str] | None = None) -> None:
     if not isinstance(ensemble, QEnsemblePolicy):
         raise SystemExit(f"{args.run / 'ensemble_policy.npz'} is not a snapshot ensemble")
     steps = ensemble.meta.get("member_steps", [])
-    policies: list[tuple[str, Policy]] = [
-        ("best single snapshot", load_policy(args.run / "best_policy.npz")),
-        ("final network", load_policy(args.run / "policy.npz")),
-        (f"snapshot ensemble ({ensemble.size})", ensemble),
-        ("weight average (same)", ensemble.averaged()),
-    ]
+    runs = sorted(args.run.glob("run_*/ensemble_policy.npz"))
+    policies: list[tuple[str, Policy]]
+    if runs:
+        policies = [(f"{path.parent.name} ensemble", load_policy(path)) for path in runs]
+        policies.append((f"pooled ({len(runs)} runs, {ensemble.size})", ensemble))
+    else:
+        policies = [
+            ("best single snapshot", load_policy(args.run / "best_policy.npz")),
+            ("final network", load_policy(args.run / "policy.npz")),
+            (f"snapshot ensemble ({ensemble.size})", ensemble),
+            ("weight average (same)", ensemble.averaged()),
+        ]
     print(
-        f"run {args.run}: ensemble of {ensemble.size} snapshots, steps "
-        f"{steps[0] if steps else '?'}..{steps[-1] if steps else '?'}"
+        f"run {args.run}: ensemble of {ensemble.size} snapshots"
+        + (f" from {len(runs)} runs" if runs else "")
+        + f", steps {steps[0] if steps else '?'}..{steps[-1] if steps else '?'}"
     )
     # The run's own mixture of participant families (latent_share 0: the first family alone).
     families = PopulationConfig(latent_share=config.latent_share)

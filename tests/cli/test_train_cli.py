@@ -95,3 +95,23 @@ def test_train_bad_config_is_a_clean_error(tmp_path: Path) -> None:
     result = CliRunner().invoke(build_app(), ["train", "--config", str(config)])
     assert result.exit_code == 2
     assert "TrainConfig.observation='full' is not one of" in result.output
+
+
+@pytest.mark.slow
+def test_train_several_runs_in_processes_pools_them(tmp_path: Path) -> None:
+    """``--runs 2 --jobs 2``: two seeds trained at once in ``run_0`` and ``run_1``, pooled."""
+    config = tmp_path / "two.toml"
+    config.write_text(TINY.replace("seed = 3", "seed = 3\nsnapshot_every = 100"))
+    out = tmp_path / "two"
+    argv = ["train", "--config", str(config), "--out", str(out), "--no-her", "--runs", "2"]
+    result = CliRunner().invoke(build_app(), [*argv, "--jobs", "2"])
+    assert result.exit_code == 0, result.output
+    assert "run 0: done: 300 steps" in result.output
+    assert "run 1: done: 300 steps" in result.output
+    assert "ensemble of 2 runs" in result.output
+    ensemble = load_policy(out / "ensemble_policy.npz")
+    assert ensemble.meta["member_seeds"] == [3, 3, 4, 4]
+    assert load_policy(out / "run_1" / "policy.npz").meta["seed"] == 4
+    again = CliRunner().invoke(build_app(), argv)
+    assert again.exit_code == 0, again.output
+    assert "resuming runs [0, 1]" in again.output

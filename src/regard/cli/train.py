@@ -7,10 +7,12 @@ writes checkpoints (model and replay buffer) that a second call with the same ``
 resumes, a metrics CSV, snapshots of the greedy policy, the final policy ``policy.npz``, the
 best evaluated one ``best_policy.npz`` and the snapshot ensemble of the run's second half
 ``ensemble_policy.npz`` (load any with ``--policy runs/default/ensemble_policy.npz`` or
-``load_policy``). With a ``[calm_rule]`` table in the config (the shipped one has it) it then
-chooses the calm decision rule per goal for the ensemble on selection people of the same
-population and writes ``calm_policy.npz``. Training is deterministic for a config, seed and
-population: the shipped ``regard/data/policies/default.npz`` is that command's
+``load_policy``). A config of several ``runs`` trains each in ``--out``/run_K (seeds on from
+the config's; ``--jobs N`` trains N at once) and pools them into one ensemble
+(:mod:`regard.cli.train_sim`). With a ``[calm_rule]`` table in the config (the shipped one has
+it) it then chooses the calm decision rule per goal for the ensemble on selection people of the
+same population and writes ``calm_policy.npz``. Training is deterministic for a config, seed
+and population: the shipped ``regard/data/policies/default.npz`` is that command's
 ``calm_policy.npz``.
 """
 
@@ -21,10 +23,8 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-from rich.table import Table
 
-from regard.cli.console import check_output_dir, escape, fail, out_console
+from regard.cli.console import check_output_dir, fail, out_console
 from regard.errors import RegardError
 
 __all__ = ["register"]
@@ -60,6 +60,13 @@ def register(app: typer.Typer) -> None:
         resume: Annotated[
             bool, typer.Option("--resume/--no-resume", help="Resume a checkpoint in --out.")
         ] = True,
+        runs: Annotated[
+            int | None,
+            typer.Option("--runs", min=1, help="Override: independent runs pooled (seeds on)."),
+        ] = None,
+        jobs: Annotated[
+            int, typer.Option("--jobs", min=1, help="Runs trained at once (processes).")
+        ] = 1,
         online: Annotated[
             bool, typer.Option("--online", help="Personalise with a real person (--source).")
         ] = False,
@@ -121,14 +128,9 @@ def register(app: typer.Typer) -> None:
                 f"report {outcome.report_path}"
             )
             return
-        from regard.behavior.modulation.participants import SampledParticipant
         from regard.behavior.modulation.sb3_dqn import configure_torch
-        from regard.behavior.modulation.training import (
-            Trainer,
-            TrainProgress,
-            load_train_config,
-        )
-        from regard.sim import ParticipantPopulation, PopulationConfig
+        from regard.behavior.modulation.training import load_train_config
+        from regard.cli.train_sim import train_simulated
 
         console = out_console()
         try:
@@ -142,95 +144,11 @@ def register(app: typer.Typer) -> None:
                 changes["observation"] = observation
             if steps is not None:
                 changes["steps"] = steps
+            if runs is not None:
+                changes["runs"] = runs
             if her is not None:
                 changes["dqn"] = dataclasses.replace(config.dqn, her=her)
             config = dataclasses.replace(config, **changes)  # type: ignore[arg-type]
-            people = ParticipantPopulation(
-                population, PopulationConfig(latent_share=config.latent_share)
-            )
-            trainee = SampledParticipant(people, config.population_size)
-            held_out = SampledParticipant(
-                people, config.eval_participants * 10, offset=config.eval_offset
-            )
-            selection = None
-            if config.calm_rule is not None:  # the calm rule is chosen on its own mixture
-                choosing = ParticipantPopulation(
-                    population, PopulationConfig(latent_share=config.calm_rule.latent_share)
-                )
-                selection = SampledParticipant(
-                    choosing, config.calm_rule.people, offset=config.calm_rule.offset
-                )
-            with Progress(
-                TextColumn("[bold]training"),
-                BarColumn(),
-                MofNCompleteColumn(),
-                TextColumn("eps {task.fields[eps]:.2f}  in band {task.fields[tib]}"),
-                TimeRemainingColumn(),
-                console=console,
-            ) as bar:
-                task = bar.add_task("train", total=config.steps, eps=1.0, tib="-")
-
-                def on_step(progress: TrainProgress) -> None:
-                    if progress.metrics is not None:
-                        bar.update(task, tib=f"{progress.metrics['tib_mean']:.2f}")
-                    bar.update(task, completed=progress.step, eps=progress.epsilon)
-
-                trainer = Trainer(config, trainee, out, eval_participant=held_out, progress=on_step)
-                if resume and trainer.has_checkpoint():
-                    console.print(f"resuming the checkpoint in {escape(out)}", highlight=False)
-                result = trainer.train(resume=resume)
-                calm_path, calm_rules = None, None
-                if selection is not None:
-                    from regard.behavior.modulation.calm_selection import choose_after_training
-
-                    calm_task = bar.add_task("calm", total=None, eps=0.0, tib="calm rule")
-
-                    def on_rule(done: int, total: int) -> None:
-                        bar.update(calm_task, completed=done, total=total)
-
-                    calm_path, calm_rules = choose_after_training(
-                        config, result, selection, progress=on_rule
-                    )
+            train_simulated(console, config, population, out, resume=resume, jobs=jobs)
         except RegardError as exc:
             fail(exc)
-        table = Table(
-            title=f"time in band on held-out participants ({escape(out / 'metrics.csv')})"
-        )
-        for column in ("step", "wall_s", "epsilon", "tib_low", "tib_medium", "tib_high"):
-            table.add_column(column, justify="right")
-        for row in result.metrics:
-            table.add_row(
-                *(
-                    f"{row[c]:g}"
-                    for c in ("step", "wall_s", "epsilon", "tib_low", "tib_medium", "tib_high")
-                )
-            )
-        console.print(table)
-        state = "paused" if result.paused else "done"
-        console.print(
-            f"{state}: {result.steps} steps in {result.wall_s:.0f} s; "
-            f"policy {escape(result.policy_path)}",
-            highlight=False,
-        )
-        if result.best_policy_path is not None:
-            console.print(
-                f"best evaluated policy ({result.best_score:.2f} mean time in band): "
-                f"{escape(result.best_policy_path)}",
-                highlight=False,
-            )
-        if result.ensemble_policy_path is not None:
-            scored = (
-                ""
-                if result.ensemble_score is None
-                else f" ({result.ensemble_score:.2f} mean time in band)"
-            )
-            console.print(
-                f"snapshot ensemble{scored}: {escape(result.ensemble_policy_path)}",
-                highlight=False,
-            )
-        if calm_path is not None and calm_rules is not None:
-            from regard.behavior.modulation.calm_selection import rule_label
-
-            kept = calm_rules.items()
-            rules = ", ".join(f"{goal.name.lower()} {rule_label(rule)}" for goal, rule in kept)
-            console.print(f"calm rule per goal ({rules}): {escape(calm_path)}", highlight=False)

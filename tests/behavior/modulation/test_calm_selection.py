@@ -144,7 +144,7 @@ def test_a_run_with_a_calm_rule_writes_the_rule_the_selection_chose(tmp_path: Pa
     result = Trainer(TINY, person, tmp_path).train()
     calm_path, calm_rules = choose_after_training(
         TINY,
-        result,
+        result.ensemble_policy_path,
         ScriptedParticipant(weights=(1.0, 1.0, 0.0, 0.0)),
         progress=lambda done, total: told.append((done, total)),
     )
@@ -174,6 +174,5 @@ def test_a_run_with_a_calm_rule_writes_the_rule_the_selection_chose(tmp_path: Pa
     low = next(r for r in rows if r["rule"] == kept_low and r["goal"] == "low")
     assert int(low["hits"]) == int(again.stats[again.chosen[Goal.LOW], Goal.LOW, 0])
     plain = dataclasses.replace(TINY, calm_rule=None)
-    assert choose_after_training(plain, result, person) == (None, None)
-    paused = dataclasses.replace(result, ensemble_policy_path=None)
-    assert choose_after_training(TINY, paused, person) == (None, None)
+    assert choose_after_training(plain, result.ensemble_policy_path, person) == (None, None)
+    assert choose_after_training(TINY, None, person) == (None, None)

@@ -92,6 +92,16 @@ def test_averaged_is_the_mean_weights() -> None:
     assert averaged.meta == {"seed": 4, "averaged_from": 2}
 
 
+def test_a_pool_of_runs_averages_its_first_run_only() -> None:
+    """Networks of other runs are not averaged with the first run's (no common solution)."""
+    members = [_one_unit(3.0, 10), _one_unit(1.0, 10), _one_unit(-7.0, 10)]
+    pooled = QEnsemblePolicy(members, {"member_seeds": [5, 5, 6]}).averaged()
+    assert pooled.layers[1][0][10, 0] == pytest.approx(2.0)
+    assert pooled.meta["averaged_from"] == 2
+    one_run = QEnsemblePolicy(members, {"member_seeds": [5, 5, 5]}).averaged()
+    assert one_run.layers[1][0][10, 0] == pytest.approx(-1.0)
+
+
 def test_refuses_mixed_members_and_malformed_files(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="at least one member"):
         QEnsemblePolicy([])

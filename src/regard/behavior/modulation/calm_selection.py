@@ -42,7 +42,7 @@ from regard.behavior.modulation.calm_policy import CalmConfig, CalmPolicy, QPoli
 from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.goals import Goal
 from regard.behavior.modulation.loading import load_policy
-from regard.behavior.modulation.training import CalmSelectionConfig, TrainConfig, TrainResult
+from regard.behavior.modulation.training import CalmSelectionConfig, TrainConfig
 from regard.config import to_mapping
 from regard.errors import ConfigError, DataFormatError
 from regard.types import Participant
@@ -252,7 +252,7 @@ def select_calm_rule(
 
 def choose_after_training(
     config: TrainConfig,
-    result: TrainResult,
+    ensemble_path: Path | None,
     participant: Participant,
     *,
     progress: Callable[[int, int], None] | None = None,
@@ -264,9 +264,9 @@ def choose_after_training(
     ----------
     config
         The run's config; nothing is done without its ``calm_rule``.
-    result
-        The run's :class:`~regard.behavior.modulation.training.TrainResult`; nothing is done
-        without its ensemble (a paused run, or ``ensemble_from`` unset).
+    ensemble_path
+        The run's snapshot ensemble (``TrainResult.ensemble_policy_path``, or the pooled one of
+        several runs); nothing is done without it (a paused run, or ``ensemble_from`` unset).
     participant
         The selection people (for ``regard train``: ``calm_rule.people`` participants from
         ``calm_rule.offset`` of the training population's seed, drawn with
@@ -281,9 +281,9 @@ def choose_after_training(
         was chosen (no table, no ensemble, or no combination within the aims: logged).
     """
     selection = config.calm_rule
-    if selection is None or result.ensemble_policy_path is None:
+    if selection is None or ensemble_path is None:
         return None, None
-    path = result.ensemble_policy_path
+    path = Path(ensemble_path)
     ensemble = load_policy(path)
     if not isinstance(ensemble, QEnsemblePolicy):
         raise DataFormatError(f"expected a snapshot ensemble, got {ensemble.kind!r}", path=path)

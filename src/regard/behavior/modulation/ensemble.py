@@ -135,16 +135,26 @@ class QEnsemblePolicy:
     def averaged(self) -> DQNPolicy:
         """One network with the members' mean weights (stochastic weight averaging), for
         what needs a single network, such as fine-tuning it on one person. Its meta keeps the
-        ensemble's, less the ensemble's own evaluation."""
+        ensemble's, less the ensemble's own evaluation.
+
+        An ensemble pooled from several training runs (``member_seeds`` in its meta, more
+        than one seed) averages the members of its first run only: the snapshots of one run
+        lie along one path of weights, where their mean is a network of that path, but two
+        runs from other initial weights find other solutions (hidden units in any order), and
+        the mean of those is no network of either."""
+        seeds = self.meta.get("member_seeds")
+        chosen = np.arange(self.size)
+        if isinstance(seeds, list) and len(seeds) == self.size and len(set(seeds)) > 1:
+            chosen = np.flatnonzero(np.asarray(seeds) == seeds[0])
         return DQNPolicy(
             [
-                (w.mean(axis=0), b.mean(axis=0))
+                (w[chosen].mean(axis=0), b[chosen].mean(axis=0))
                 for w, b in zip(self.weights, self.biases, strict=True)
             ],
             self.observation_mode,
             {
                 **{k: v for k, v in self.meta.items() if k != "eval_time_in_band"},
-                "averaged_from": self.size,
+                "averaged_from": len(chosen),
             },
         )
 

@@ -77,10 +77,13 @@ __all__ = [
     "TrainProgress",
     "TrainResult",
     "Trainer",
+    "ensemble_snapshots",
     "episode_hits",
     "evaluate_time_in_band",
+    "load_snapshot",
     "load_train_config",
     "scored_steps",
+    "write_train_config",
 ]
 
 logger = logging.getLogger(__name__)
@@ -208,6 +211,11 @@ class TrainConfig:
     calm_rule: CalmSelectionConfig | None = None
     """Choose the calm decision rule per goal for the ensemble after training and write
     ``calm_policy.npz`` (:class:`CalmSelectionConfig`); ``None`` (no table): do not."""
+    runs: int = 1
+    """Independent training runs (>= 1), with seeds ``seed``, ``seed + 1``, ..; with more than
+    one, ``regard train`` trains each in ``out/run_K`` and pools their snapshots into one
+    ensemble (:mod:`~regard.behavior.modulation.multi_run`). A :class:`Trainer` trains one run,
+    with ``seed``."""
 
     def __post_init__(self) -> None:
         if self.observation not in OBSERVATION_MODES:
@@ -234,6 +242,7 @@ class TrainConfig:
         if self.ensemble_from is not None and not 0.0 <= self.ensemble_from <= 1.0:
             raise ConfigError(f"TrainConfig.ensemble_from={self.ensemble_from} is outside 0..1")
         for name in (
+            "runs",
             "population_size",
             "eval_participants",
             "eval_every",
@@ -616,17 +625,10 @@ class Trainer:
         snapshots in ``out_dir/snapshots`` from ``ensemble_from * total`` to ``total`` steps;
         ``None`` if there are none or ``ensemble_from`` is unset."""
         total = self.config.steps if total is None else total
-        start = self.config.ensemble_from
-        if start is None:
-            return None
-        chosen = sorted(
-            (step, path)
-            for step, path in _snapshots(self.snapshot_dir)
-            if start * total <= step <= total
-        )
+        chosen = ensemble_snapshots(self.snapshot_dir, self.config.ensemble_from, total)
         if not chosen:
             return None
-        members = [_load_mlp(path) for _, path in chosen]
+        members = [load_snapshot(path) for _, path in chosen]
         return QEnsemblePolicy(
             members,
             {
@@ -686,12 +688,31 @@ class Trainer:
             csv.writer(handle).writerow([row[k] for k in METRIC_FIELDS])
 
     def _write_config(self) -> None:
-        import tomli_w
+        write_train_config(self.config, self.out_dir / "config.toml")
 
-        # TOML has no null: an unset optional field is left out (and reads back as unset).
-        (self.out_dir / "config.toml").write_text(
-            tomli_w.dumps(_without_none(to_mapping(self.config)))
-        )
+
+def write_train_config(config: TrainConfig, path: Path) -> Path:
+    """``config`` as the TOML that :func:`load_train_config` reads back (the same config)."""
+    import tomli_w
+
+    # TOML has no null: an unset optional field is left out (and reads back as unset).
+    path.write_text(tomli_w.dumps(_without_none(to_mapping(config))))
+    return path
+
+
+def ensemble_snapshots(
+    directory: Path, ensemble_from: float | None, total: int
+) -> list[tuple[int, Path]]:
+    """(step, path) of the snapshots in ``directory`` that a run of ``total`` steps averages:
+    those from ``ensemble_from * total`` to ``total`` steps, in step order (none when
+    ``ensemble_from`` is unset)."""
+    if ensemble_from is None:
+        return []
+    return sorted(
+        (step, path)
+        for step, path in _snapshots(directory)
+        if ensemble_from * total <= step <= total
+    )
 
 
 def _snapshots(directory: Path) -> list[tuple[int, Path]]:
@@ -704,7 +725,8 @@ def _snapshots(directory: Path) -> list[tuple[int, Path]]:
     return found
 
 
-def _load_mlp(path: Path) -> DQNPolicy:
+def load_snapshot(path: Path) -> DQNPolicy:
+    """The greedy network of a snapshot file (a DQN policy, else :class:`DataFormatError`)."""
     policy = load_policy(path)
     if not isinstance(policy, DQNPolicy):
         raise DataFormatError(f"a snapshot must be a DQN policy, not {policy.kind!r}", path=path)
