@@ -46,6 +46,7 @@ def test_bench_ensemble_scores_pooled_runs(
     import functools
 
     from bench.ensemble import main
+
     from regard.behavior.modulation.multi_run import train_runs
     from regard.cli.train_sim import simulated_people
 

@@ -171,20 +171,22 @@ def test_builtin_names() -> None:
 
 def test_shipped_default_policy_loads_and_acts() -> None:
     assert default_policy_path().is_file()
-    # 31 networks of 64x64 in float32, compressed: about 1.2 MB.
-    assert default_policy_path().stat().st_size < 2_000_000
+    # 5 runs x 31 networks of 64x64 in float32, compressed: about 5.8 MB.
+    assert default_policy_path().stat().st_size < 7_000_000
     policy = load_policy("default")
-    # The snapshot ensemble of default.toml acting through the calm rule chosen on population 0
-    # (the policies README: bench.calm_rule --towards-extreme, as default.toml's [calm_rule]).
+    # The five runs of default.toml pooled, acting through the calm rule chosen for them on
+    # population 0 by the same command's [calm_rule] (the policies README).
     assert isinstance(policy, CalmPolicy)
     assert policy.inner.kind == "dqn-ensemble"
-    # What default.toml and the policies README say: the snapshots of steps 75,000-150,000.
-    assert policy.meta["member_steps"] == list(range(75_000, 150_001, 2_500))
+    # What default.toml and the policies README say: seeds 0-4, the snapshots of steps
+    # 75,000-150,000 of each, on the mixture of both trained families.
+    steps = list(range(75_000, 150_001, 2_500))
+    assert policy.meta["member_steps"] == steps * 5
+    assert policy.meta["member_seeds"] == [seed for seed in range(5) for _ in steps]
+    assert policy.meta["train_config"]["latent_share"] == 0.5
     assert policy.rule("low") == CalmConfig(patience=1, wait=0, wait_within=None, band_margin=0.1)
     assert policy.rule("medium") == CalmConfig(patience=1, wait=2, wait_within=15.0)
-    assert policy.rule("high") == CalmConfig(
-        patience=2, wait=1, wait_within=15.0, band_margin=0.4, towards_extreme=True
-    )
+    assert policy.rule("high") == CalmConfig(patience=2, wait=2, wait_within=15.0, band_margin=0.2)
     env = GazeModulationEnv(
         ScriptedParticipant(),
         observation=getattr(policy, "observation_mode", "rich"),
