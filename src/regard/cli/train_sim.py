@@ -157,7 +157,7 @@ def _print_run(console: Console, result: TrainResult, metrics: Path, prefix: str
     console.print(table)
     state = "paused" if result.paused else "done"
     console.print(
-        f"{prefix}{state}: {result.steps} steps in {result.wall_s:.0f} s; "
+        f"{prefix}{state}: {result.steps} steps ({result.wall_s:.0f} s in this call); "
         f"policy {escape(result.policy_path)}",
         highlight=False,
     )
