@@ -70,6 +70,7 @@ def train_simulated(
     import functools
 
     from regard.behavior.modulation.calm_selection import choose_after_training
+    from regard.behavior.modulation.checkpoint import has_checkpoint
     from regard.behavior.modulation.multi_run import run_dir, train_runs
     from regard.behavior.modulation.training import Trainer
 
@@ -89,7 +90,9 @@ def train_simulated(
             _show(bar, tasks[k], progress)
 
         if several:
-            resumable = [k for k in range(config.runs) if (run_dir(out, k) / "checkpoint").is_dir()]
+            resumable = [
+                k for k in range(config.runs) if has_checkpoint(run_dir(out, k) / "checkpoint")
+            ]
             if resume and resumable:
                 console.print(f"resuming runs {resumable} in {escape(out)}", highlight=False)
             pooled = train_runs(

@@ -33,6 +33,7 @@ notion of independent seeds pooled; this module only orchestrates its runs.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import multiprocessing
 import queue
 from collections.abc import Callable
@@ -41,8 +42,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
-import numpy as np
-
 from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.training import (
     TrainConfig,
@@ -50,8 +49,9 @@ from regard.behavior.modulation.training import (
     TrainProgress,
     TrainResult,
     ensemble_snapshots,
-    evaluate_time_in_band,
     load_snapshot,
+    note_evaluation,
+    run_evaluation,
     write_train_config,
 )
 from regard.config import to_mapping
@@ -170,7 +170,9 @@ def train_runs(
     write_train_config(config, out / "config.toml")
     if jobs == 1:
         results = [
-            _train_one(cfg, people, run_dir(out, k), resume, _local(progress, k))
+            _train_one(
+                cfg, people, run_dir(out, k), resume, progress and functools.partial(progress, k)
+            )
             for k, cfg in enumerate(configs)
         ]
     else:
@@ -180,30 +182,9 @@ def train_runs(
     if pooled is not None:
         _, held_out = people(config)
         if held_out is not None:
-            tib = evaluate_time_in_band(
-                pooled,
-                held_out,
-                config,
-                sessions=config.eval_participants,
-                seed=config.seed + 1_000_003,
-            )
-            score = round(float(np.mean(list(tib.values()))), 4)
-            pooled.meta["eval_time_in_band"] = {g.name.lower(): round(v, 4) for g, v in tib.items()}
+            score = note_evaluation(pooled, run_evaluation(pooled, held_out, config))
         path = pooled.save(out / "ensemble_policy.npz")
     return PooledRuns(results, path, score)
-
-
-def _local(
-    progress: Callable[[int, TrainProgress], None] | None, k: int
-) -> Callable[[TrainProgress], None] | None:
-    if progress is None:
-        return None
-    hook = progress
-
-    def told(state: TrainProgress) -> None:
-        hook(k, state)
-
-    return told
 
 
 def _train_one(
@@ -232,11 +213,8 @@ def _train_in_process(
     configure_torch()
 
     def told(state: TrainProgress) -> None:
-        if (
-            state.metrics is not None
-            or state.step % PROGRESS_EVERY == 0
-            or (state.step == state.total)
-        ):
+        last = state.step == state.total
+        if state.metrics is not None or state.step % PROGRESS_EVERY == 0 or last:
             reports.put((k, state))
 
     return _train_one(config, people, directory, resume, told)

@@ -82,6 +82,8 @@ __all__ = [
     "evaluate_time_in_band",
     "load_snapshot",
     "load_train_config",
+    "note_evaluation",
+    "run_evaluation",
     "scored_steps",
     "write_train_config",
 ]
@@ -312,6 +314,34 @@ def evaluate_time_in_band(
     }
 
 
+EVAL_SEED_OFFSET = 1_000_003
+"""A run's evaluation episodes are seeds ``config.seed + EVAL_SEED_OFFSET``.. (no training
+episode's)."""
+
+
+def run_evaluation(
+    policy: Policy, participant: Participant, config: TrainConfig
+) -> dict[Goal, float]:
+    """Time in band per goal on a run's evaluation episodes (``eval_participants`` per goal,
+    the same episodes at every evaluation of the run)."""
+    return evaluate_time_in_band(
+        policy,
+        participant,
+        config,
+        sessions=config.eval_participants,
+        seed=config.seed + EVAL_SEED_OFFSET,
+    )
+
+
+def note_evaluation(ensemble: QEnsemblePolicy, tib: dict[Goal, float]) -> float | None:
+    """Keep ``tib`` in the ensemble's meta (``eval_time_in_band``) and return its mean (4
+    decimals); ``None`` for no evaluation."""
+    if not tib:
+        return None
+    ensemble.meta["eval_time_in_band"] = {g.name.lower(): round(v, 4) for g, v in tib.items()}
+    return round(float(np.mean(list(tib.values()))), 4)
+
+
 def scored_steps(config: TrainConfig) -> int:
     """Steps of an evaluation episode that count: those after ``eval_settle_steps``."""
     return config.episode_steps - config.eval_settle_steps
@@ -521,12 +551,8 @@ class Trainer:
         evaluation participants; every call plays the same episodes."""
         if self.eval_participant is None:
             return {}
-        return evaluate_time_in_band(
-            self.policy() if policy is None else policy,
-            self.eval_participant,
-            self.config,
-            sessions=self.config.eval_participants,
-            seed=self.config.seed + 1_000_003,
+        return run_evaluation(
+            self.policy() if policy is None else policy, self.eval_participant, self.config
         )
 
     def train(self, steps: int | None = None, *, resume: bool = True) -> TrainResult:
@@ -600,12 +626,7 @@ class Trainer:
         if not paused and self.steps_done >= total:
             ensemble = self.ensemble(total)
             if ensemble is not None:
-                tib = self.evaluate(ensemble)
-                if tib:
-                    ensemble_score = round(float(np.mean(list(tib.values()))), 4)
-                    ensemble.meta["eval_time_in_band"] = {
-                        goal.name.lower(): round(value, 4) for goal, value in tib.items()
-                    }
+                ensemble_score = note_evaluation(ensemble, self.evaluate(ensemble))
                 ensemble_path = ensemble.save(self.out_dir / "ensemble_policy.npz")
                 logger.info("snapshot ensemble of %d: %s", ensemble.size, ensemble_score)
         return TrainResult(
