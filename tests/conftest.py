@@ -6,6 +6,13 @@ import os
 
 import numpy as np
 import pytest
+from hypothesis import settings
+
+# The same examples on every run and machine, no example database left behind: a property
+# test fails for a change, not for a draw. `pytest --hypothesis-profile=explore` draws afresh.
+settings.register_profile("repeatable", derandomize=True, database=None)
+settings.register_profile("explore")
+settings.load_profile("repeatable")
 
 
 @pytest.fixture

@@ -79,12 +79,30 @@ def test_loop_duration_and_periodicity(a: Show, n: int, phase: float) -> None:
     if looped is None:
         return
     assert math.isclose(looped.duration, n * a.duration)
-    t = phase * a.duration  # away from the iteration boundaries, where rounding decides
-    # Each iteration is `a` under its own key: the first iteration plays `a` at key mix(0, 0).
+    _assert_periodic(a, looped, n, phase * a.duration)
+
+
+def _assert_periodic(a: Show, looped: Show, n: int, t: float) -> None:
+    """Iteration i of ``looped`` at ``t`` is ``a`` at ``t`` under key mix(0, i), wherever ``a``
+    is continuous at ``t``: where it jumps (the end of an iteration of a loop inside ``a``),
+    the rounding of ``t + i * duration`` decides which side is sampled."""
     from regard.animation.show import mix_key
 
     for i in range(n):
-        assert close(looped.sample(t + i * a.duration), a.sample(t, mix_key(0, i)), tol=1e-6)
+        key = mix_key(0, i)
+        if not close(a.sample(t - 1e-9, key), a.sample(t + 1e-9, key), tol=1e-5):
+            continue
+        assert close(looped.sample(t + i * a.duration), a.sample(t, key), tol=1e-6)
+
+
+def test_loop_periodicity_skips_the_boundary_of_a_loop_inside() -> None:
+    """A loop of three 0.389-s moves sampled at a third of its duration: exactly where its
+    first move ends and the second starts, so the law holds only away from it."""
+    from regard.animation.primitives import move_to
+
+    inner = loop(loop(move_to("head_lr", 1.0, 0.38910380958784974), 3), 1)
+    _assert_periodic(inner, loop(inner, times=2), 2, inner.duration / 3)
+    _assert_periodic(inner, loop(inner, times=2), 2, inner.duration / 3 + 0.05)
 
 
 @FAST
