@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import json
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -115,3 +118,51 @@ def test_train_several_runs_in_processes_pools_them(tmp_path: Path) -> None:
     again = CliRunner().invoke(build_app(), argv)
     assert again.exit_code == 0, again.output
     assert "resuming runs [0, 1]" in again.output
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_ctrl_c_pauses_the_runs_with_their_checkpoints(tmp_path: Path, jobs: str) -> None:
+    """Ctrl-C (SIGINT to the terminal's whole process group, run processes included) pauses
+    every run at its current step with a checkpoint, says how to resume, and exits 130."""
+    config = tmp_path / "long.toml"
+    config.write_text(
+        TINY.replace("steps = 300", "steps = 200000\nruns = 2\nsnapshot_every = 100")
+        .replace("eval_every = 300", "eval_every = 100000")
+        .replace("checkpoint_every = 150", "checkpoint_every = 100000")
+    )
+    out = tmp_path / "out"
+    code = (
+        "import signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); "
+        "from regard.cli.main import main; sys.argv[0] = 'regard'; main()"
+    )
+    argv = ["train", "--config", str(config), "--out", str(out), "--no-her", "--jobs", jobs]
+    process = subprocess.Popen(
+        [sys.executable, "-c", code, *argv],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        first = out / "run_0" / "snapshots" / "step_0000100.npz"
+        deadline = time.monotonic() + 240
+        while not first.exists() and process.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert first.exists(), "no snapshot written"
+        os.killpg(process.pid, signal.SIGINT)
+        output, _ = process.communicate(timeout=120)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    assert process.returncode == 130, output
+    assert "SIGINT: paused with a checkpoint" in output
+    assert "the same command resumes" in output
+    state = json.loads((out / "run_0" / "checkpoint" / "state.json").read_text())
+    assert 100 <= state["steps"] < 200000
+    assert not (out / "ensemble_policy.npz").exists()
+    if jobs == "1":
+        assert "1 run(s) not begun" in output
+        assert not (out / "run_1" / "checkpoint").exists()
+    else:
+        assert "run 1: paused" in output

@@ -38,6 +38,7 @@ except ImportError:  # pragma: no cover - older typer on the real click
     from click import exceptions as _click_exc  # type: ignore[no-redef]
 
 __all__ = [
+    "INTERRUPTED_EXIT",
     "USAGE_EXIT",
     "OutputError",
     "RegardGroup",
@@ -52,6 +53,9 @@ __all__ = [
 
 USAGE_EXIT = 2
 """Exit status of every usage or input error (a bad option, file or value), as click uses."""
+INTERRUPTED_EXIT = 130
+"""Exit status of a command that a signal paused or stopped short of its end (128 + SIGINT,
+what a shell reports for Ctrl-C)."""
 
 PIPE_WIDTH = 10_000
 """Console width, in characters, when the output is not a terminal: no table is ever wrapped."""

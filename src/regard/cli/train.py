@@ -13,7 +13,8 @@ the config's; ``--jobs N`` trains N at once) and pools them into one ensemble
 it) it then chooses the calm decision rule per goal for the ensemble on selection people of the
 same population and writes ``calm_policy.npz``. Training is deterministic for a config, seed
 and population: the shipped ``regard/data/policies/default.npz`` is that command's
-``calm_policy.npz``.
+``calm_policy.npz``. Ctrl-C pauses every run at its current step with a checkpoint (exit
+status 130); the same command resumes.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from typing import Annotated
 
 import typer
 
-from regard.cli.console import check_output_dir, fail, out_console
+from regard.cli.console import INTERRUPTED_EXIT, check_output_dir, fail, out_console
 from regard.errors import RegardError
 
 __all__ = ["register"]
@@ -128,6 +129,7 @@ def register(app: typer.Typer) -> None:
                 f"report {outcome.report_path}"
             )
             return
+        from regard.behavior.modulation.multi_run import RunFailed
         from regard.behavior.modulation.sb3_dqn import configure_torch
         from regard.behavior.modulation.training import load_train_config
         from regard.cli.train_sim import train_simulated
@@ -149,6 +151,10 @@ def register(app: typer.Typer) -> None:
             if her is not None:
                 changes["dqn"] = dataclasses.replace(config.dqn, her=her)
             config = dataclasses.replace(config, **changes)  # type: ignore[arg-type]
-            train_simulated(console, config, population, out, resume=resume, jobs=jobs)
+            finished = train_simulated(console, config, population, out, resume=resume, jobs=jobs)
+        except RunFailed as exc:
+            fail(exc, 1)
         except RegardError as exc:
             fail(exc)
+        if not finished:
+            raise typer.Exit(INTERRUPTED_EXIT)

@@ -7,12 +7,20 @@ held-out participants ``eval_offset``.., pools every run's snapshots into
 ``ensemble_policy.npz`` (:mod:`regard.behavior.modulation.multi_run`) and, with a
 ``[calm_rule]`` table, chooses the calm rule per goal for it and writes ``calm_policy.npz``. A
 config of one run trains in ``--out`` itself, as before.
+
+Ctrl-C (or SIGTERM) pauses every run at its current step, with its checkpoint, and the same
+command resumes them; a second one aborts at once (what was trained since the last checkpoint
+is then lost).
 """
 
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
+from collections.abc import Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from rich.console import Console
 from rich.progress import (
@@ -63,10 +71,35 @@ def selection_people(population: int, config: TrainConfig) -> Participant | None
     return SampledParticipant(choosing, rule.people, offset=rule.offset)
 
 
+@contextlib.contextmanager
+def pause_on_signals(console: Console) -> Iterator[list[str]]:
+    """While inside: the first SIGINT or SIGTERM is noted (the names, in the list yielded) and
+    told on ``console``; the next one raises ``KeyboardInterrupt``. Off the main thread,
+    where no handler can be set, the list stays empty."""
+    stopping: list[str] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield stopping
+        return
+
+    def on_signal(signum: int, _frame: Any) -> None:
+        if stopping:
+            raise KeyboardInterrupt
+        stopping.append(signal.Signals(signum).name)
+        console.print("[yellow]pausing every run at its current step (again to abort)...[/yellow]")
+
+    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield stopping
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
 def train_simulated(
     console: Console, config: TrainConfig, population: int, out: Path, *, resume: bool, jobs: int
-) -> None:
-    """Train ``config`` on simulated population ``population`` into ``out`` and report it."""
+) -> bool:
+    """Train ``config`` on simulated population ``population`` into ``out`` and report it;
+    ``False`` when a signal paused it (module doc)."""
     import functools
 
     from regard.behavior.modulation.calm_selection import choose_after_training
@@ -75,14 +108,17 @@ def train_simulated(
     from regard.behavior.modulation.training import Trainer
 
     several = config.runs > 1
-    with Progress(
-        TextColumn("[bold]{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("eps {task.fields[eps]:.2f}  in band {task.fields[tib]}"),
-        TimeRemainingColumn(),
-        console=console,
-    ) as bar:
+    with (
+        pause_on_signals(console) as stopping,
+        Progress(
+            TextColumn("[bold]{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("eps {task.fields[eps]:.2f}  in band {task.fields[tib]}"),
+            TimeRemainingColumn(),
+            console=console,
+        ) as bar,
+    ):
         names = [f"run {k}" if several else "training" for k in range(config.runs)]
         tasks = [bar.add_task(name, total=config.steps, eps=1.0, tib="-") for name in names]
 
@@ -102,6 +138,7 @@ def train_simulated(
                 resume=resume,
                 jobs=jobs,
                 progress=on_step,
+                stop=lambda: bool(stopping),
             )
             results, ensemble_path, ensemble_score = (
                 pooled.runs,
@@ -116,6 +153,7 @@ def train_simulated(
                 out,
                 eval_participant=held_out,
                 progress=functools.partial(on_step, 0),
+                stop=lambda: bool(stopping),
             )
             if resume and trainer.has_checkpoint():
                 console.print(f"resuming the checkpoint in {escape(out)}", highlight=False)
@@ -124,7 +162,7 @@ def train_simulated(
             ensemble_path, ensemble_score = result.ensemble_policy_path, result.ensemble_score
         selection = selection_people(population, config)
         calm_path, calm_rules = None, None
-        if selection is not None and ensemble_path is not None:
+        if selection is not None and ensemble_path is not None and not stopping:
             calm_task = bar.add_task("calm rule", total=None, eps=0.0, tib="-")
 
             def on_rule(done: int, total: int) -> None:
@@ -142,6 +180,15 @@ def train_simulated(
         console.print(f"{what}{scored}: {escape(ensemble_path)}", highlight=False)
     if calm_path is not None and calm_rules is not None:
         _print_rules(console, calm_path, calm_rules)
+    if stopping:
+        waiting = config.runs - len(results)
+        unstarted = f"; {waiting} run(s) not begun" if waiting else ""
+        console.print(
+            f"{stopping[0]}: paused with a checkpoint{unstarted}; the same command resumes "
+            f"({escape(out)})",
+            highlight=False,
+        )
+    return not stopping
 
 
 def _show(bar: Progress, task: TaskID, progress: TrainProgress) -> None:

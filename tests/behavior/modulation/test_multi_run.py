@@ -5,14 +5,17 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from regard.behavior.modulation.checkpoint import has_checkpoint
 from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.loading import load_policy
 from regard.behavior.modulation.multi_run import (
+    RunFailed,
     pooled_ensemble,
     run_config,
     run_dir,
@@ -26,7 +29,8 @@ from regard.behavior.modulation.training import (
     load_train_config,
 )
 from regard.cli.train_sim import simulated_people
-from regard.errors import ConfigError
+from regard.errors import ConfigError, DataFormatError
+from regard.types import Participant
 
 pytest.importorskip("stable_baselines3")
 
@@ -126,3 +130,48 @@ def test_no_pool_while_a_run_has_no_snapshots(tmp_path: Path) -> None:
     assert pooled_ensemble(TWO, tmp_path) is None
     (run_dir(tmp_path, 0) / "snapshots").mkdir(parents=True)
     assert pooled_ensemble(dataclasses.replace(TWO, ensemble_from=None), tmp_path) is None
+
+
+def _people_but_seed_5(config: TrainConfig) -> tuple[Participant, Participant | None]:
+    """The test's people, except that run of seed 5 cannot be set up (picklable: spawned
+    processes import it)."""
+    if config.seed == 5:
+        raise DataFormatError("no such participants", path=Path("people.csv"))
+    return PEOPLE(config)
+
+
+def test_a_stop_request_pauses_the_run_and_begins_no_other(tmp_path: Path) -> None:
+    asked: list[int] = []
+
+    def stop() -> bool:
+        asked.append(1)
+        return len(asked) > 150
+
+    paused = train_runs(TWO, PEOPLE, tmp_path, stop=stop)
+    assert paused.paused and paused.ensemble_policy_path is None
+    assert [run.paused for run in paused.runs] == [True]
+    assert 100 <= paused.runs[0].steps < TWO.steps
+    assert has_checkpoint(run_dir(tmp_path, 0) / "checkpoint")
+    assert not run_dir(tmp_path, 1).exists()
+    resumed = train_runs(TWO, PEOPLE, tmp_path)
+    assert not resumed.paused and resumed.ensemble_policy_path is not None
+    assert [run.steps for run in resumed.runs] == [TWO.steps, TWO.steps]
+
+
+def test_a_failing_run_is_named_with_its_seed(tmp_path: Path) -> None:
+    with pytest.raises(RunFailed, match=r"run 1 \(seed 5\) failed: DataFormatError") as failed:
+        train_runs(TWO, _people_but_seed_5, tmp_path)
+    assert failed.value.run == 1 and failed.value.seed == 5
+    assert isinstance(failed.value.error, DataFormatError)
+    assert has_checkpoint(run_dir(tmp_path, 0) / "checkpoint")  # run 0 had finished
+
+
+@pytest.mark.slow
+def test_a_run_failing_in_its_process_pauses_the_others_at_once(tmp_path: Path) -> None:
+    """Run 1 fails as it starts; run 0, far from done (200,000 steps), is paused with its
+    checkpoint instead of training on until it ends, and the error names run 1."""
+    long = dataclasses.replace(TWO, steps=200_000, checkpoint_every=100_000, eval_every=100_000)
+    with pytest.raises(RunFailed, match=r"run 1 \(seed 5\) failed: DataFormatError"):
+        train_runs(long, _people_but_seed_5, tmp_path, jobs=2)
+    state = json.loads((run_dir(tmp_path, 0) / "checkpoint" / "state.json").read_text())
+    assert 0 < state["steps"] < long.steps

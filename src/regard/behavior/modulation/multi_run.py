@@ -28,6 +28,12 @@ Each run is deterministic and independent of the others, so ``jobs`` runs train 
 processes of their own (spawned: each sets up torch as the parent did) and give the same
 networks as one run after another. Stable-Baselines3 trains one model per process and has no
 notion of independent seeds pooled; this module only orchestrates its runs.
+
+Stopping: ``stop`` (asked between steps; ``regard train`` sets it on Ctrl-C) pauses every run
+that is training at its current step, with its checkpoint, and starts no other. A run that
+fails in its own process pauses the others the same way, and its error is raised once they
+have stopped (:class:`RunFailed`, naming the run and its seed): the runs that did not fail
+lose nothing, and the same call resumes them all.
 """
 
 from __future__ import annotations
@@ -36,9 +42,12 @@ import dataclasses
 import functools
 import multiprocessing
 import queue
+import signal
 from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
+from multiprocessing.managers import SyncManager
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -55,13 +64,37 @@ from regard.behavior.modulation.training import (
     write_train_config,
 )
 from regard.config import to_mapping
-from regard.errors import ConfigError
+from regard.errors import ConfigError, RegardError
 from regard.types import Participant
 
-__all__ = ["PooledRuns", "RunPeople", "pooled_ensemble", "run_config", "run_dir", "train_runs"]
+__all__ = [
+    "PooledRuns",
+    "RunFailed",
+    "RunPeople",
+    "pooled_ensemble",
+    "run_config",
+    "run_dir",
+    "train_runs",
+]
 
 PROGRESS_EVERY = 250
 """Steps between the progress reports a run in another process sends."""
+STOP_EVERY = 20
+"""Steps between the looks a run in another process takes at the shared stop request."""
+
+
+class RunFailed(RegardError):
+    """A run of :func:`train_runs` failed; the others had finished or were paused with their
+    checkpoints (``error``: what the run raised)."""
+
+    def __init__(self, run: int, seed: int, error: BaseException) -> None:
+        self.run = run
+        self.seed = seed
+        self.error = error
+        super().__init__(
+            f"run {run} (seed {seed}) failed: {type(error).__name__}: {error}; the other runs "
+            "were paused at their checkpoints, and the same command resumes every run"
+        )
 
 
 class RunPeople(Protocol):
@@ -84,10 +117,13 @@ class PooledRuns:
     """Its mean time in band on the evaluation participants of the base config's seed
     (``None`` without them or without the ensemble)."""
 
+    total: int
+    """The runs of the config (``runs`` is shorter when a pause came before some began)."""
+
     @property
     def paused(self) -> bool:
-        """Whether any run stopped at a pause."""
-        return any(run.paused for run in self.runs)
+        """Whether any run stopped at a pause or never began."""
+        return len(self.runs) < self.total or any(run.paused for run in self.runs)
 
 
 def run_config(config: TrainConfig, k: int) -> TrainConfig:
@@ -142,6 +178,7 @@ def train_runs(
     resume: bool = True,
     jobs: int = 1,
     progress: Callable[[int, TrainProgress], None] | None = None,
+    stop: Callable[[], bool] | None = None,
 ) -> PooledRuns:
     """Train the ``config.runs`` runs of ``config`` in ``out/run_K`` and pool them (module doc).
 
@@ -161,6 +198,14 @@ def train_runs(
     progress
         Called with (run, progress) as runs go (from another process every
         :data:`PROGRESS_EVERY` steps and at each evaluation).
+    stop
+        Asked between steps (from this process); ``True`` pauses every run that is training
+        at its current step and starts no other (module doc).
+
+    Raises
+    ------
+    RunFailed
+        A run failed, after the others paused.
     """
     if jobs < 1:
         raise ConfigError(f"jobs must be >= 1, got {jobs}")
@@ -169,22 +214,26 @@ def train_runs(
     out.mkdir(parents=True, exist_ok=True)
     write_train_config(config, out / "config.toml")
     if jobs == 1:
-        results = [
-            _train_one(
-                cfg, people, run_dir(out, k), resume, progress and functools.partial(progress, k)
-            )
-            for k, cfg in enumerate(configs)
-        ]
+        results = []
+        for k, cfg in enumerate(configs):
+            if stop is not None and stop():
+                break
+            told = progress and functools.partial(progress, k)
+            try:
+                results.append(_train_one(cfg, people, run_dir(out, k), resume, told, stop))
+            except Exception as error:
+                raise RunFailed(k, cfg.seed, error) from error
     else:
-        results = _train_in_processes(configs, people, out, resume, jobs, progress)
-    pooled = pooled_ensemble(config, out) if not any(r.paused for r in results) else None
+        results = _train_in_processes(configs, people, out, resume, jobs, progress, stop)
+    done = len(results) == len(configs) and not any(r.paused for r in results)
+    pooled = pooled_ensemble(config, out) if done else None
     path, score = None, None
     if pooled is not None:
         _, held_out = people(config)
         if held_out is not None:
             score = note_evaluation(pooled, run_evaluation(pooled, held_out, config))
         path = pooled.save(out / "ensemble_policy.npz")
-    return PooledRuns(results, path, score)
+    return PooledRuns(results, path, score, len(configs))
 
 
 def _train_one(
@@ -193,10 +242,19 @@ def _train_one(
     directory: Path,
     resume: bool,
     progress: Callable[[TrainProgress], None] | None,
+    stop: Callable[[], bool] | None,
 ) -> TrainResult:
     trainee, held_out = people(config)
-    trainer = Trainer(config, trainee, directory, eval_participant=held_out, progress=progress)
+    trainer = Trainer(
+        config, trainee, directory, eval_participant=held_out, progress=progress, stop=stop
+    )
     return trainer.train(resume=resume)
+
+
+def _ignore_interrupts() -> None:
+    """In a run's process and the queue's manager: Ctrl-C reaches the whole terminal's process
+    group, and only the parent answers it (by setting the shared stop request)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _train_in_process(
@@ -206,18 +264,28 @@ def _train_in_process(
     resume: bool,
     k: int,
     reports: Any,
-) -> TrainResult:
-    """One run in a spawned process: torch set up as ``regard train`` does, progress queued."""
+    stopping: Any,
+) -> TrainResult | None:
+    """One run in a spawned process: torch set up as ``regard train`` does, progress queued,
+    the shared stop request looked at every :data:`STOP_EVERY` steps; ``None``, not begun, when
+    the request came before it could start."""
     from regard.behavior.modulation.sb3_dqn import configure_torch
 
+    if stopping.is_set():
+        return None
     configure_torch()
+    steps = [0]
 
     def told(state: TrainProgress) -> None:
         last = state.step == state.total
         if state.metrics is not None or state.step % PROGRESS_EVERY == 0 or last:
             reports.put((k, state))
 
-    return _train_one(config, people, directory, resume, told)
+    def asked() -> bool:
+        steps[0] += 1
+        return steps[0] % STOP_EVERY == 0 and bool(stopping.is_set())
+
+    return _train_one(config, people, directory, resume, told, asked)
 
 
 def _train_in_processes(
@@ -227,18 +295,39 @@ def _train_in_processes(
     resume: bool,
     jobs: int,
     progress: Callable[[int, TrainProgress], None] | None,
+    stop: Callable[[], bool] | None,
 ) -> list[TrainResult]:
     context = multiprocessing.get_context("spawn")
-    with context.Manager() as manager, ProcessPoolExecutor(jobs, mp_context=context) as pool:
+    manager = SyncManager(ctx=context)
+    manager.start(_ignore_interrupts)
+    with (
+        manager,
+        ProcessPoolExecutor(jobs, mp_context=context, initializer=_ignore_interrupts) as pool,
+    ):
         reports = manager.Queue()
-        futures: list[Future[TrainResult]] = [
-            pool.submit(_train_in_process, cfg, people, run_dir(out, k), resume, k, reports)
+        stopping = manager.Event()
+        futures: list[Future[TrainResult | None]] = [
+            pool.submit(
+                _train_in_process, cfg, people, run_dir(out, k), resume, k, reports, stopping
+            )
             for k, cfg in enumerate(configs)
         ]
         while not all(future.done() for future in futures):
             _relay(reports, progress, timeout=0.2)
+            failed = any(f.done() and not f.cancelled() and f.exception() for f in futures)
+            if failed or (stop is not None and stop()):
+                stopping.set()
+                for future in futures:
+                    future.cancel()  # those not begun
         _relay(reports, progress, timeout=0.0)
-        return [future.result() for future in futures]
+    for k, future in enumerate(futures):
+        error = None if future.cancelled() else future.exception()
+        if error is not None:
+            if isinstance(error, BrokenProcessPool):
+                error = RuntimeError("its process died (killed, or out of memory?)")
+            raise RunFailed(k, configs[k].seed, error) from error
+    begun = (future.result() for future in futures if not future.cancelled())
+    return [result for result in begun if result is not None]
 
 
 def _relay(

@@ -440,6 +440,9 @@ class Trainer:
         For online training against the real world (wall clock, live robot).
     progress
         Called after every step with a :class:`TrainProgress`.
+    stop
+        Asked after every step; ``True`` pauses there as :meth:`pause` does (how a signal
+        handler, or another process, pauses a run it does not hold).
     """
 
     def __init__(
@@ -452,12 +455,14 @@ class Trainer:
         clock: Clock | None = None,
         robot: Robot | None = None,
         progress: Callable[[TrainProgress], None] | None = None,
+        stop: Callable[[], bool] | None = None,
     ) -> None:
         require_sb3()
         self.config = config
         self.out_dir = Path(out_dir)
         self.eval_participant = eval_participant
         self.progress = progress
+        self.stop = stop
         self.env = config.make_env(participant, clock=clock, robot=robot)
         self.env.reset(seed=config.seed)
         tensorboard = (
@@ -603,6 +608,8 @@ class Trainer:
                     trainer.progress(
                         TrainProgress(step, total, episodes[0], trainer._epsilon(), row)
                     )
+                if trainer.stop is not None and trainer.stop():
+                    trainer._pause_requested = True
                 return not trainer._pause_requested
 
         if new_file:
