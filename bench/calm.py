@@ -22,6 +22,10 @@ on the steps where the person's latent engagement is.
 
 The rules tuned per goal are chosen as ``bench.gcrl`` chooses them (both grids, the best rules
 at each goal), on the training mixture (population 0), ``--tune-sessions`` episodes per goal.
+The rules tuned per goal *within the calm aims* are the same grids searched as the calm rule of
+a Q-policy is chosen: the rules per goal with the best mean time in band whose pooled change
+rates meet the aims the shipped policy's rule was chosen under (``[calm_rule]`` of
+``default.toml``), on the same people and episodes: the rules on the footing of a calm robot.
 
 The shipped policy is scored as shipped and, when it acts through a calm rule
 (:class:`~regard.behavior.modulation.calm_policy.CalmPolicy`), as the greedy policy inside it
@@ -56,6 +60,11 @@ from regard.behavior.modulation.calm import (
     paired_difference,
 )
 from regard.behavior.modulation.calm_policy import CalmPolicy
+from regard.behavior.modulation.calm_selection import (
+    CalmSelectionConfig,
+    best_per_goal,
+    policy_counts,
+)
 from regard.behavior.modulation.goals import Goal
 from regard.behavior.modulation.heuristic import HeuristicConfig, HeuristicPolicy
 from regard.behavior.modulation.loading import load_policy
@@ -74,6 +83,8 @@ from regard.study.evaluation import evaluate_policy
 from regard.study.protocols import EXPERIMENT_02
 from regard.types import BehaviorLevels, Participant
 
+CALM_RULES = "rules within calm aims"
+"""The name of the rules tuned per goal within the calm aims (:func:`tune_calm_rules`)."""
 TRAIN_POPULATION = 0
 HELD_OUT_POPULATION = 1
 MIXTURE = 0.5
@@ -145,12 +156,17 @@ def family_people(
     return lambda j: people(chosen[j % size])
 
 
+def training_mixture() -> SampledParticipant:
+    """The people the rules are tuned on: the calm policy's training mixture, 200 people."""
+    return SampledParticipant(
+        ParticipantPopulation(TRAIN_POPULATION, PopulationConfig(latent_share=MIXTURE)), 200
+    )
+
+
 def tune_rules(config: TrainConfig, sessions: int, limit: int | None = None) -> HeuristicPolicy:
     """The rules tuned per goal on the training mixture (both grids of ``bench.gcrl``; the
     first ``limit`` candidates only, for a smoke run)."""
-    train = SampledParticipant(
-        ParticipantPopulation(TRAIN_POPULATION, PopulationConfig(latent_share=MIXTURE)), 200
-    )
+    train = training_mixture()
     candidates: list[HeuristicConfig] = (plain_rules() + patient_rules())[:limit]
     scored = [
         (
@@ -163,6 +179,28 @@ def tune_rules(config: TrainConfig, sessions: int, limit: int | None = None) -> 
     ]
     policy, _ = best_rules_per_goal(scored)
     return policy
+
+
+def tune_calm_rules(
+    config: TrainConfig,
+    sessions: int,
+    aims: tuple[float, float],
+    limit: int | None = None,
+) -> HeuristicPolicy | None:
+    """The rules tuned per goal within the calm aims: of both grids of ``bench.gcrl``, the
+    rules per goal with the best mean time in band on the training mixture whose pooled change
+    rates meet ``aims`` (all steps, after 15 s in band), chosen by the search that chooses the
+    calm rule of a Q-policy (``best_per_goal``); ``None`` if no combination meets them."""
+    train = training_mixture()
+    candidates: list[HeuristicConfig] = (plain_rules() + patient_rules())[:limit]
+    seeds = range(11, 11 + sessions)
+    stats = np.stack(
+        [policy_counts(HeuristicPolicy(rules), train, config, seeds) for rules in candidates]
+    )
+    chosen = best_per_goal(stats, *aims)
+    if chosen is None:
+        return None
+    return HeuristicPolicy(per_goal={goal: candidates[i] for goal, i in chosen.items()})
 
 
 def exp02_sessions(
@@ -308,6 +346,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--no-unseen", action="store_true", help="skip the unseen family")
     parser.add_argument("--rules", help="load the tuned rules from this file (skip tuning)")
     parser.add_argument("--save-rules", help="write the tuned rules to this file")
+    parser.add_argument(
+        "--calm-rules", help="load the rules tuned within the calm aims (skip their tuning)"
+    )
+    parser.add_argument("--save-calm-rules", help="write the rules tuned within the calm aims")
     args = parser.parse_args(argv)
     if args.quick:
         args.paired, args.exp02, args.tune_sessions = 3, 2, 1
@@ -323,6 +365,19 @@ def main(argv: list[str] | None = None) -> None:
         origin = f"rules tuned in {time.perf_counter() - started:.0f} s"
         if args.save_rules:
             rules.save(args.save_rules)
+    selection = load_train_config().calm_rule or CalmSelectionConfig()
+    aims = (selection.change_aim, selection.settled_aim)
+    calm_rules: Policy | None
+    if args.calm_rules:
+        calm_rules = load_policy(args.calm_rules)
+        origin += f"; within the calm aims from {args.calm_rules}"
+    else:
+        tuning = time.perf_counter()
+        limit = 4 if args.quick else None
+        calm_rules = tune_calm_rules(config, args.tune_sessions, aims, limit=limit)
+        origin += f"; within the calm aims {aims} in {time.perf_counter() - tuning:.0f} s"
+        if calm_rules is not None and args.save_calm_rules:
+            calm_rules.save(args.save_calm_rules)
     print(
         f"6. calm and robust regulation ({args.paired} paired episodes per goal, "
         f"{args.people} held-out people per family; {origin})"
@@ -335,6 +390,8 @@ def main(argv: list[str] | None = None) -> None:
         name, _, path = item.partition("=")
         policies[name] = load_policy(path)
     policies["rules tuned per goal"] = rules
+    if calm_rules is not None:
+        policies[CALM_RULES] = calm_rules
     policies["random"] = RandomPolicy(seed=0)
     held_out = ParticipantPopulation(HELD_OUT_POPULATION, PopulationConfig(latent_share=MIXTURE))
     families: dict[str, Callable[[int], Participant]] = {
@@ -363,7 +420,7 @@ def main(argv: list[str] | None = None) -> None:
             if args.exp02 > 0
             else {}
         )
-        _print_family(family, records, exp02, "rules tuned per goal", ("GCRL shipped",))
+        _print_family(family, records, exp02, "rules tuned per goal", ("GCRL shipped", CALM_RULES))
     print(
         "   change: share of all steps that change the levels; seek: of the steps before "
         "15 s in band; settled: of the steps after (share: of all steps)"

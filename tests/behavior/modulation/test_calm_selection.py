@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -59,6 +60,44 @@ def test_the_settled_aim_counts_too() -> None:
     )
     assert best_per_goal(stats, CHANGE, SETTLED) == {Goal.LOW: 1, Goal.MEDIUM: 1, Goal.HIGH: 1}
     assert best_per_goal(stats[:1], CHANGE, SETTLED) is None
+
+
+def _best_one_by_one(stats: np.ndarray, change_aim: float, settled_aim: float) -> object:
+    """The selection written as its docstring says: every combination in grid order, the
+    first with the best mean time in band among those whose pooled rates meet the aims."""
+    best: tuple[float, dict[Goal, int]] | None = None
+    for combo in itertools.product(range(stats.shape[0]), repeat=len(Goal)):
+        rows = stats[list(combo), list(range(len(Goal)))]
+        settled = rows[:, 4].sum()
+        if rows[:, 3].sum() / rows[:, 2].sum() > change_aim:
+            continue
+        if (rows[:, 5].sum() / settled if settled else 0.0) > settled_aim:
+            continue
+        mean = float(np.mean(rows[:, 0] / rows[:, 1]))
+        if best is None or mean > best[0]:
+            best = (mean, {g: combo[g] for g in Goal})
+    return None if best is None else best[1]
+
+
+def test_every_combination_at_once_is_the_one_by_one_search() -> None:
+    """On random grids with many ties (small counts), the array search keeps what the loop
+    over every combination keeps, ties and the "none meets the aims" case included."""
+    rng = np.random.default_rng(0)
+    nones = 0
+    for _ in range(200):
+        n = int(rng.integers(1, 7))
+        stats = np.zeros((n, len(Goal), 6))
+        stats[:, :, 1] = rng.integers(1, 5, (n, len(Goal))) * 4
+        stats[:, :, 0] = np.minimum(stats[:, :, 1], rng.integers(0, 20, (n, len(Goal))))
+        stats[:, :, 2] = 20
+        stats[:, :, 3] = rng.integers(0, 20, (n, len(Goal)))
+        stats[:, :, 4] = rng.integers(0, 5, (n, len(Goal)))
+        stats[:, :, 5] = np.minimum(stats[:, :, 4], rng.integers(0, 3, (n, len(Goal))))
+        change_aim, settled_aim = rng.uniform(0.2, 0.8), rng.uniform(0.0, 0.6)
+        expected = _best_one_by_one(stats, change_aim, settled_aim)
+        assert best_per_goal(stats, change_aim, settled_aim) == expected
+        nones += expected is None
+    assert 0 < nones < 200
 
 
 def test_the_grid_is_the_documented_one() -> None:

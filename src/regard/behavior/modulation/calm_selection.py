@@ -20,8 +20,8 @@ the ensemble acting through the rules chosen, the form of the shipped ``default.
 ``python -m bench.calm_rule`` runs it on any policy file and prints the whole grid.
 
 No library chooses a decision rule this way; it is an exhaustive search over a grid of 41 (or
-81) rules, every combination of counts (68,921 or 531,441: seconds) after the episodes are
-played.
+81) rules, every combination of counts (68,921 or 531,441, scored at once as arrays) after the
+episodes are played.
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ from regard.behavior.modulation.calm_policy import CalmConfig, CalmPolicy, QPoli
 from regard.behavior.modulation.ensemble import QEnsemblePolicy
 from regard.behavior.modulation.goals import Goal
 from regard.behavior.modulation.loading import load_policy
+from regard.behavior.modulation.policy import Policy
 from regard.behavior.modulation.training import CalmSelectionConfig, TrainConfig
 from regard.config import to_mapping
 from regard.errors import ConfigError, DataFormatError
@@ -52,6 +53,7 @@ __all__ = [
     "CalmSelectionConfig",
     "best_per_goal",
     "choose_after_training",
+    "policy_counts",
     "rule_counts",
     "rule_grid",
     "rule_label",
@@ -111,7 +113,16 @@ def rule_counts(
 ) -> F64:
     """Counts per goal (rows in :class:`Goal` order, columns :data:`COUNT_FIELDS`) of ``policy``
     acting through ``rule`` on one episode per seed and goal."""
-    records = calm_episodes(CalmPolicy(policy, rule), participant, config, seeds=seeds)
+    return policy_counts(CalmPolicy(policy, rule), participant, config, seeds)
+
+
+def policy_counts(
+    policy: Policy, participant: Participant, config: TrainConfig, seeds: Sequence[int]
+) -> F64:
+    """Counts per goal (rows in :class:`Goal` order, columns :data:`COUNT_FIELDS`) of any
+    ``policy`` on one episode per seed and goal (the rules tuned within the calm aims are
+    chosen from these, as the calm rule is)."""
+    records = calm_episodes(policy, participant, config, seeds=seeds)
     counts = np.zeros((len(Goal), len(COUNT_FIELDS)))
     for goal, rec in records.items():
         counts[goal] = (
@@ -147,19 +158,32 @@ def best_per_goal(stats: F64, change_aim: float, settled_aim: float) -> dict[Goa
 
     ``stats`` has one row of counts per rule (``(rules, goals, fields)``, as
     :func:`rule_counts` gives one rule's). A tie keeps the first combination in grid order.
+    Every combination is scored at once, as arrays of one axis per goal (``rules ** 3``
+    entries: 0.7 million for 90 rules), summed over the goals in goal order as
+    :func:`pooled_rates` sums them.
     """
     n = stats.shape[0]
-    goals = list(range(len(Goal)))
-    tib = stats[:, :, 0] / stats[:, :, 1]
-    best: tuple[float, dict[Goal, int]] | None = None
-    for combo in itertools.product(range(n), repeat=len(Goal)):
-        rows = stats[list(combo), goals]
-        if not meets_aims(rows, change_aim, settled_aim):
-            continue
-        mean = float(np.mean(tib[list(combo), goals]))
-        if best is None or mean > best[0]:
-            best = (mean, {g: combo[g] for g in Goal})
-    return None if best is None else best[1]
+
+    def over_goals(values: F64) -> F64:
+        """``values[:, g]`` of each goal's rule, summed over the goals: shape (n,) * goals."""
+        total = np.zeros((1,) * len(Goal))
+        for g in range(len(Goal)):
+            shape = [1] * len(Goal)
+            shape[g] = n
+            total = total + values[:, g].reshape(shape)
+        return total
+
+    tib = over_goals(stats[:, :, 0] / stats[:, :, 1]) / len(Goal)
+    steps, changes = over_goals(stats[:, :, 2]), over_goals(stats[:, :, 3])
+    settled, settled_changes = over_goals(stats[:, :, 4]), over_goals(stats[:, :, 5])
+    settled_rate = np.divide(
+        settled_changes, settled, out=np.zeros_like(settled), where=settled > 0
+    )
+    ok = (changes / steps <= change_aim) & (settled_rate <= settled_aim)
+    if not ok.any():
+        return None
+    best = np.unravel_index(int(np.argmax(np.where(ok, tib, -np.inf))), tib.shape)
+    return {g: int(best[g]) for g in Goal}
 
 
 @dataclass(frozen=True)
