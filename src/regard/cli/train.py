@@ -102,7 +102,8 @@ def register(app: typer.Typer) -> None:
         ] = 0.0,
     ) -> None:
         """Train the goal-conditioned DQN (000 §III-B) on a simulated population, or --online
-        on a real person.
+        on a real person. On simulated people, Ctrl-C pauses every run at its current step with a
+        checkpoint (exit status 130); the same command resumes.
 
         Example: ``regard train --online --source camera:0 --robot pepper:10.0.0.5 --aois
         aois.toml --start-from default --minutes 10 --out runs/P07``
