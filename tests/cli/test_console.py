@@ -3,6 +3,9 @@ work; unreadable input files reported, never a traceback. Independent of the ter
 
 from __future__ import annotations
 
+import signal
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -178,3 +181,38 @@ def test_a_csv_with_a_byte_order_mark_is_read(tmp_path: Path) -> None:
     answers.write_text("condition,q1\nA,1\nA,2\nA,3\nB,4\nB,5\nB,7\n", encoding="utf-8-sig")
     result = invoke("questionnaire", str(answers), "--subscale", "s=q1")
     assert result.exit_code == 0, result.output
+
+
+WAIT_WITH_SIGINT_ON_ANOTHER_THREAD = """
+import signal, sys, threading
+from regard.cli.console import wait_until_interrupted
+signal.signal(signal.SIGINT, signal.default_int_handler)
+other = threading.Thread(target=threading.Event().wait, daemon=True)
+other.start()  # before the mask below: it can take SIGINT, and the kernel must hand it there
+signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+print("waiting", flush=True)
+try:
+    wait_until_interrupted(0.05)
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+"""
+
+
+def test_ctrl_c_ends_the_wait_when_another_thread_takes_the_signal() -> None:
+    """The main thread blocks SIGINT, so the kernel hands it to the other thread; the wait
+    still ends (a wait without a timeout would block for ever)."""
+    process = subprocess.Popen(
+        [sys.executable, "-c", WAIT_WITH_SIGINT_ON_ANOTHER_THREAD],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert process.stdout is not None
+        assert process.stdout.readline().strip() == "waiting"
+        process.send_signal(signal.SIGINT)
+        output, _ = process.communicate(timeout=20)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert output.strip() == "interrupted"
+    assert process.returncode == 0

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -49,6 +50,7 @@ __all__ = [
     "fail",
     "out_console",
     "print_error",
+    "wait_until_interrupted",
 ]
 
 USAGE_EXIT = 2
@@ -208,3 +210,16 @@ class RegardGroup(TyperGroup):
             print_error(_os_message(exc))
             sys.exit(USAGE_EXIT)
         sys.exit(rv if isinstance(rv, int) else 0)
+
+
+def wait_until_interrupted(poll_s: float = 0.2) -> None:
+    """Block until Ctrl-C (raises ``KeyboardInterrupt``), waking every ``poll_s`` seconds.
+
+    A wait with no timeout (``threading.Event().wait()``) can miss Ctrl-C: when the kernel
+    hands SIGINT to another of the process's threads (a server's, say), Python's handler runs
+    only once the main thread next executes, and a main thread blocked forever never does. A
+    wait that times out runs it within ``poll_s``.
+    """
+    idle = threading.Event()
+    while not idle.wait(poll_s):
+        pass

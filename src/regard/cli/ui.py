@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import threading
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from regard.cli.console import fail, out_console
+from regard.cli.console import fail, out_console, wait_until_interrupted
 from regard.errors import RegardError
 
 
@@ -88,7 +87,7 @@ def register(app: typer.Typer) -> None:
             fail(exc)
         out_console().print(f"console: {server.url}  (Ctrl-C to end)", markup=False)
         try:
-            threading.Event().wait()
+            wait_until_interrupted()
         except KeyboardInterrupt:
             pass
         finally:

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import threading
 from pathlib import Path
 
-from regard.cli.console import fail, out_console
+from regard.cli.console import fail, out_console, wait_until_interrupted
 from regard.errors import RegardError
 
 
@@ -48,7 +47,7 @@ def serve_live(
         soft_wrap=True,
     )
     try:
-        threading.Event().wait()
+        wait_until_interrupted()
     except KeyboardInterrupt:
         pass
     finally:
