@@ -190,8 +190,8 @@ signal.signal(signal.SIGINT, signal.default_int_handler)
 other = threading.Thread(target=threading.Event().wait, daemon=True)
 other.start()  # before the mask below: it can take SIGINT, and the kernel must hand it there
 signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-print("waiting", flush=True)
 try:
+    print("waiting", flush=True)  # in the try: SIGINT may come as soon as it is read
     wait_until_interrupted(0.05)
 except KeyboardInterrupt:
     print("interrupted", flush=True)

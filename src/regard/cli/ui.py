@@ -85,8 +85,8 @@ def register(app: typer.Typer) -> None:
             )
         except RegardError as exc:
             fail(exc)
-        out_console().print(f"console: {server.url}  (Ctrl-C to end)", markup=False)
-        try:
+        try:  # the line in the try: Ctrl-C may come as soon as it is read
+            out_console().print(f"console: {server.url}  (Ctrl-C to end)", markup=False)
             wait_until_interrupted()
         except KeyboardInterrupt:
             pass

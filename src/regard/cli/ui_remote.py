@@ -41,12 +41,12 @@ def serve_live(
         if transport is not None:
             transport.close()
         fail(exc)
-    out_console().print(
-        f"console: {server.url}  (session {node!r} on Zenoh; Ctrl-C to end)",
-        markup=False,
-        soft_wrap=True,
-    )
-    try:
+    try:  # the line in the try: Ctrl-C may come as soon as it is read
+        out_console().print(
+            f"console: {server.url}  (session {node!r} on Zenoh; Ctrl-C to end)",
+            markup=False,
+            soft_wrap=True,
+        )
         wait_until_interrupted()
     except KeyboardInterrupt:
         pass
