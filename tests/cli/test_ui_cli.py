@@ -18,6 +18,15 @@ from regard.cli.main import build_app
 
 runner = CliRunner()
 REGARD = Path(sys.executable).with_name("regard")
+INTERRUPTIBLE_REGARD = [
+    sys.executable,
+    "-c",
+    "import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+    "from regard.cli.main import main; sys.argv[0] = 'regard'; main()",
+]
+"""``regard`` that Ctrl-C interrupts even when the tests run with SIGINT ignored (a background
+job of a shell without job control: its children inherit the ignored signal, and Python then
+installs no handler)."""
 
 
 def test_run_ui_serves_the_console_while_the_session_runs(tmp_path: Path) -> None:
@@ -68,7 +77,7 @@ def test_ui_plays_a_recording_until_interrupted(tmp_path: Path) -> None:
     assert runner.invoke(build_app(), args).exit_code == 0
     [recording] = tmp_path.glob("*.mcap")
     process = subprocess.Popen(
-        [str(REGARD), "ui", str(recording), "--port", "0", "--speed", "20"],
+        [*INTERRUPTIBLE_REGARD, "ui", str(recording), "--port", "0", "--speed", "20"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
